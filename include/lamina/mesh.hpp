@@ -1,0 +1,84 @@
+// The structured mesh: a nodal DMDA (velocity, later + Cosserat rotation) and an element-centred
+// DMDA (pressure) on the same process grid, packed in a DMComposite.
+#pragma once
+#include <petscdmcomposite.h>
+#include <petscdmda.h>
+
+#include <vector>
+
+#include "lamina/element.hpp"
+
+namespace lamina {
+
+struct Box {
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+};
+
+enum Wall { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3 };
+
+class Mesh {
+public:
+  Mesh() = default;
+  Mesh(const Mesh &) = delete;
+  Mesh &operator=(const Mesh &) = delete;
+  ~Mesh();
+
+  // nodalDofs: 2 (velocity) or 3 (velocity + rotation).
+  PetscErrorCode create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
+                        const Box &box, PetscInt nodalDofs);
+
+  const ElementType &element() const { return *element_; }
+  MPI_Comm comm() const { return comm_; }
+  PetscInt mx() const { return mx_; }
+  PetscInt my() const { return my_; }
+  PetscInt nodalDofs() const { return nodalDofs_; }
+  const Box &box() const { return box_; }
+  DM nodal() const { return nodal_; }
+  DM cells() const { return cells_; }
+  DM pack() const { return pack_; }
+  IS velocityIS() const { return isNodal_; }
+  IS pressureIS() const { return isPressure_; }
+  PetscInt globalSize() const { return globalSize_; }
+
+  // Owned element range [ex0, ex1) x [ey0, ey1).
+  PetscInt ex0() const { return ex0_; }
+  PetscInt ex1() const { return ex1_; }
+  PetscInt ey0() const { return ey0_; }
+  PetscInt ey1() const { return ey1_; }
+  PetscInt ownedElements() const { return (ex1_ - ex0_) * (ey1_ - ey0_); }
+
+  // Ghosted-local node indices of element (ei, ej), in the element type's node order.
+  void elementNodes(PetscInt ei, PetscInt ej, PetscInt nodes[]) const;
+  // Coordinates of a ghosted-local node.
+  const double *nodeCoordinates(PetscInt localNode) const { return &coords_[2 * localNode]; }
+  // Ghosted-local node index -> global (i, j) grid index.
+  void nodeGridIndex(PetscInt localNode, PetscInt *i, PetscInt *j) const;
+  PetscInt ghostedNodes() const { return gnx_ * gny_; }
+  // Composite-global index of dof c of ghosted-local node, and of pressure dof k of an element.
+  PetscInt nodalGlobalIndex(PetscInt localNode, PetscInt c) const {
+    return nodalGlobal_[nodalDofs_ * localNode + c];
+  }
+  PetscInt pressureGlobalIndex(PetscInt ei, PetscInt ej, PetscInt k) const;
+  // Index of an owned element in the pressure DMDA's local vector.
+  PetscInt cellLocalIndex(PetscInt ei, PetscInt ej) const {
+    return (ei - ex0_) + (ej - ey0_) * (ex1_ - ex0_);
+  }
+
+private:
+  PetscErrorCode refreshCoordinates();
+
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  const ElementType *element_ = nullptr;
+  PetscInt mx_ = 0, my_ = 0, nodalDofs_ = 2;
+  Box box_;
+  DM nodal_ = nullptr, cells_ = nullptr, pack_ = nullptr;
+  IS isNodal_ = nullptr, isPressure_ = nullptr;
+  PetscInt globalSize_ = 0;
+  PetscInt ex0_ = 0, ex1_ = 0, ey0_ = 0, ey1_ = 0;
+  PetscInt gxs_ = 0, gys_ = 0, gnx_ = 0, gny_ = 0;
+  std::vector<double> coords_;         // ghosted-local node coordinates
+  std::vector<PetscInt> nodalGlobal_;  // ghosted-local nodal dof -> composite global
+  std::vector<PetscInt> cellGlobal_;   // owned cell dof -> composite global
+};
+
+} // namespace lamina

@@ -1,0 +1,87 @@
+// The Stokes saddle-point system: one assembly path (element kernels over quadrature points whose
+// coefficients a scene supplies), boundary conditions by element-level elimination, and the
+// PCFIELDSPLIT solver under the -stokes_ prefix.
+#pragma once
+#include <petscksp.h>
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "lamina/mesh.hpp"
+
+namespace lamina {
+
+// Material coefficients at one quadrature point.
+struct Coefficient {
+  double C[3][3];  // viscous matrix, Voigt (D11, D22, 2 D12) -> (s11, s22, s12)
+  double eta;      // a scalar viscosity for the Schur-complement preconditioner
+  double f[2];     // body force per unit volume
+};
+using CoefficientFn = std::function<void(const double x[2], Coefficient &c)>;
+
+// Per wall: which velocity components are prescribed. The values come from `velocity`
+// (zero when it is empty), so a moving free-slip wall is a FreeSlip wall with a velocity.
+enum class WallType { FreeSlip, NoSlip, Velocity, Open };
+const char *wallTypeName(WallType t);
+
+struct BoundaryConditions {
+  std::array<WallType, 4> wall{WallType::FreeSlip, WallType::FreeSlip, WallType::FreeSlip,
+                               WallType::FreeSlip};
+  std::function<void(const double x[2], double v[2])> velocity;
+  // Every wall prescribes the normal velocity: pressure is fixed only up to a constant.
+  bool closed() const;
+};
+
+struct SolveReport {
+  PetscInt iterations = 0;
+  PetscReal residual = 0;
+  KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
+};
+
+class StokesSystem {
+public:
+  StokesSystem() = default;
+  StokesSystem(const StokesSystem &) = delete;
+  StokesSystem &operator=(const StokesSystem &) = delete;
+  ~StokesSystem();
+
+  PetscErrorCode setup(const Mesh &mesh, const BoundaryConditions &bc);
+  PetscErrorCode assemble(const CoefficientFn &coefficient);
+  PetscErrorCode solve(SolveReport *report);
+
+  const Mesh &mesh() const { return *mesh_; }
+  Vec solution() const { return x_; }
+  Mat matrix() const { return A_; }
+  KSP ksp() const { return ksp_; }
+
+  // Velocity and pressure of the solution at reference point xi of element (ei, ej).
+  void evaluate(const PetscScalar *localVelocity, const PetscScalar *cellPressure, PetscInt ei,
+                PetscInt ej, const double xi[2], double x[2], double u[2], double *p,
+                double *detJ = nullptr) const;
+  // L2 errors against an exact solution (pressure compared up to its area-weighted mean when
+  // the box is closed).
+  using ExactFn = std::function<void(const double x[2], double u[2], double *p)>;
+  PetscErrorCode errorNorms(const ExactFn &exact, PetscReal *uL2, PetscReal *pL2) const;
+
+private:
+  PetscErrorCode markDirichlet();
+  PetscErrorCode createPressureNullSpace();
+  PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const CoefficientFn *coefficient);
+  PetscErrorCode configureSolver();
+  PetscErrorCode removePressureMean(Vec x) const;
+
+  const Mesh *mesh_ = nullptr;
+  BoundaryConditions bc_;
+  Mat A_ = nullptr, Sp_ = nullptr;
+  Vec x_ = nullptr, b_ = nullptr;
+  KSP ksp_ = nullptr;
+  MatNullSpace nullspace_ = nullptr;
+  bool solverConfigured_ = false;
+  // Per ghosted-local nodal dof: prescribed (1) or free (0), and the prescribed value.
+  std::vector<char> fixed_;
+  std::vector<double> fixedValue_;
+};
+
+} // namespace lamina

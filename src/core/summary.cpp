@@ -1,0 +1,83 @@
+#include "lamina/summary.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace lamina {
+
+std::string jsonNumber(double value) {
+  if (!std::isfinite(value)) return "null";  // JSON has no NaN: a reader sees a missing value
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", value);
+  return buf;
+}
+
+static std::string jsonString(const std::string &s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+void JsonObject::put(const std::string &key, const std::string &rendered) {
+  for (auto &e : entries_)
+    if (e.first == key) {
+      e.second = rendered;
+      return;
+    }
+  entries_.emplace_back(key, rendered);
+}
+
+void JsonObject::set(const std::string &key, double value) { put(key, jsonNumber(value)); }
+void JsonObject::set(const std::string &key, long value) { put(key, std::to_string(value)); }
+void JsonObject::set(const std::string &key, const std::string &value) { put(key, jsonString(value)); }
+void JsonObject::set(const std::string &key, const std::vector<double> &values) {
+  std::string s = "[";
+  for (size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + jsonNumber(values[i]);
+  put(key, s + "]");
+}
+void JsonObject::set(const std::string &key, const std::vector<long> &values) {
+  std::string s = "[";
+  for (size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + std::to_string(values[i]);
+  put(key, s + "]");
+}
+void JsonObject::set(const std::string &key, const JsonObject &object) { put(key, object.render(1)); }
+
+std::string JsonObject::render(int indent) const {
+  const std::string pad(2 * (indent + 1), ' '), close(2 * indent, ' ');
+  std::ostringstream os;
+  os << "{";
+  for (size_t i = 0; i < entries_.size(); ++i)
+    os << (i ? "," : "") << "\n" << pad << jsonString(entries_[i].first) << ": " << entries_[i].second;
+  os << "\n" << close << "}";
+  return os.str();
+}
+
+PetscErrorCode writeFileAtomically(MPI_Comm comm, const std::string &path, const std::string &text) {
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  int ok = 1;
+  if (rank == 0) {
+    const std::string tmp = path + ".tmp";
+    FILE *f = std::fopen(tmp.c_str(), "w");
+    ok = f != nullptr;
+    if (f) {
+      ok = std::fputs(text.c_str(), f) >= 0;
+      ok = (std::fclose(f) == 0) && ok;
+      ok = ok && std::rename(tmp.c_str(), path.c_str()) == 0;
+    }
+  }
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
+  PetscCheck(ok, comm, PETSC_ERR_FILE_WRITE, "cannot write %s", path.c_str());
+  PetscFunctionReturn(0);
+}
+
+} // namespace lamina

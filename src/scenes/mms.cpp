@@ -1,0 +1,79 @@
+// Donea-Huerta manufactured solution with a smoothly varying viscosity eta = R^((x + y)/2):
+// Dirichlet velocity on all walls; diagnostics u_L2, p_L2.
+#include <cmath>
+
+#include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
+#include "lamina/scene.hpp"
+
+namespace lamina {
+namespace {
+
+// F(s) = s^2 (1 - s)^2 and its derivatives: u = F(x) F'(y), v = -F'(x) F(y).
+void polynomial(double s, double F[4]) {
+  F[0] = s * s * (1 - s) * (1 - s);
+  F[1] = 2 * s - 6 * s * s + 4 * s * s * s;
+  F[2] = 2 - 12 * s + 12 * s * s;
+  F[3] = -12 + 24 * s;
+}
+
+class MmsScene final : public Scene {
+public:
+  const char *name() const override { return "mms"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override {
+    PetscFunctionBeginUser;
+    PetscOptionsBegin(comm, "mms_", "Manufactured solution (Donea-Huerta) options", NULL);
+    PetscCall(PetscOptionsReal("-eta_ratio", "Viscosity ratio across the box, eta = R^((x+y)/2)", NULL, ratio_, &ratio_, NULL));
+    PetscOptionsEnd();
+    PetscCall(requirePositive(comm, "-mms_eta_ratio", ratio_));
+    beta_ = 0.5 * std::log(ratio_);
+    PetscFunctionReturn(0);
+  }
+  BoundaryConditions boundaryConditions() const override {
+    BoundaryConditions bc;
+    bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
+    bc.velocity = [](const double x[2], double v[2]) {
+      double p;
+      exact(x, v, &p);
+    };
+    return bc;
+  }
+  static void exact(const double x[2], double u[2], double *p) {
+    double Fx[4], Fy[4];
+    polynomial(x[0], Fx);
+    polynomial(x[1], Fy);
+    u[0] = Fx[0] * Fy[1];
+    u[1] = -Fx[1] * Fy[0];
+    *p = x[0] * (1 - x[0]) - 1.0 / 6.0;
+  }
+  double viscosity(const double x[2]) const { return std::exp(beta_ * (x[0] + x[1])); }
+  // f = -div(2 eta D(u)) + grad p, with div(2 eta D) = 2 D grad(eta) + eta lap(u) as div u = 0.
+  void coefficient(const double x[2], Coefficient &c) const override {
+    double Fx[4], Fy[4];
+    polynomial(x[0], Fx);
+    polynomial(x[1], Fy);
+    const double eta = viscosity(x), ex = beta_ * eta, ey = beta_ * eta;
+    const double D11 = Fx[1] * Fy[1], D22 = -Fx[1] * Fy[1];
+    const double D12 = 0.5 * (Fx[0] * Fy[2] - Fx[2] * Fy[0]);
+    const double lapU = Fx[2] * Fy[1] + Fx[0] * Fy[3], lapV = -Fx[3] * Fy[0] - Fx[1] * Fy[2];
+    c.eta = eta;
+    rheology::isotropicViscous(eta, c.C);
+    c.f[0] = -(2 * (ex * D11 + ey * D12) + eta * lapU) + (1 - 2 * x[0]);
+    c.f[1] = -(2 * (ex * D12 + ey * D22) + eta * lapV);
+  }
+  PetscErrorCode diagnostics(const StokesSystem &stokes, JsonObject &out) const override {
+    PetscReal uL2, pL2;
+    PetscFunctionBeginUser;
+    PetscCall(stokes.errorNorms(exact, &uL2, &pL2));
+    out.set("u_L2", uL2);
+    out.set("p_L2", pL2);
+    PetscFunctionReturn(0);
+  }
+
+private:
+  PetscReal ratio_ = 100.0, beta_ = 0.5 * std::log(100.0);
+};
+
+} // namespace
+LAMINA_REGISTER_SCENE(MmsScene, "mms", "Donea-Huerta manufactured solution, variable viscosity");
+} // namespace lamina

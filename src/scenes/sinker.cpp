@@ -1,0 +1,58 @@
+// Sinker: a square block of viscosity eta1 and density contrast drho in a fluid of viscosity
+// eta0, free slip, gravity down. A solver-robustness test; diagnostic vrms.
+#include <cmath>
+
+#include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
+#include "lamina/scene.hpp"
+
+namespace lamina {
+namespace {
+
+class SinkerScene final : public Scene {
+public:
+  const char *name() const override { return "sinker"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override {
+    PetscFunctionBeginUser;
+    PetscOptionsBegin(comm, "sinker_", "Sinker options", NULL);
+    PetscCall(PetscOptionsReal("-eta0", "Viscosity of the surrounding fluid", NULL, eta0_, &eta0_, NULL));
+    PetscCall(PetscOptionsReal("-eta1", "Viscosity of the block", NULL, eta1_, &eta1_, NULL));
+    PetscCall(PetscOptionsReal("-drho", "Density excess of the block", NULL, drho_, &drho_, NULL));
+    PetscCall(PetscOptionsReal("-size", "Side of the square block (centred in the box)", NULL, size_, &size_, NULL));
+    PetscCall(PetscOptionsReal("-gravity", "Gravity (acts in -y)", NULL, gravity_, &gravity_, NULL));
+    PetscOptionsEnd();
+    PetscCall(requirePositive(comm, "-sinker_eta0", eta0_));
+    PetscCall(requirePositive(comm, "-sinker_eta1", eta1_));
+    PetscCall(requireFinite(comm, "-sinker_drho", drho_));
+    PetscCall(requireFinite(comm, "-sinker_gravity", gravity_));
+    PetscCheck(size_ > 0 && size_ < 1, comm, kInputError, "option -sinker_size must lie in (0, 1), got %g", (double)size_);
+    PetscFunctionReturn(0);
+  }
+  BoundaryConditions boundaryConditions() const override { return BoundaryConditions{}; }
+  bool inside(const double x[2]) const {
+    return std::fabs(x[0] - 0.5) < 0.5 * size_ && std::fabs(x[1] - 0.5) < 0.5 * size_;
+  }
+  void coefficient(const double x[2], Coefficient &c) const override {
+    const bool in = inside(x);
+    c.eta = in ? eta1_ : eta0_;
+    rheology::isotropicViscous(c.eta, c.C);
+    c.f[0] = 0;
+    c.f[1] = in ? -drho_ * gravity_ : 0.0;
+  }
+  PetscErrorCode diagnostics(const StokesSystem &stokes, JsonObject &out) const override {
+    PetscReal uL2, pL2;
+    PetscFunctionBeginUser;
+    // Norms of the solution itself: the error against zero.
+    PetscCall(stokes.errorNorms([](const double *, double u[2], double *p) { u[0] = u[1] = *p = 0; }, &uL2, &pL2));
+    const Box &b = stokes.mesh().box();
+    out.set("vrms", uL2 / std::sqrt((b.x1 - b.x0) * (b.y1 - b.y0)));
+    PetscFunctionReturn(0);
+  }
+
+private:
+  PetscReal eta0_ = 1.0, eta1_ = 100.0, drho_ = 1.0, size_ = 0.25, gravity_ = 1.0;
+};
+
+} // namespace
+LAMINA_REGISTER_SCENE(SinkerScene, "sinker", "Square sinker, viscosity and density contrast");
+} // namespace lamina

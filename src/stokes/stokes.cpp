@@ -1,0 +1,477 @@
+#include "lamina/stokes.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include "lamina/options.hpp"
+
+namespace lamina {
+
+const char *wallTypeName(WallType t) {
+  switch (t) {
+  case WallType::FreeSlip: return "free_slip";
+  case WallType::NoSlip: return "no_slip";
+  case WallType::Velocity: return "velocity";
+  case WallType::Open: return "open";
+  }
+  return "?";
+}
+
+bool BoundaryConditions::closed() const {
+  for (WallType t : wall)
+    if (t == WallType::Open) return false;
+  return true;
+}
+
+StokesSystem::~StokesSystem() {
+  KSPDestroy(&ksp_);
+  MatNullSpaceDestroy(&nullspace_);
+  MatDestroy(&A_);
+  MatDestroy(&Sp_);
+  VecDestroy(&x_);
+  VecDestroy(&b_);
+}
+
+PetscErrorCode StokesSystem::markDirichlet() {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  const PetscInt dofs = m.nodalDofs();
+  const PetscInt nx = m.element().order() * m.mx() + 1, ny = m.element().order() * m.my() + 1;
+  fixed_.assign(m.ghostedNodes() * dofs, 0);
+  fixedValue_.assign(m.ghostedNodes() * dofs, 0.0);
+  for (PetscInt n = 0; n < m.ghostedNodes(); ++n) {
+    PetscInt i, j;
+    m.nodeGridIndex(n, &i, &j);
+    const bool on[4] = {i == 0, i == nx - 1, j == 0, j == ny - 1};
+    const int normal[4] = {0, 0, 1, 1};
+    double value[2] = {0, 0};
+    if (bc_.velocity) bc_.velocity(m.nodeCoordinates(n), value);
+    bool noSlip = false;
+    for (int w = 0; w < 4; ++w) {
+      if (!on[w]) continue;
+      switch (bc_.wall[w]) {
+      case WallType::FreeSlip: fixed_[dofs * n + normal[w]] = 1; break;
+      case WallType::NoSlip: noSlip = true; /* fall through */
+      case WallType::Velocity: fixed_[dofs * n] = fixed_[dofs * n + 1] = 1; break;
+      case WallType::Open: break;
+      }
+    }
+    for (int c = 0; c < 2; ++c)
+      if (fixed_[dofs * n + c]) fixedValue_[dofs * n + c] = noSlip ? 0.0 : value[c];
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &bc) {
+  PetscFunctionBeginUser;
+  mesh_ = &mesh;
+  bc_ = bc;
+  PetscCall(markDirichlet());
+  PetscCall(DMCreateGlobalVector(mesh.pack(), &x_));
+  PetscCall(VecDuplicate(x_, &b_));
+  PetscInt nLocal;
+  PetscCall(VecGetLocalSize(x_, &nLocal));
+
+  // Preallocate from the element connectivity: one pattern-only pass through the same loop.
+  Mat pre;
+  PetscCall(MatCreate(mesh.comm(), &pre));
+  PetscCall(MatSetSizes(pre, nLocal, nLocal, PETSC_DETERMINE, PETSC_DETERMINE));
+  PetscCall(MatSetType(pre, MATPREALLOCATOR));
+  PetscCall(MatSetUp(pre));
+  PetscCall(assemblyLoop(pre, NULL, NULL, NULL));
+  PetscCall(MatAssemblyBegin(pre, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(pre, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatCreate(mesh.comm(), &A_));
+  PetscCall(MatSetSizes(A_, nLocal, nLocal, PETSC_DETERMINE, PETSC_DETERMINE));
+  PetscCall(MatSetOptionsPrefix(A_, "stokes_"));
+  PetscCall(MatSetType(A_, MATAIJ));
+  PetscCall(MatPreallocatorPreallocate(pre, PETSC_TRUE, A_));
+  PetscCall(MatDestroy(&pre));
+  PetscCall(MatSetOption(A_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
+
+  // Schur-complement preconditioner: minus the viscosity-scaled pressure mass matrix.
+  PetscInt npLocal;
+  PetscCall(ISGetLocalSize(mesh.pressureIS(), &npLocal));
+  const PetscInt np = mesh.element().pressureDofsPerElement();
+  PetscCall(MatCreateAIJ(mesh.comm(), npLocal, npLocal, PETSC_DETERMINE, PETSC_DETERMINE, np, NULL,
+                         0, NULL, &Sp_));
+  PetscCall(MatSetOption(Sp_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
+
+  if (bc_.closed()) PetscCall(createPressureNullSpace());
+  PetscFunctionReturn(0);
+}
+
+// Pressure modes the discrete system cannot see. A closed box leaves the constant. Q1-P0 with
+// both velocity components prescribed on every wall also leaves the checkerboard
+// p_e = (-1)^(i+j) / area_e (exact on any tensor-product mesh: the four element contributions
+// to every interior node cancel), whose amount a Krylov solve would otherwise leave to chance.
+PetscErrorCode StokesSystem::createPressureNullSpace() {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  bool enclosed = true;
+  for (WallType t : bc_.wall) enclosed = enclosed && (t == WallType::Velocity || t == WallType::NoSlip);
+  const bool checkerboard = enclosed && m.element().pressureDofsPerElement() == 1;
+  Vec modes[2];
+  const PetscInt nmodes = checkerboard ? 2 : 1;
+  for (PetscInt k = 0; k < nmodes; ++k) {
+    PetscCall(VecDuplicate(x_, &modes[k]));
+    PetscCall(VecZeroEntries(modes[k]));
+  }
+  PetscInt nodes[kMaxElementNodes];
+  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
+    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
+      const PetscInt row = m.pressureGlobalIndex(ei, ej, 0);
+      PetscCall(VecSetValue(modes[0], row, 1.0, INSERT_VALUES));
+      if (!checkerboard) continue;
+      m.elementNodes(ei, ej, nodes);
+      const double *lo = m.nodeCoordinates(nodes[0]), *hi = m.nodeCoordinates(nodes[3]);
+      const double area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+      PetscCall(VecSetValue(modes[1], row, ((ei + ej) % 2 ? -1.0 : 1.0) / area, INSERT_VALUES));
+    }
+  for (PetscInt k = 0; k < nmodes; ++k) {
+    PetscCall(VecAssemblyBegin(modes[k]));
+    PetscCall(VecAssemblyEnd(modes[k]));
+  }
+  // Orthonormal basis (Gram-Schmidt), as MatNullSpaceCreate requires.
+  PetscCall(VecNormalize(modes[0], NULL));
+  if (nmodes == 2) {
+    PetscScalar dot;
+    PetscCall(VecDot(modes[1], modes[0], &dot));
+    PetscCall(VecAXPY(modes[1], -dot, modes[0]));
+    PetscCall(VecNormalize(modes[1], NULL));
+  }
+  PetscCall(MatNullSpaceCreate(m.comm(), PETSC_FALSE, nmodes, modes, &nullspace_));
+  for (PetscInt k = 0; k < nmodes; ++k) PetscCall(VecDestroy(&modes[k]));
+  PetscCall(MatSetNullSpace(A_, nullspace_));
+  PetscFunctionReturn(0);
+}
+
+namespace {
+
+struct ElementGeometry {
+  double N[kMaxElementNodes], dNdx[kMaxElementNodes][2], x[2], detJ;
+};
+
+// Isoparametric map at reference point xi: physical point, shape functions, gradients.
+void mapPoint(const ElementType &el, const double X[][2], const double xi[2], ElementGeometry &g) {
+  double dN[kMaxElementNodes][2];
+  el.shape(xi, g.N, dN);
+  const int nen = el.nodesPerElement();
+  double J[2][2] = {{0, 0}, {0, 0}};
+  g.x[0] = g.x[1] = 0;
+  for (int a = 0; a < nen; ++a) {
+    for (int d = 0; d < 2; ++d) {
+      g.x[d] += g.N[a] * X[a][d];
+      J[d][0] += X[a][d] * dN[a][0];
+      J[d][1] += X[a][d] * dN[a][1];
+    }
+  }
+  g.detJ = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+  const double inv = 1.0 / g.detJ;
+  for (int a = 0; a < nen; ++a) {
+    g.dNdx[a][0] = inv * (J[1][1] * dN[a][0] - J[1][0] * dN[a][1]);
+    g.dNdx[a][1] = inv * (-J[0][1] * dN[a][0] + J[0][0] * dN[a][1]);
+  }
+}
+
+} // namespace
+
+// The one assembly loop. With coefficient == nullptr it only registers the sparsity pattern.
+PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const CoefficientFn *coefficient) {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  const ElementType &el = m.element();
+  const int nen = el.nodesPerElement(), np = el.pressureDofsPerElement();
+  const int nu = 2 * nen, n = nu + np;
+  const PetscInt dofs = m.nodalDofs();
+  PetscInt spStart = 0;
+  if (Sp) PetscCall(MatGetOwnershipRange(Sp, &spStart, NULL));
+
+  PetscInt nodes[kMaxElementNodes], idx[2 * kMaxElementNodes + kMaxPressureDofs];
+  double X[kMaxElementNodes][2];
+  double E[(2 * kMaxElementNodes + kMaxPressureDofs) * (2 * kMaxElementNodes + kMaxPressureDofs)];
+  double F[2 * kMaxElementNodes + kMaxPressureDofs], S[kMaxPressureDofs * kMaxPressureDofs];
+  double Np[kMaxPressureDofs];
+  const auto &rule = el.assemblyRule();
+
+  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej) {
+    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
+      m.elementNodes(ei, ej, nodes);
+      for (int a = 0; a < nen; ++a) {
+        const double *c = m.nodeCoordinates(nodes[a]);
+        X[a][0] = c[0];
+        X[a][1] = c[1];
+        idx[2 * a] = m.nodalGlobalIndex(nodes[a], 0);
+        idx[2 * a + 1] = m.nodalGlobalIndex(nodes[a], 1);
+      }
+      for (int k = 0; k < np; ++k) idx[nu + k] = m.pressureGlobalIndex(ei, ej, k);
+      std::memset(E, 0, sizeof(double) * n * n);
+      if (!coefficient) {
+        PetscCall(MatSetValues(A, n, idx, n, idx, E, ADD_VALUES));
+        continue;
+      }
+      std::memset(F, 0, sizeof(double) * n);
+      std::memset(S, 0, sizeof(double) * np * np);
+      for (const ReferencePoint &q : rule) {
+        ElementGeometry g;
+        mapPoint(el, X, q.xi, g);
+        Coefficient c;
+        (*coefficient)(g.x, c);
+        el.pressureBasis(q.xi, Np);
+        const double w = q.weight * g.detJ;
+        // K_ab = B_a^T C B_b with B_a = [[dx, 0], [0, dy], [dy, dx]] (engineering shear).
+        for (int a = 0; a < nen; ++a) {
+          const double Ba[3][2] = {{g.dNdx[a][0], 0}, {0, g.dNdx[a][1]}, {g.dNdx[a][1], g.dNdx[a][0]}};
+          double CB[3][2];  // (C B_a) reused for every b by symmetry of C
+          for (int r = 0; r < 3; ++r)
+            for (int s = 0; s < 2; ++s)
+              CB[r][s] = c.C[r][0] * Ba[0][s] + c.C[r][1] * Ba[1][s] + c.C[r][2] * Ba[2][s];
+          for (int bnode = 0; bnode < nen; ++bnode) {
+            const double Bb[3][2] = {{g.dNdx[bnode][0], 0}, {0, g.dNdx[bnode][1]}, {g.dNdx[bnode][1], g.dNdx[bnode][0]}};
+            for (int s = 0; s < 2; ++s)
+              for (int t = 0; t < 2; ++t)
+                E[(2 * bnode + t) * n + 2 * a + s] +=
+                    w * (Bb[0][t] * CB[0][s] + Bb[1][t] * CB[1][s] + Bb[2][t] * CB[2][s]);
+          }
+          // Pressure coupling: -(q, div v) in both off-diagonal blocks (symmetric system).
+          for (int k = 0; k < np; ++k) {
+            for (int s = 0; s < 2; ++s) {
+              const double v = -w * g.dNdx[a][s] * Np[k];
+              E[(2 * a + s) * n + nu + k] += v;
+              E[(nu + k) * n + 2 * a + s] += v;
+            }
+          }
+          F[2 * a] += w * g.N[a] * c.f[0];
+          F[2 * a + 1] += w * g.N[a] * c.f[1];
+        }
+        for (int k = 0; k < np; ++k)
+          for (int l = 0; l < np; ++l) S[k * np + l] -= w * Np[k] * Np[l] / c.eta;
+      }
+      // Eliminate prescribed velocities, keeping the element's own diagonal so that the
+      // assembled row reads K_ii u_i = K_ii g_i and the matrix stays symmetric and scaled.
+      for (int a = 0; a < nen; ++a) {
+        for (int s = 0; s < 2; ++s) {
+          const PetscInt ld = dofs * nodes[a] + s;
+          if (!fixed_[ld]) continue;
+          const int i = 2 * a + s;
+          const double gval = fixedValue_[ld];
+          for (int r = 0; r < n; ++r) {
+            if (r == i) continue;
+            F[r] -= E[r * n + i] * gval;
+            E[r * n + i] = 0;
+            E[i * n + r] = 0;
+          }
+          F[i] = E[i * n + i] * gval;
+        }
+      }
+      PetscCall(MatSetValues(A, n, idx, n, idx, E, ADD_VALUES));
+      PetscCall(VecSetValues(b, n, idx, F, ADD_VALUES));
+      PetscInt rows[kMaxPressureDofs];
+      for (int k = 0; k < np; ++k) rows[k] = spStart + m.cellLocalIndex(ei, ej) * np + k;
+      PetscCall(MatSetValues(Sp, np, rows, np, rows, S, ADD_VALUES));
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::assemble(const CoefficientFn &coefficient) {
+  PetscFunctionBeginUser;
+  PetscCall(MatZeroEntries(A_));
+  PetscCall(MatZeroEntries(Sp_));
+  PetscCall(VecZeroEntries(b_));
+  PetscCall(assemblyLoop(A_, b_, Sp_, &coefficient));
+  PetscCall(MatAssemblyBegin(A_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyBegin(Sp_, MAT_FINAL_ASSEMBLY));
+  PetscCall(VecAssemblyBegin(b_));
+  PetscCall(MatAssemblyEnd(A_, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(Sp_, MAT_FINAL_ASSEMBLY));
+  PetscCall(VecAssemblyEnd(b_));
+  if (nullspace_) {
+    PetscCall(MatNullSpaceRemove(nullspace_, b_));
+    // -stokes_test_nullspace: verify A n = 0 for every pressure mode (used by the tests).
+    PetscBool test = PETSC_FALSE, isNull;
+    PetscCall(PetscOptionsGetBool(NULL, NULL, "-stokes_test_nullspace", &test, NULL));
+    if (test) {
+      PetscCall(MatNullSpaceTest(nullspace_, A_, &isNull));
+      PetscCheck(isNull, mesh_->comm(), PETSC_ERR_PLIB, "the pressure null space is not in the kernel of the Stokes matrix");
+      PetscCall(PetscPrintf(mesh_->comm(), "pressure null space verified\n"));
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+// Defaults of the split solvers, entered only where the user gave nothing (so every piece stays
+// overridable) and only once the outer PC is known to be a fieldsplit, so that a user who picks
+// another PC is not warned about unused options.
+static PetscErrorCode insertSplitDefaults() {
+  PetscFunctionBeginUser;
+  static const char *defaults[][2] = {
+      {"-stokes_fieldsplit_u_ksp_type", "preonly"},
+      {"-stokes_fieldsplit_u_pc_type", "hypre"},
+      {"-stokes_fieldsplit_p_ksp_type", "preonly"},
+      {"-stokes_fieldsplit_p_pc_type", "jacobi"},
+  };
+  for (const auto &d : defaults) {
+    PetscBool set;
+    PetscCall(PetscOptionsHasName(NULL, NULL, d[0], &set));
+    if (!set) PetscCall(PetscOptionsSetValue(NULL, d[0], d[1]));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::configureSolver() {
+  PetscFunctionBeginUser;
+  PetscCall(KSPCreate(mesh_->comm(), &ksp_));
+  PetscCall(KSPSetOptionsPrefix(ksp_, "stokes_"));
+  PetscCall(KSPSetOperators(ksp_, A_, A_));
+  // Outer defaults set in code; KSPSetFromOptions below overrides any of them.
+  PetscCall(KSPSetType(ksp_, KSPFGMRES));
+  PetscCall(KSPSetTolerances(ksp_, 1e-8, PETSC_DEFAULT, PETSC_DEFAULT, 500));
+  PC pc;
+  PetscCall(KSPGetPC(ksp_, &pc));
+  PetscCall(PCSetType(pc, PCFIELDSPLIT));
+  PetscCall(PCFieldSplitSetType(pc, PC_COMPOSITE_SCHUR));
+  PetscCall(PCFieldSplitSetSchurFactType(pc, PC_FIELDSPLIT_SCHUR_FACT_UPPER));
+  PetscCall(PCFieldSplitSetIS(pc, "u", mesh_->velocityIS()));
+  PetscCall(PCFieldSplitSetIS(pc, "p", mesh_->pressureIS()));
+  PetscCall(KSPSetFromOptions(ksp_));
+  PetscBool isFieldsplit;
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCFIELDSPLIT, &isFieldsplit));
+  if (isFieldsplit) {
+    PetscCall(insertSplitDefaults());
+    // The user Schur preconditioner only takes effect when set after the Schur type is known
+    // (doc/design.md); it is skipped when the user chose another one.
+    PetscBool userPre;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-stokes_pc_fieldsplit_schur_precondition", &userPre));
+    if (!userPre) PetscCall(PCFieldSplitSetSchurPre(pc, PC_FIELDSPLIT_SCHUR_PRE_USER, Sp_));
+  }
+  solverConfigured_ = true;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::solve(SolveReport *report) {
+  PetscFunctionBeginUser;
+  if (!solverConfigured_) PetscCall(configureSolver());
+  PetscCall(KSPSolve(ksp_, b_, x_));
+  PetscCall(KSPGetIterationNumber(ksp_, &report->iterations));
+  PetscCall(KSPGetResidualNorm(ksp_, &report->residual));
+  PetscCall(KSPGetConvergedReason(ksp_, &report->reason));
+  PetscCheck(report->reason > 0, mesh_->comm(), PETSC_ERR_NOT_CONVERGED,
+             "Stokes solve did not converge: %s after %" PetscInt_FMT " iterations (residual %g)",
+             KSPConvergedReasons[report->reason], report->iterations, (double)report->residual);
+  if (nullspace_) {
+    PetscCall(MatNullSpaceRemove(nullspace_, x_));
+    PetscCall(removePressureMean(x_));
+  }
+  PetscFunctionReturn(0);
+}
+
+// Shifts the pressure to zero area-weighted mean: the reported pressure is unique.
+PetscErrorCode StokesSystem::removePressureMean(Vec x) const {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  Vec u, p;
+  PetscCall(DMCompositeGetAccess(m.pack(), x, &u, &p));
+  PetscScalar *pa;
+  PetscCall(VecGetArray(p, &pa));
+  const ElementType &el = m.element();
+  const int np = el.pressureDofsPerElement();
+  double local[2] = {0, 0}, global[2];
+  PetscInt nodes[kMaxElementNodes];
+  double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
+  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
+    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
+      m.elementNodes(ei, ej, nodes);
+      for (int a = 0; a < el.nodesPerElement(); ++a)
+        for (int d = 0; d < 2; ++d) X[a][d] = m.nodeCoordinates(nodes[a])[d];
+      for (const ReferencePoint &q : el.errorRule()) {
+        ElementGeometry g;
+        mapPoint(el, X, q.xi, g);
+        el.pressureBasis(q.xi, Np);
+        double ph = 0;
+        for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[m.cellLocalIndex(ei, ej) * np + k]);
+        local[0] += q.weight * g.detJ * ph;
+        local[1] += q.weight * g.detJ;
+      }
+    }
+  PetscCall(MPIU_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, m.comm()));
+  // Constant pressure: shift the coefficient of the constant basis function only.
+  const double mean = global[0] / global[1];
+  for (PetscInt e = 0; e < m.ownedElements(); ++e) pa[e * np] -= mean;
+  PetscCall(VecRestoreArray(p, &pa));
+  PetscCall(DMCompositeRestoreAccess(m.pack(), x, &u, &p));
+  PetscFunctionReturn(0);
+}
+
+void StokesSystem::evaluate(const PetscScalar *localVelocity, const PetscScalar *cellPressure,
+                            PetscInt ei, PetscInt ej, const double xi[2], double x[2], double u[2],
+                            double *p, double *detJ) const {
+  const Mesh &m = *mesh_;
+  const ElementType &el = m.element();
+  PetscInt nodes[kMaxElementNodes];
+  double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
+  m.elementNodes(ei, ej, nodes);
+  for (int a = 0; a < el.nodesPerElement(); ++a)
+    for (int d = 0; d < 2; ++d) X[a][d] = m.nodeCoordinates(nodes[a])[d];
+  ElementGeometry g;
+  mapPoint(el, X, xi, g);
+  x[0] = g.x[0];
+  x[1] = g.x[1];
+  if (detJ) *detJ = g.detJ;
+  u[0] = u[1] = 0;
+  const PetscInt dofs = m.nodalDofs();
+  for (int a = 0; a < el.nodesPerElement(); ++a)
+    for (int d = 0; d < 2; ++d) u[d] += g.N[a] * PetscRealPart(localVelocity[dofs * nodes[a] + d]);
+  el.pressureBasis(xi, Np);
+  const int np = el.pressureDofsPerElement();
+  *p = 0;
+  for (int k = 0; k < np; ++k) *p += Np[k] * PetscRealPart(cellPressure[m.cellLocalIndex(ei, ej) * np + k]);
+}
+
+PetscErrorCode StokesSystem::errorNorms(const ExactFn &exact, PetscReal *uL2, PetscReal *pL2) const {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  Vec u, p, uLocal;
+  PetscCall(DMCompositeGetAccess(m.pack(), x_, &u, &p));
+  PetscCall(DMGetLocalVector(m.nodal(), &uLocal));
+  PetscCall(DMGlobalToLocal(m.nodal(), u, INSERT_VALUES, uLocal));
+  const PetscScalar *ua, *pa;
+  PetscCall(VecGetArrayRead(uLocal, &ua));
+  PetscCall(VecGetArrayRead(p, &pa));
+  // Visits every error-rule point of the owned elements with (weight, u_h, p_h, u, p).
+  auto integrate = [&](auto &&accumulate) {
+    for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
+      for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei)
+        for (const ReferencePoint &q : m.element().errorRule()) {
+          double x[2], uh[2], ph, ue[2], pe, detJ;
+          evaluate(ua, pa, ei, ej, q.xi, x, uh, &ph, &detJ);
+          exact(x, ue, &pe);
+          accumulate(q.weight * detJ, uh, ph, ue, pe);
+        }
+  };
+  // Closed box: both pressures are compared with their means removed.
+  double sums[3] = {0, 0, 0}, gsums[3];
+  integrate([&](double w, const double *, double ph, const double *, double pe) {
+    sums[0] += w * ph;
+    sums[1] += w * pe;
+    sums[2] += w;
+  });
+  PetscCall(MPIU_Allreduce(sums, gsums, 3, MPI_DOUBLE, MPI_SUM, m.comm()));
+  const bool shift = bc_.closed();
+  const double meanH = shift ? gsums[0] / gsums[2] : 0, meanE = shift ? gsums[1] / gsums[2] : 0;
+  double err[2] = {0, 0}, gerr[2];
+  integrate([&](double w, const double *uh, double ph, const double *ue, double pe) {
+    err[0] += w * ((uh[0] - ue[0]) * (uh[0] - ue[0]) + (uh[1] - ue[1]) * (uh[1] - ue[1]));
+    err[1] += w * ((ph - meanH) - (pe - meanE)) * ((ph - meanH) - (pe - meanE));
+  });
+  PetscCall(MPIU_Allreduce(err, gerr, 2, MPI_DOUBLE, MPI_SUM, m.comm()));
+  *uL2 = std::sqrt(gerr[0]);
+  *pL2 = std::sqrt(gerr[1]);
+  PetscCall(VecRestoreArrayRead(uLocal, &ua));
+  PetscCall(VecRestoreArrayRead(p, &pa));
+  PetscCall(DMRestoreLocalVector(m.nodal(), &uLocal));
+  PetscCall(DMCompositeRestoreAccess(m.pack(), x_, &u, &p));
+  PetscFunctionReturn(0);
+}
+
+} // namespace lamina

@@ -1,0 +1,44 @@
+"""Bad input gives one clear error line naming the problem, a non-zero exit and no output."""
+import os
+import shutil
+import subprocess
+
+from lamina_test import command, ENV, check, finish
+
+
+def lamina_lines(stderr):
+    """stderr without Open MPI's own banner (a block between dashed lines on a non-zero exit)."""
+    kept, in_banner = [], False
+    for line in stderr.splitlines():
+        if line.startswith("-----"):
+            in_banner = not in_banner
+            continue
+        if not in_banner and line.strip():
+            kept.append(line)
+    return kept
+
+
+cases = [
+    (["-scene", "solcx", "-mx", "0"], "-mx"),
+    (["-scene", "nope"], "-scene"),
+    (["-scene", "solcx", "-solcx_eta0", "-1"], "-solcx_eta0"),
+    (["-scene", "sinker", "-sinker_eta1", "nan"], "-sinker_eta1"),
+    (["-scene", "mms", "-my", "-3"], "-my"),
+    (["-scene", "solcx", "-options_file", "does/not/exist.opts"], "-options_file"),
+    (["-scene", "solcx", "-x1", "-1"], "-x1"),
+]
+for ranks in (1, 2):
+    for args, option in cases:
+        out = "bad_out"
+        shutil.rmtree(out, ignore_errors=True)
+        full = args + ["-output_dir", out, "-summary", "bad_summary.json"]
+        if os.path.exists("bad_summary.json"):
+            os.remove("bad_summary.json")
+        proc = subprocess.run(command(full, ranks), env=ENV, capture_output=True, text=True)
+        lines = lamina_lines(proc.stderr)
+        name = " ".join(args)
+        check(proc.returncode != 0, f"[{ranks}] {name}: non-zero exit ({proc.returncode})")
+        check(len(lines) == 1 and option in lines[0] and lines[0].startswith("lamina: error:"),
+              f"[{ranks}] {name}: one error line naming {option}: {lines}")
+        check(not os.path.exists(out) and not os.path.exists("bad_summary.json"), f"[{ranks}] {name}: no output left")
+finish()

@@ -1,0 +1,56 @@
+"""Helpers for Lamina's MPI verification tests: run the binary, read its JSON summary."""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+LAMINA = os.environ.get("LAMINA", "build/lamina")
+SOURCE = os.environ.get("LAMINA_SOURCE", ".")
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+           OMPI_MCA_rmaps_base_oversubscribe="1")
+
+
+def command(args, ranks=1):
+    return ["mpiexec", "-n", str(ranks), LAMINA] + [str(a) for a in args]
+
+
+def run(args, ranks=1, check=True):
+    """Runs lamina with a fresh summary file and returns the parsed summary."""
+    with tempfile.TemporaryDirectory() as tmp:
+        summary = os.path.join(tmp, "summary.json")
+        full = list(args) + ["-summary", summary]
+        if "-output_dir" not in full:
+            full += ["-output_every", "0"]
+        proc = subprocess.run(command(full, ranks), env=ENV, capture_output=True, text=True)
+        if check and proc.returncode != 0:
+            sys.stderr.write(proc.stdout + proc.stderr)
+            raise RuntimeError("lamina failed: " + " ".join(command(full, ranks)))
+        with open(summary) as f:
+            return json.load(f)
+
+
+def slope(hs, errors):
+    """Least-squares slope of log(error) against log(h) over all points."""
+    xs = [math.log(h) for h in hs]
+    ys = [math.log(e) for e in errors]
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+
+
+failures = []
+
+
+def check(condition, message):
+    print(("ok   " if condition else "FAIL ") + message)
+    if not condition:
+        failures.append(message)
+
+
+def finish():
+    if failures:
+        print(f"{len(failures)} check(s) failed")
+        sys.exit(1)
+    print("all checks passed")

@@ -1,0 +1,37 @@
+"""ParaView 5.11 (pvbatch) opens the XDMF of a 2-rank run and sees the mesh as a structured grid
+in the x-y plane with a 2-component nodal velocity and a cell pressure that match the HDF5 data."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+from lamina_test import command, ENV, SOURCE, check, finish
+
+if not shutil.which("pvbatch"):
+    print("pvbatch not found: skipped")
+    sys.exit(77)
+out = "pv_out"
+shutil.rmtree(out, ignore_errors=True)
+subprocess.run(command(["-scene", "solcx", "-mx", 24, "-my", 16, "-output_dir", out], 2), env=ENV, check=True,
+               capture_output=True)
+proc = subprocess.run(["pvbatch", os.path.join(SOURCE, "scripts", "paraview_check.py"), f"{out}/solcx.xdmf"],
+                      capture_output=True, text=True, timeout=300)
+lines = [l for l in proc.stdout.splitlines() if l.startswith("PARAVIEW_REPORT ")]
+check(len(lines) == 1, "pvbatch produced a report")
+if lines:
+    report = json.loads(lines[0][len("PARAVIEW_REPORT "):])
+    block = report["blocks"][0]
+    with h5py.File(f"{out}/solcx_00000.h5") as h5:
+        vel, p = h5["/fields/velocity"][...], h5["/fields/pressure"][...]
+    check(block["points"] == 25 * 17 and block["cells"] == 24 * 16, f"points {block['points']}, cells {block['cells']}")
+    check(np.allclose(block["bounds"], [0, 1, 0, 1, 0, 0]), f"bounds in the x-y plane: {block['bounds']}")
+    v = block["point_arrays"].get("velocity", {})
+    check(v.get("components") == 2, "velocity: nodal, 2 components")
+    check(abs(v.get("range", [0, 0])[1] - np.sqrt((vel ** 2).sum(axis=2)).max()) < 1e-12, "velocity magnitude range matches HDF5")
+    pr = block["cell_arrays"].get("pressure", {})
+    check(np.allclose(pr.get("range", [0, 0]), [p.min(), p.max()], rtol=1e-12), "cell pressure range matches HDF5")
+finish()
