@@ -28,3 +28,7 @@ target_link_libraries(lamina PRIVATE -Wl,--whole-archive lamina_lib -Wl,--no-who
 
 enable_testing()
 add_subdirectory(tests)
+
+# Benchmark reference program (scripts/bench/solcx_vs_ex43.py); not installed, not part of lamina.
+add_executable(lamina_bench_vector_laplacian src/apps/bench_vector_laplacian.cpp)
+target_link_libraries(lamina_bench_vector_laplacian PRIVATE PkgConfig::PETSC MPI::MPI_CXX)

@@ -18,10 +18,13 @@ const char kHelp[] =
     "Lamina: particle-in-cell finite elements for folding of layered rock.\n"
     "Usage: lamina -scene NAME [-options_file F] [options]; -help lists every option.\n";
 
-// Bad input is reported by main as one line; every other error keeps PETSc's traceback.
+// Errors the user can act on (bad input, a solve that did not converge) are reported by main as
+// one line; every other error keeps PETSc's traceback.
+bool isUserFacing(PetscErrorCode n) { return n == kInputError || n == PETSC_ERR_NOT_CONVERGED; }
+
 PetscErrorCode errorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n,
                             PetscErrorType p, const char *mess, void *ctx) {
-  if (n == kInputError) return n;
+  if (isUserFacing(n)) return n;
   return PetscTraceBackErrorHandler(comm, line, fun, file, n, p, mess, ctx);
 }
 
@@ -199,7 +202,7 @@ int runApplication(int argc, char **argv) {
   }
   PetscPushErrorHandler(errorHandler, NULL);
   PetscErrorCode ierr = run(PETSC_COMM_WORLD);
-  if (ierr == kInputError) {
+  if (isUserFacing(ierr)) {
     const char *text;
     char *specific = nullptr;
     PetscErrorMessage(ierr, &text, &specific);

@@ -1,5 +1,6 @@
 #include "lamina/stokes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -302,19 +303,35 @@ PetscErrorCode StokesSystem::assemble(const CoefficientFn &coefficient) {
 
 // Defaults of the split solvers, entered only where the user gave nothing (so every piece stays
 // overridable) and only once the outer PC is known to be a fieldsplit, so that a user who picks
-// another PC is not warned about unused options.
+// another PC is not warned about unused options. The BoomerAMG settings (HMIS coarsening,
+// ext+i interpolation, P_max 4, one level of aggressive coarsening with 2 paths) halve the
+// solve time against PETSc's defaults on solcx and sinker (doc/performance.md).
+static PetscErrorCode setIfUnset(const char *name, const char *value) {
+  PetscBool set;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsHasName(NULL, NULL, name, &set));
+  if (!set) PetscCall(PetscOptionsSetValue(NULL, name, value));
+  PetscFunctionReturn(0);
+}
+
 static PetscErrorCode insertSplitDefaults() {
   PetscFunctionBeginUser;
-  static const char *defaults[][2] = {
-      {"-stokes_fieldsplit_u_ksp_type", "preonly"},
-      {"-stokes_fieldsplit_u_pc_type", "hypre"},
-      {"-stokes_fieldsplit_p_ksp_type", "preonly"},
-      {"-stokes_fieldsplit_p_pc_type", "jacobi"},
-  };
-  for (const auto &d : defaults) {
-    PetscBool set;
-    PetscCall(PetscOptionsHasName(NULL, NULL, d[0], &set));
-    if (!set) PetscCall(PetscOptionsSetValue(NULL, d[0], d[1]));
+  PetscCall(setIfUnset("-stokes_fieldsplit_u_ksp_type", "preonly"));
+  PetscCall(setIfUnset("-stokes_fieldsplit_u_pc_type", "hypre"));
+  PetscCall(setIfUnset("-stokes_fieldsplit_p_ksp_type", "preonly"));
+  PetscCall(setIfUnset("-stokes_fieldsplit_p_pc_type", "jacobi"));
+  char pcType[64] = "", hypreType[64] = "boomeramg";
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-stokes_fieldsplit_u_pc_type", pcType, sizeof pcType, NULL));
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-stokes_fieldsplit_u_pc_hypre_type", hypreType, sizeof hypreType, NULL));
+  if (std::strcmp(pcType, "hypre") == 0 && std::strcmp(hypreType, "boomeramg") == 0) {
+    static const char *amg[][2] = {
+        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_coarsen_type", "HMIS"},
+        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_interp_type", "ext+i"},
+        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_P_max", "4"},
+        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_nl", "1"},
+        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_num_paths", "2"},
+    };
+    for (const auto &d : amg) PetscCall(setIfUnset(d[0], d[1]));
   }
   PetscFunctionReturn(0);
 }
@@ -352,6 +369,7 @@ PetscErrorCode StokesSystem::configureSolver() {
 PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscFunctionBeginUser;
   if (!solverConfigured_) PetscCall(configureSolver());
+  PetscCall(KSPSetUp(ksp_));  // separately, so -log_view splits set-up from iterations
   PetscCall(KSPSolve(ksp_, b_, x_));
   PetscCall(KSPGetIterationNumber(ksp_, &report->iterations));
   PetscCall(KSPGetResidualNorm(ksp_, &report->residual));
@@ -449,22 +467,18 @@ PetscErrorCode StokesSystem::errorNorms(const ExactFn &exact, PetscReal *uL2, Pe
           accumulate(q.weight * detJ, uh, ph, ue, pe);
         }
   };
-  // Closed box: both pressures are compared with their means removed.
-  double sums[3] = {0, 0, 0}, gsums[3];
-  integrate([&](double w, const double *, double ph, const double *, double pe) {
-    sums[0] += w * ph;
-    sums[1] += w * pe;
-    sums[2] += w;
-  });
-  PetscCall(MPIU_Allreduce(sums, gsums, 3, MPI_DOUBLE, MPI_SUM, m.comm()));
-  const bool shift = bc_.closed();
-  const double meanH = shift ? gsums[0] / gsums[2] : 0, meanE = shift ? gsums[1] / gsums[2] : 0;
-  double err[2] = {0, 0}, gerr[2];
+  // One pass: with d = p_h - p, the error with both means removed (closed box) is
+  // int d^2 - (int d)^2 / area.
+  double sums[4] = {0, 0, 0, 0}, g[4];  // u error^2, d, d^2, area
   integrate([&](double w, const double *uh, double ph, const double *ue, double pe) {
-    err[0] += w * ((uh[0] - ue[0]) * (uh[0] - ue[0]) + (uh[1] - ue[1]) * (uh[1] - ue[1]));
-    err[1] += w * ((ph - meanH) - (pe - meanE)) * ((ph - meanH) - (pe - meanE));
+    const double d = ph - pe;
+    sums[0] += w * ((uh[0] - ue[0]) * (uh[0] - ue[0]) + (uh[1] - ue[1]) * (uh[1] - ue[1]));
+    sums[1] += w * d;
+    sums[2] += w * d * d;
+    sums[3] += w;
   });
-  PetscCall(MPIU_Allreduce(err, gerr, 2, MPI_DOUBLE, MPI_SUM, m.comm()));
+  PetscCall(MPIU_Allreduce(sums, g, 4, MPI_DOUBLE, MPI_SUM, m.comm()));
+  const double gerr[2] = {g[0], bc_.closed() ? std::max(g[2] - g[1] * g[1] / g[3], 0.0) : g[2]};
   *uL2 = std::sqrt(gerr[0]);
   *pL2 = std::sqrt(gerr[1]);
   PetscCall(VecRestoreArrayRead(uLocal, &ua));

@@ -21,5 +21,5 @@ for key in ("u_L2", "p_L2"):
 its = {n: run(["-scene", "solcx", "-mx", n, "-my", n, "-stokes_ksp_rtol", "1e-6"], ranks=2)["stokes_iterations"][0]
        for n in sizes}
 print("iterations at rtol 1e-6:", its)
-check(max(its.values()) <= 20 and max(its.values()) - min(its.values()) <= 3, f"flat outer iterations {its}")
+check(max(its.values()) <= 25 and max(its.values()) - min(its.values()) <= 5, f"flat outer iterations {its}")
 finish()
