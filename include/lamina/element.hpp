@@ -26,7 +26,7 @@ public:
   virtual void pressureBasis(const double xi[2], double Np[]) const = 0;
   // Rule used for assembly when coefficients come from functions.
   virtual const std::vector<ReferencePoint> &assemblyRule() const = 0;
-  // A rule exact well beyond the element's order, for error norms.
+  // A rule exact beyond the squared error of the element (degree 5 for Q1), for error norms.
   virtual const std::vector<ReferencePoint> &errorRule() const = 0;
 };
 

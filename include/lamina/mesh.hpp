@@ -64,6 +64,11 @@ public:
     return (ei - ex0_) + (ej - ey0_) * (ex1_ - ex0_);
   }
 
+  // Nonzeros per owned row of the coupled (nodal + cell) matrix, split into the diagonal and
+  // off-diagonal blocks, in the composite's local row order: computed from the grid
+  // connectivity (every nodal dof couples to all dofs of the elements around its node).
+  void preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *offdiag) const;
+
 private:
   PetscErrorCode refreshCoordinates();
 
@@ -76,6 +81,7 @@ private:
   PetscInt globalSize_ = 0;
   PetscInt ex0_ = 0, ex1_ = 0, ey0_ = 0, ey1_ = 0;
   PetscInt gxs_ = 0, gys_ = 0, gnx_ = 0, gny_ = 0;
+  PetscInt xs_ = 0, ys_ = 0, nxOwned_ = 0, nyOwned_ = 0;  // owned node range
   std::vector<double> coords_;         // ghosted-local node coordinates
   std::vector<PetscInt> nodalGlobal_;  // ghosted-local nodal dof -> composite global
   std::vector<PetscInt> cellGlobal_;   // owned cell dof -> composite global

@@ -68,7 +68,7 @@ public:
 private:
   PetscErrorCode markDirichlet();
   PetscErrorCode createPressureNullSpace();
-  PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const CoefficientFn *coefficient);
+  PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const CoefficientFn &coefficient);
   PetscErrorCode configureSolver();
   PetscErrorCode removePressureMean(Vec x) const;
 

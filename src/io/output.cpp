@@ -6,6 +6,7 @@
 #include <sstream>
 #include <sys/stat.h>
 
+#include "lamina/log.hpp"
 #include "lamina/summary.hpp"
 
 namespace lamina {
@@ -58,6 +59,7 @@ PetscErrorCode OutputWriter::write(const StokesSystem &stokes, PetscInt step, Pe
   const std::string path = directory_ + "/" + name, tmp = path + ".tmp";
 
   // Written under a temporary name and renamed when closed: a crash leaves no complete-looking file.
+  PetscCall(PetscLogEventBegin(logEvents().output, 0, 0, 0, 0));
   PetscViewer viewer;
   PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &viewer));
   PetscCall(PetscViewerHDF5PushGroup(viewer, "/mesh"));
@@ -87,6 +89,7 @@ PetscErrorCode OutputWriter::write(const StokesSystem &stokes, PetscInt step, Pe
   files_.push_back(name);
   times_.push_back(time);
   PetscCall(writeXdmf(mesh));
+  PetscCall(PetscLogEventEnd(logEvents().output, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

@@ -49,11 +49,11 @@ public:
   }
   void pressureBasis(const double[2], double Np[]) const override { Np[0] = 1.0; }
   const std::vector<ReferencePoint> &assemblyRule() const override { return gauss2_; }
-  const std::vector<ReferencePoint> &errorRule() const override { return gauss5_; }
+  const std::vector<ReferencePoint> &errorRule() const override { return gauss3_; }
 
 private:
   std::vector<ReferencePoint> gauss2_ = gaussRule(2);
-  std::vector<ReferencePoint> gauss5_ = gaussRule(5);
+  std::vector<ReferencePoint> gauss3_ = gaussRule(3);
 };
 
 } // namespace

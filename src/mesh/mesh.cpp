@@ -85,6 +85,7 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   ex1_ = ex0_ + nex;
   ey1_ = ey0_ + ney;
   PetscCall(DMDAGetGhostCorners(nodal_, &gxs_, &gys_, NULL, &gnx_, &gny_, NULL));
+  PetscCall(DMDAGetCorners(nodal_, &xs_, &ys_, NULL, &nxOwned_, &nyOwned_, NULL));
 
   ISLocalToGlobalMapping *ltog;
   PetscCall(DMCompositeGetISLocalToGlobalMappings(pack_, &ltog));
@@ -122,6 +123,55 @@ PetscErrorCode Mesh::refreshCoordinates() {
   coords_.assign(a, a + n);
   PetscCall(VecRestoreArrayRead(local, &a));
   PetscFunctionReturn(0);
+}
+
+namespace {
+
+// Along one axis: the elements touching node i, the nodes of those elements, and how many of
+// each lie in this rank's owned ranges.
+struct AxisCoupling {
+  PetscInt nodes, ownedNodes, elements, ownedElements;
+};
+
+AxisCoupling couple(PetscInt i, PetscInt p, PetscInt m, PetscInt n0, PetscInt n1, PetscInt e0, PetscInt e1) {
+  // Element e spans nodes [p e, p e + p], so node i touches e = ceil(i/p) - 1 ... floor(i/p).
+  const PetscInt lo = std::max<PetscInt>(0, (i + p - 1) / p - 1), hi = std::min<PetscInt>(m - 1, i / p);
+  auto overlap = [](PetscInt a0, PetscInt a1, PetscInt b0, PetscInt b1) {
+    return std::max<PetscInt>(0, std::min(a1, b1) - std::max(a0, b0));
+  };
+  const PetscInt nLo = p * lo, nHi = p * hi + p + 1;  // [nLo, nHi)
+  return {nHi - nLo, overlap(nLo, nHi, n0, n1), hi - lo + 1, overlap(lo, hi + 1, e0, e1)};
+}
+
+} // namespace
+
+void Mesh::preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *offdiag) const {
+  const PetscInt p = element_->order(), np = element_->pressureDofsPerElement(), dofs = nodalDofs_;
+  diag->clear();
+  offdiag->clear();
+  for (PetscInt j = ys_; j < ys_ + nyOwned_; ++j)
+    for (PetscInt i = xs_; i < xs_ + nxOwned_; ++i) {
+      const AxisCoupling cx = couple(i, p, mx_, xs_, xs_ + nxOwned_, ex0_, ex1_);
+      const AxisCoupling cy = couple(j, p, my_, ys_, ys_ + nyOwned_, ey0_, ey1_);
+      const PetscInt total = cx.nodes * cy.nodes * dofs + cx.elements * cy.elements * np;
+      const PetscInt owned = cx.ownedNodes * cy.ownedNodes * dofs + cx.ownedElements * cy.ownedElements * np;
+      for (PetscInt c = 0; c < dofs; ++c) {
+        diag->push_back(owned);
+        offdiag->push_back(total - owned);
+      }
+    }
+  auto ownedNodesOf = [](PetscInt e, PetscInt p, PetscInt n0, PetscInt n1) {
+    return std::max<PetscInt>(0, std::min(p * e + p + 1, n1) - std::max(p * e, n0));
+  };
+  for (PetscInt ej = ey0_; ej < ey1_; ++ej)
+    for (PetscInt ei = ex0_; ei < ex1_; ++ei) {
+      const PetscInt nodes = (p + 1) * (p + 1);
+      const PetscInt owned = ownedNodesOf(ei, p, xs_, xs_ + nxOwned_) * ownedNodesOf(ej, p, ys_, ys_ + nyOwned_);
+      for (PetscInt k = 0; k < np; ++k) {
+        diag->push_back(owned * dofs + np);
+        offdiag->push_back((nodes - owned) * dofs);
+      }
+    }
 }
 
 void Mesh::elementNodes(PetscInt ei, PetscInt ej, PetscInt nodes[]) const {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "lamina/log.hpp"
 #include "lamina/options.hpp"
 
 namespace lamina {
@@ -73,21 +74,18 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   PetscInt nLocal;
   PetscCall(VecGetLocalSize(x_, &nLocal));
 
-  // Preallocate from the element connectivity: one pattern-only pass through the same loop.
-  Mat pre;
-  PetscCall(MatCreate(mesh.comm(), &pre));
-  PetscCall(MatSetSizes(pre, nLocal, nLocal, PETSC_DETERMINE, PETSC_DETERMINE));
-  PetscCall(MatSetType(pre, MATPREALLOCATOR));
-  PetscCall(MatSetUp(pre));
-  PetscCall(assemblyLoop(pre, NULL, NULL, NULL));
-  PetscCall(MatAssemblyBegin(pre, MAT_FINAL_ASSEMBLY));
-  PetscCall(MatAssemblyEnd(pre, MAT_FINAL_ASSEMBLY));
+  // Preallocated exactly from the grid connectivity; a missed entry is an error, not a malloc.
+  PetscCall(PetscLogEventBegin(logEvents().preallocate, 0, 0, 0, 0));
+  std::vector<PetscInt> dnz, onz;
+  mesh.preallocation(&dnz, &onz);
+  PetscCheck((PetscInt)dnz.size() == nLocal, mesh.comm(), PETSC_ERR_PLIB, "preallocation row count mismatch");
   PetscCall(MatCreate(mesh.comm(), &A_));
   PetscCall(MatSetSizes(A_, nLocal, nLocal, PETSC_DETERMINE, PETSC_DETERMINE));
   PetscCall(MatSetOptionsPrefix(A_, "stokes_"));
   PetscCall(MatSetType(A_, MATAIJ));
-  PetscCall(MatPreallocatorPreallocate(pre, PETSC_TRUE, A_));
-  PetscCall(MatDestroy(&pre));
+  PetscCall(MatSeqAIJSetPreallocation(A_, 0, dnz.data()));
+  PetscCall(MatMPIAIJSetPreallocation(A_, 0, dnz.data(), 0, onz.data()));
+  PetscCall(PetscLogEventEnd(logEvents().preallocate, 0, 0, 0, 0));
   PetscCall(MatSetOption(A_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
 
   // Schur-complement preconditioner: minus the viscosity-scaled pressure mass matrix.
@@ -177,16 +175,17 @@ void mapPoint(const ElementType &el, const double X[][2], const double xi[2], El
 
 } // namespace
 
-// The one assembly loop. With coefficient == nullptr it only registers the sparsity pattern.
-PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const CoefficientFn *coefficient) {
+// The one assembly loop: element kernels at the quadrature points, boundary conditions by
+// elimination, scattered into A, b and the Schur preconditioner Sp.
+PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const CoefficientFn &coefficient) {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
   const ElementType &el = m.element();
   const int nen = el.nodesPerElement(), np = el.pressureDofsPerElement();
   const int nu = 2 * nen, n = nu + np;
   const PetscInt dofs = m.nodalDofs();
-  PetscInt spStart = 0;
-  if (Sp) PetscCall(MatGetOwnershipRange(Sp, &spStart, NULL));
+  PetscInt spStart;
+  PetscCall(MatGetOwnershipRange(Sp, &spStart, NULL));
 
   PetscInt nodes[kMaxElementNodes], idx[2 * kMaxElementNodes + kMaxPressureDofs];
   double X[kMaxElementNodes][2];
@@ -207,17 +206,13 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Coefficien
       }
       for (int k = 0; k < np; ++k) idx[nu + k] = m.pressureGlobalIndex(ei, ej, k);
       std::memset(E, 0, sizeof(double) * n * n);
-      if (!coefficient) {
-        PetscCall(MatSetValues(A, n, idx, n, idx, E, ADD_VALUES));
-        continue;
-      }
       std::memset(F, 0, sizeof(double) * n);
       std::memset(S, 0, sizeof(double) * np * np);
       for (const ReferencePoint &q : rule) {
         ElementGeometry g;
         mapPoint(el, X, q.xi, g);
         Coefficient c;
-        (*coefficient)(g.x, c);
+        coefficient(g.x, c);
         el.pressureBasis(q.xi, Np);
         const double w = q.weight * g.detJ;
         // K_ab = B_a^T C B_b with B_a = [[dx, 0], [0, dy], [dy, dx]] (engineering shear).
@@ -277,16 +272,18 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Coefficien
 
 PetscErrorCode StokesSystem::assemble(const CoefficientFn &coefficient) {
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(logEvents().assemble, 0, 0, 0, 0));
   PetscCall(MatZeroEntries(A_));
   PetscCall(MatZeroEntries(Sp_));
   PetscCall(VecZeroEntries(b_));
-  PetscCall(assemblyLoop(A_, b_, Sp_, &coefficient));
+  PetscCall(assemblyLoop(A_, b_, Sp_, coefficient));
   PetscCall(MatAssemblyBegin(A_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyBegin(Sp_, MAT_FINAL_ASSEMBLY));
   PetscCall(VecAssemblyBegin(b_));
   PetscCall(MatAssemblyEnd(A_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(Sp_, MAT_FINAL_ASSEMBLY));
   PetscCall(VecAssemblyEnd(b_));
+  PetscCall(PetscLogEventEnd(logEvents().assemble, 0, 0, 0, 0));
   if (nullspace_) {
     PetscCall(MatNullSpaceRemove(nullspace_, b_));
     // -stokes_test_nullspace: verify A n = 0 for every pressure mode (used by the tests).
@@ -449,6 +446,7 @@ void StokesSystem::evaluate(const PetscScalar *localVelocity, const PetscScalar 
 PetscErrorCode StokesSystem::errorNorms(const ExactFn &exact, PetscReal *uL2, PetscReal *pL2) const {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
+  PetscCall(PetscLogEventBegin(logEvents().errorNorms, 0, 0, 0, 0));
   Vec u, p, uLocal;
   PetscCall(DMCompositeGetAccess(m.pack(), x_, &u, &p));
   PetscCall(DMGetLocalVector(m.nodal(), &uLocal));
@@ -485,6 +483,7 @@ PetscErrorCode StokesSystem::errorNorms(const ExactFn &exact, PetscReal *uL2, Pe
   PetscCall(VecRestoreArrayRead(p, &pa));
   PetscCall(DMRestoreLocalVector(m.nodal(), &uLocal));
   PetscCall(DMCompositeRestoreAccess(m.pack(), x_, &u, &p));
+  PetscCall(PetscLogEventEnd(logEvents().errorNorms, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

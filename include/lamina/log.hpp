@@ -1,0 +1,13 @@
+// PETSc log events of Lamina's own phases (shown by -log_view beside PETSc's).
+#pragma once
+#include <petscsys.h>
+
+namespace lamina {
+
+struct LogEvents {
+  PetscLogEvent preallocate, assemble, errorNorms, output;
+};
+// Registered on first use.
+const LogEvents &logEvents();
+
+} // namespace lamina
