@@ -301,7 +301,8 @@ PetscErrorCode StokesSystem::assemble(const CoefficientFn &coefficient) {
 // Defaults of the split solvers, entered only where the user gave nothing (so every piece stays
 // overridable) and only once the outer PC is known to be a fieldsplit, so that a user who picks
 // another PC is not warned about unused options. The BoomerAMG settings (HMIS coarsening,
-// ext+i interpolation, P_max 4, one level of aggressive coarsening with 2 paths) halve the
+// ext+i interpolation, P_max 4, one level of aggressive coarsening with 2 paths, strong
+// threshold 0.35) halve the
 // solve time against PETSc's defaults on solcx and sinker (doc/performance.md).
 static PetscErrorCode setIfUnset(const char *name, const char *value) {
   PetscBool set;
@@ -327,6 +328,7 @@ static PetscErrorCode insertSplitDefaults() {
         {"-stokes_fieldsplit_u_pc_hypre_boomeramg_P_max", "4"},
         {"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_nl", "1"},
         {"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_num_paths", "2"},
+        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_strong_threshold", "0.35"},
     };
     for (const auto &d : amg) PetscCall(setIfUnset(d[0], d[1]));
   }

@@ -41,4 +41,9 @@ for ranks in (1, 2):
         check(len(lines) == 1 and option in lines[0] and lines[0].startswith("lamina: error:"),
               f"[{ranks}] {name}: one error line naming {option}: {lines}")
         check(not os.path.exists(out) and not os.path.exists("bad_summary.json"), f"[{ranks}] {name}: no output left")
+# -help lists the options of every scene, the mesh and the solver, with defaults.
+proc = subprocess.run(command(["-help", "-output_every", "0", "-mx", "4", "-my", "4"], 1), env=ENV, capture_output=True, text=True)
+for opt in ("-scene", "-mx <now 4", "-output_dir", "-summary", "-mms_eta_ratio", "-solcx_eta1 <1e+06", "-sinker_eta1",
+            "-stokes_ksp_type", "-stokes_fieldsplit_u_pc_hypre_boomeramg"):
+    check(opt in proc.stdout, f"-help lists {opt}")
 finish()

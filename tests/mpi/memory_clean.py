@@ -1,0 +1,48 @@
+"""No leaks: -malloc_debug -malloc_dump reports nothing left allocated by PETSc at exit, on 1 and
+2 ranks, and valgrind memcheck finds no invalid accesses and no definitely-lost blocks in
+Lamina's code on a small run (PETSc/MPI/HDF5 internals are outside Lamina's control)."""
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+from lamina_test import LAMINA, command, ENV, check, finish
+
+small = ["-scene", "mms", "-mx", 6, "-my", 5, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
+for ranks in (1, 2):
+    shutil.rmtree("mem_out", ignore_errors=True)
+    proc = subprocess.run(command(small + ["-malloc_debug", "-malloc_dump"], ranks), env=ENV, capture_output=True,
+                          text=True)
+    leaked = [l for l in (proc.stdout + proc.stderr).splitlines() if "[ 0]" in l or "PetscMalloc" in l or "leak" in l.lower()]
+    check(proc.returncode == 0 and not leaked, f"[{ranks}] -malloc_dump clean ({leaked[:3]})")
+if not shutil.which("valgrind"):
+    print("valgrind not found: skipped")
+    finish()
+    sys.exit(0)
+shutil.rmtree("mem_out", ignore_errors=True)
+log = os.path.abspath("valgrind.log")
+proc = subprocess.run(["valgrind", "--leak-check=full", "--show-leak-kinds=definite", f"--log-file={log}", LAMINA]
+                      + [str(a) for a in small], env=ENV, capture_output=True, text=True)
+text = open(log).read()
+check(proc.returncode == 0, "lamina under valgrind exits 0")
+# Every error record whose stack passes through Lamina's own code (namespace lamina::).
+blocks, current = [], []
+for line in text.splitlines():
+    body = re.sub(r"^==\d+== ", "", line)
+    if body.strip() == "":
+        if current:
+            blocks.append(current)
+        current = []
+    else:
+        current.append(body)
+if current:
+    blocks.append(current)
+# Allocations made inside MPI_Init/Finalize and PetscInitialize belong to those libraries.
+library_init = ("PMPI_Init", "ompi_mpi_init", "ompi_mpi_finalize", "PetscInitialize", "orte_init")
+ours = [b for b in blocks if any("lamina::" in l for l in b) and not any(k in l for l in b for k in library_init)
+        and (b[0].startswith("Invalid") or "uninitialised" in b[0] or "definitely lost" in b[0])]
+for b in ours[:3]:
+    print("\n".join(b[:12]))
+check(not ours, f"valgrind: no invalid access, uninitialised use or definite leak in lamina:: code ({len(ours)} found)")
+finish()
