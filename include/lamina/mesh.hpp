@@ -23,9 +23,9 @@ public:
   Mesh &operator=(const Mesh &) = delete;
   ~Mesh();
 
-  // nodalDofs: 2 (velocity) or 3 (velocity + rotation).
+  // nodalDofs: 2 (velocity) or 3 (velocity + rotation). periodicX wraps the mesh in x.
   PetscErrorCode create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
-                        const Box &box, PetscInt nodalDofs);
+                        const Box &box, PetscInt nodalDofs, bool periodicX = false);
 
   const ElementType &element() const { return *element_; }
   MPI_Comm comm() const { return comm_; }
@@ -39,6 +39,10 @@ public:
   IS velocityIS() const { return isNodal_; }
   IS pressureIS() const { return isPressure_; }
   PetscInt globalSize() const { return globalSize_; }
+  bool periodicX() const { return periodicX_; }
+  // Nodes per direction of the global grid (periodic x: the last column is the first).
+  PetscInt nodesX() const { return element_->order() * mx_ + (periodicX_ ? 0 : 1); }
+  PetscInt nodesY() const { return element_->order() * my_ + 1; }
 
   // Owned element range [ex0, ex1) x [ey0, ey1).
   PetscInt ex0() const { return ex0_; }
@@ -47,8 +51,31 @@ public:
   PetscInt ey1() const { return ey1_; }
   PetscInt ownedElements() const { return (ex1_ - ex0_) * (ey1_ - ey0_); }
 
-  // Ghosted-local node indices of element (ei, ej), in the element type's node order.
+  // Ghosted-local node indices of element (ei, ej), in the element type's node order. With
+  // periodic x, ei may lie one period outside [0, mx) to name the copy in this rank's halo.
   void elementNodes(PetscInt ei, PetscInt ej, PetscInt nodes[]) const;
+  // True when every node of element (ei, ej) (unwrapped index) is in the ghosted local range:
+  // values there can be interpolated on this rank.
+  bool elementInHalo(PetscInt ei, PetscInt ej) const;
+
+  // Point location on the tensor-product grid (binary search, any spacing). Returns false for a
+  // point outside the box in a non-periodic direction. x is wrapped into [x0, x1) when periodic.
+  bool locate(double x[2], PetscInt *ei, PetscInt *ej, double xi[2]) const;
+  // The element index (possibly one period shifted) under which element ei is in this rank's
+  // halo, or the index itself when it is not.
+  PetscInt haloElementX(PetscInt ei) const;
+  // Rank owning element (ei, ej) (ei in [0, mx)).
+  PetscMPIInt elementOwner(PetscInt ei, PetscInt ej) const {
+    return (PetscMPIInt)(cellRankX_[ei] + cellRankY_[ej] * ranksX_);
+  }
+  bool ownsElement(PetscInt ei, PetscInt ej) const {
+    return ei >= ex0_ && ei < ex1_ && ej >= ey0_ && ej < ey1_;
+  }
+  // Element corner lines: element i spans [lineX(i), lineX(i+1)].
+  double lineX(PetscInt i) const { return xLines_[i]; }
+  double lineY(PetscInt j) const { return yLines_[j]; }
+  double elementWidth(PetscInt ei) const { return xLines_[ei + 1] - xLines_[ei]; }
+  double elementHeight(PetscInt ej) const { return yLines_[ej + 1] - yLines_[ej]; }
   // Coordinates of a ghosted-local node.
   const double *nodeCoordinates(PetscInt localNode) const { return &coords_[2 * localNode]; }
   // Ghosted-local node index -> global (i, j) grid index.
@@ -75,6 +102,10 @@ private:
   MPI_Comm comm_ = MPI_COMM_NULL;
   const ElementType *element_ = nullptr;
   PetscInt mx_ = 0, my_ = 0, nodalDofs_ = 2;
+  bool periodicX_ = false;
+  PetscInt ranksX_ = 1;
+  std::vector<PetscInt> cellRankX_, cellRankY_;  // owning process column / row of each element
+  std::vector<double> xLines_, yLines_;            // element boundaries (mx + 1, my + 1)
   Box box_;
   DM nodal_ = nullptr, cells_ = nullptr, pack_ = nullptr;
   IS isNodal_ = nullptr, isPressure_ = nullptr;

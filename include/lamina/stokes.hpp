@@ -30,8 +30,6 @@ struct BoundaryConditions {
   std::array<WallType, 4> wall{WallType::FreeSlip, WallType::FreeSlip, WallType::FreeSlip,
                                WallType::FreeSlip};
   std::function<void(const double x[2], double v[2])> velocity;
-  // Every wall prescribes the normal velocity: pressure is fixed only up to a constant.
-  bool closed() const;
 };
 
 struct SolveReport {
@@ -60,6 +58,7 @@ public:
   void evaluate(const PetscScalar *localVelocity, const PetscScalar *cellPressure, PetscInt ei,
                 PetscInt ej, const double xi[2], double x[2], double u[2], double *p,
                 double *detJ = nullptr) const;
+  bool closed() const { return closed_; }
   // L2 errors against an exact solution (pressure compared up to its area-weighted mean when
   // the box is closed).
   using ExactFn = std::function<void(const double x[2], double u[2], double *p)>;
@@ -79,6 +78,7 @@ private:
   KSP ksp_ = nullptr;
   MatNullSpace nullspace_ = nullptr;
   bool solverConfigured_ = false;
+  bool closed_ = false;  // pressure defined up to a constant
   // Per ghosted-local nodal dof: prescribed (1) or free (0), and the prescribed value.
   std::vector<char> fixed_;
   std::vector<double> fixedValue_;

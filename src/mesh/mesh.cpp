@@ -1,6 +1,7 @@
 #include "lamina/mesh.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "lamina/options.hpp"
 
@@ -14,17 +15,26 @@ Mesh::~Mesh() {
   DMDestroy(&nodal_);
 }
 
-// Element e spans nodes order*e .. order*e + order and belongs to the rank that owns its last
-// node, so every node an owned element touches lies within the nodal ghost width (= order).
-static PetscErrorCode cellOwnership(MPI_Comm comm, PetscInt ranks, const PetscInt *nodeRange,
-                                    PetscInt order, PetscInt elements, std::vector<PetscInt> *cells) {
+// Element e spans nodes order*e .. order*e + order. On a bounded axis it belongs to the rank that
+// owns its last node; on a periodic axis (where the last node of the last element is node 0) to
+// the rank that owns its first node. Either way every node an owned element touches lies within
+// `order` ghost nodes of the rank's own.
+static PetscErrorCode cellOwnership(MPI_Comm comm, PetscInt ranks, const PetscInt *nodeRange, PetscInt order,
+                                    PetscInt elements, bool periodic, std::vector<PetscInt> *cells,
+                                    std::vector<PetscInt> *rankOf) {
   PetscFunctionBeginUser;
   cells->assign(ranks, 0);
+  rankOf->assign(elements, 0);
   PetscInt start = 0;
   for (PetscInt r = 0; r < ranks; ++r) {
     const PetscInt end = start + nodeRange[r];
-    for (PetscInt e = 0; e < elements; ++e)
-      if (order * e + order >= start && order * e + order < end) ++(*cells)[r];
+    for (PetscInt e = 0; e < elements; ++e) {
+      const PetscInt node = periodic ? order * e : order * e + order;
+      if (node >= start && node < end) {
+        ++(*cells)[r];
+        (*rankOf)[e] = r;
+      }
+    }
     PetscCheck((*cells)[r] > 0, comm, kInputError,
                "the mesh is too coarse for this many ranks: a rank owns no element (raise -mx/-my)");
     start = end;
@@ -33,7 +43,7 @@ static PetscErrorCode cellOwnership(MPI_Comm comm, PetscInt ranks, const PetscIn
 }
 
 PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
-                            const Box &box, PetscInt nodalDofs) {
+                            const Box &box, PetscInt nodalDofs, bool periodicX) {
   PetscFunctionBeginUser;
   comm_ = comm;
   element_ = &element;
@@ -41,27 +51,38 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   my_ = my;
   box_ = box;
   nodalDofs_ = nodalDofs;
+  periodicX_ = periodicX;
   const PetscInt p = element.order();
+  PetscCheck(!periodicX || mx >= 3, comm, kInputError, "option -mx must be >= 3 with -periodic_x, got %" PetscInt_FMT, mx);
+  xLines_.resize(mx + 1);
+  yLines_.resize(my + 1);
+  for (PetscInt i = 0; i <= mx; ++i) xLines_[i] = box.x0 + (box.x1 - box.x0) * i / mx;
+  for (PetscInt j = 0; j <= my; ++j) yLines_[j] = box.y0 + (box.y1 - box.y0) * j / my;
 
-  PetscCall(DMDACreate2d(comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, p * mx + 1,
-                         p * my + 1, PETSC_DECIDE, PETSC_DECIDE, nodalDofs, p, NULL, NULL, &nodal_));
+  // Ghost width 2 * order: the elements an owned element touches plus one more layer, so that
+  // particles that leave the owned elements within a step can still be interpolated.
+  PetscCall(DMDACreate2d(comm, periodicX ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE, DM_BOUNDARY_NONE,
+                         DMDA_STENCIL_BOX, nodesX(), nodesY(), PETSC_DECIDE, PETSC_DECIDE, nodalDofs, 2 * p,
+                         NULL, NULL, &nodal_));
   PetscCall(DMSetOptionsPrefix(nodal_, "nodal_"));
   PetscCall(DMSetUp(nodal_));
-  PetscCall(DMDASetUniformCoordinates(nodal_, box.x0, box.x1, box.y0, box.y1, 0, 0));
+  // Periodic DMDA coordinates stop one spacing short of x1 (the last column is the first).
+  PetscCall(DMDASetUniformCoordinates(nodal_, box.x0, periodicX ? box.x1 - (box.x1 - box.x0) / (p * mx) : box.x1,
+                                      box.y0, box.y1, 0, 0));
   PetscCall(DMDASetFieldName(nodal_, 0, "vx"));
   PetscCall(DMDASetFieldName(nodal_, 1, "vy"));
   if (nodalDofs > 2) PetscCall(DMDASetFieldName(nodal_, 2, "rotation"));
 
   PetscInt rx, ry;
   const PetscInt *lx, *ly;
-  PetscCall(DMDAGetInfo(nodal_, NULL, NULL, NULL, NULL, &rx, &ry, NULL, NULL, NULL, NULL, NULL,
-                        NULL, NULL));
+  PetscCall(DMDAGetInfo(nodal_, NULL, NULL, NULL, NULL, &rx, &ry, NULL, NULL, NULL, NULL, NULL, NULL, NULL));
   PetscCall(DMDAGetOwnershipRanges(nodal_, &lx, &ly, NULL));
+  ranksX_ = rx;
   std::vector<PetscInt> cx, cy;
-  PetscCall(cellOwnership(comm, rx, lx, p, mx, &cx));
-  PetscCall(cellOwnership(comm, ry, ly, p, my, &cy));
-  PetscCall(DMDACreate2d(comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mx, my, rx,
-                         ry, element.pressureDofsPerElement(), 0, cx.data(), cy.data(), &cells_));
+  PetscCall(cellOwnership(comm, rx, lx, p, mx, periodicX, &cx, &cellRankX_));
+  PetscCall(cellOwnership(comm, ry, ly, p, my, false, &cy, &cellRankY_));
+  PetscCall(DMDACreate2d(comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mx, my, rx, ry,
+                         element.pressureDofsPerElement(), 0, cx.data(), cy.data(), &cells_));
   PetscCall(DMSetOptionsPrefix(cells_, "cells_"));
   PetscCall(DMSetUp(cells_));
   PetscCall(DMDASetFieldName(cells_, 0, "pressure"));
@@ -103,7 +124,6 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   PetscCall(PetscFree(ltog));
   PetscCheck((PetscInt)nodalGlobal_.size() == gnx_ * gny_ * nodalDofs, comm, PETSC_ERR_PLIB,
              "unexpected nodal local-to-global size");
-  PetscCall(DMCompositeGetNumberDM(pack_, &n));
   Vec g;
   PetscCall(DMCreateGlobalVector(pack_, &g));
   PetscCall(VecGetSize(g, &globalSize_));
@@ -112,35 +132,61 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   PetscFunctionReturn(0);
 }
 
+// Ghosted-local coordinates from the element lines. Periodic ghosts beyond either end get the
+// coordinate of their image shifted by the period, so every element sees a contiguous box.
 PetscErrorCode Mesh::refreshCoordinates() {
   PetscFunctionBeginUser;
-  Vec local;
-  PetscCall(DMGetCoordinatesLocal(nodal_, &local));
-  const PetscScalar *a;
-  PetscInt n;
-  PetscCall(VecGetLocalSize(local, &n));
-  PetscCall(VecGetArrayRead(local, &a));
-  coords_.assign(a, a + n);
-  PetscCall(VecRestoreArrayRead(local, &a));
+  const PetscInt p = element_->order();
+  const double period = box_.x1 - box_.x0;
+  auto lineAt = [p](const std::vector<double> &lines, PetscInt node) {
+    const PetscInt e = std::min<PetscInt>(node / p, (PetscInt)lines.size() - 2), a = node - p * e;
+    return lines[e] + (lines[e + 1] - lines[e]) * a / p;
+  };
+  coords_.resize(2 * gnx_ * gny_);
+  const PetscInt nx = nodesX();
+  for (PetscInt n = 0; n < gnx_ * gny_; ++n) {
+    PetscInt i, j;
+    nodeGridIndex(n, &i, &j);
+    double shift = 0;
+    if (periodicX_) {
+      const PetscInt wraps = (i >= 0) ? i / nx : -((-i + nx - 1) / nx);
+      shift = wraps * period;
+      i -= wraps * nx;
+    }
+    coords_[2 * n] = lineAt(xLines_, i) + shift;
+    coords_[2 * n + 1] = lineAt(yLines_, j);
+  }
   PetscFunctionReturn(0);
 }
 
 namespace {
 
-// Along one axis: the elements touching node i, the nodes of those elements, and how many of
-// each lie in this rank's owned ranges.
+// The dofs coupled to node i along one axis: the nodes of the elements around it, and how many
+// of them (and of those elements) this rank owns. Periodic indices wrap.
 struct AxisCoupling {
   PetscInt nodes, ownedNodes, elements, ownedElements;
 };
 
-AxisCoupling couple(PetscInt i, PetscInt p, PetscInt m, PetscInt n0, PetscInt n1, PetscInt e0, PetscInt e1) {
+AxisCoupling couple(PetscInt i, PetscInt p, PetscInt m, PetscInt n0, PetscInt n1, PetscInt e0, PetscInt e1,
+                    bool periodic) {
   // Element e spans nodes [p e, p e + p], so node i touches e = ceil(i/p) - 1 ... floor(i/p).
-  const PetscInt lo = std::max<PetscInt>(0, (i + p - 1) / p - 1), hi = std::min<PetscInt>(m - 1, i / p);
-  auto overlap = [](PetscInt a0, PetscInt a1, PetscInt b0, PetscInt b1) {
-    return std::max<PetscInt>(0, std::min(a1, b1) - std::max(a0, b0));
-  };
-  const PetscInt nLo = p * lo, nHi = p * hi + p + 1;  // [nLo, nHi)
-  return {nHi - nLo, overlap(nLo, nHi, n0, n1), hi - lo + 1, overlap(lo, hi + 1, e0, e1)};
+  PetscInt lo = (i + p - 1) / p - 1, hi = i / p;
+  if (!periodic) {
+    lo = std::max<PetscInt>(0, lo);
+    hi = std::min<PetscInt>(m - 1, hi);
+  }
+  const PetscInt nodesTotal = periodic ? p * m : p * m + 1;
+  AxisCoupling c{0, 0, hi - lo + 1, 0};
+  for (PetscInt e = lo; e <= hi; ++e) {
+    const PetscInt w = (e % m + m) % m;
+    c.ownedElements += (w >= e0 && w < e1);
+  }
+  for (PetscInt k = p * lo; k <= p * hi + p; ++k) {
+    const PetscInt w = periodic ? (k % nodesTotal + nodesTotal) % nodesTotal : k;
+    ++c.nodes;
+    c.ownedNodes += (w >= n0 && w < n1);
+  }
+  return c;
 }
 
 } // namespace
@@ -151,8 +197,8 @@ void Mesh::preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *off
   offdiag->clear();
   for (PetscInt j = ys_; j < ys_ + nyOwned_; ++j)
     for (PetscInt i = xs_; i < xs_ + nxOwned_; ++i) {
-      const AxisCoupling cx = couple(i, p, mx_, xs_, xs_ + nxOwned_, ex0_, ex1_);
-      const AxisCoupling cy = couple(j, p, my_, ys_, ys_ + nyOwned_, ey0_, ey1_);
+      const AxisCoupling cx = couple(i, p, mx_, xs_, xs_ + nxOwned_, ex0_, ex1_, periodicX_);
+      const AxisCoupling cy = couple(j, p, my_, ys_, ys_ + nyOwned_, ey0_, ey1_, false);
       const PetscInt total = cx.nodes * cy.nodes * dofs + cx.elements * cy.elements * np;
       const PetscInt owned = cx.ownedNodes * cy.ownedNodes * dofs + cx.ownedElements * cy.ownedElements * np;
       for (PetscInt c = 0; c < dofs; ++c) {
@@ -160,13 +206,20 @@ void Mesh::preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *off
         offdiag->push_back(total - owned);
       }
     }
-  auto ownedNodesOf = [](PetscInt e, PetscInt p, PetscInt n0, PetscInt n1) {
-    return std::max<PetscInt>(0, std::min(p * e + p + 1, n1) - std::max(p * e, n0));
+  const PetscInt nx = nodesX();
+  auto ownedNodesOf = [p](PetscInt e, PetscInt n0, PetscInt n1, PetscInt total, bool periodic) {
+    PetscInt owned = 0;
+    for (PetscInt k = p * e; k <= p * e + p; ++k) {
+      const PetscInt w = periodic ? k % total : k;
+      owned += (w >= n0 && w < n1);
+    }
+    return owned;
   };
   for (PetscInt ej = ey0_; ej < ey1_; ++ej)
     for (PetscInt ei = ex0_; ei < ex1_; ++ei) {
       const PetscInt nodes = (p + 1) * (p + 1);
-      const PetscInt owned = ownedNodesOf(ei, p, xs_, xs_ + nxOwned_) * ownedNodesOf(ej, p, ys_, ys_ + nyOwned_);
+      const PetscInt owned = ownedNodesOf(ei, xs_, xs_ + nxOwned_, nx, periodicX_) *
+                             ownedNodesOf(ej, ys_, ys_ + nyOwned_, nodesY(), false);
       for (PetscInt k = 0; k < np; ++k) {
         diag->push_back(owned * dofs + np);
         offdiag->push_back((nodes - owned) * dofs);
@@ -177,8 +230,43 @@ void Mesh::preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *off
 void Mesh::elementNodes(PetscInt ei, PetscInt ej, PetscInt nodes[]) const {
   const PetscInt p = element_->order();
   for (PetscInt b = 0; b <= p; ++b)
-    for (PetscInt a = 0; a <= p; ++a)
-      nodes[a + (p + 1) * b] = (p * ei + a - gxs_) + (p * ej + b - gys_) * gnx_;
+    for (PetscInt a = 0; a <= p; ++a) nodes[a + (p + 1) * b] = (p * ei + a - gxs_) + (p * ej + b - gys_) * gnx_;
+}
+
+bool Mesh::elementInHalo(PetscInt ei, PetscInt ej) const {
+  const PetscInt p = element_->order();
+  return p * ei >= gxs_ && p * ei + p < gxs_ + gnx_ && p * ej >= gys_ && p * ej + p < gys_ + gny_;
+}
+
+PetscInt Mesh::haloElementX(PetscInt ei) const {
+  if (!periodicX_) return ei;
+  const PetscInt p = element_->order();
+  for (PetscInt shift : {0, 1, -1}) {
+    const PetscInt e = ei + shift * mx_;
+    if (p * e >= gxs_ && p * e + p < gxs_ + gnx_) return e;
+  }
+  return ei;
+}
+
+bool Mesh::locate(double x[2], PetscInt *ei, PetscInt *ej, double xi[2]) const {
+  const double period = box_.x1 - box_.x0;
+  if (periodicX_) {
+    x[0] = box_.x0 + std::fmod(x[0] - box_.x0, period);
+    if (x[0] < box_.x0) x[0] += period;
+    if (x[0] >= box_.x1) x[0] = box_.x0;  // fmod round-off at the seam
+  }
+  if (!(x[0] >= box_.x0 && x[0] <= box_.x1 && x[1] >= box_.y0 && x[1] <= box_.y1)) return false;
+  auto find = [](const std::vector<double> &lines, double v) {
+    const PetscInt m = (PetscInt)lines.size() - 1;
+    PetscInt e = (PetscInt)(std::upper_bound(lines.begin(), lines.end(), v) - lines.begin()) - 1;
+    return std::min<PetscInt>(std::max<PetscInt>(e, 0), m - 1);
+  };
+  *ei = find(xLines_, x[0]);
+  *ej = find(yLines_, x[1]);
+  // Tensor-product elements: the bilinear map is separable, so the inverse is exact.
+  xi[0] = 2 * (x[0] - xLines_[*ei]) / (xLines_[*ei + 1] - xLines_[*ei]) - 1;
+  xi[1] = 2 * (x[1] - yLines_[*ej]) / (yLines_[*ej + 1] - yLines_[*ej]) - 1;
+  return true;
 }
 
 void Mesh::nodeGridIndex(PetscInt localNode, PetscInt *i, PetscInt *j) const {

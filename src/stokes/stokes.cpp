@@ -19,12 +19,6 @@ const char *wallTypeName(WallType t) {
   return "?";
 }
 
-bool BoundaryConditions::closed() const {
-  for (WallType t : wall)
-    if (t == WallType::Open) return false;
-  return true;
-}
-
 StokesSystem::~StokesSystem() {
   KSPDestroy(&ksp_);
   MatNullSpaceDestroy(&nullspace_);
@@ -38,13 +32,15 @@ PetscErrorCode StokesSystem::markDirichlet() {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
   const PetscInt dofs = m.nodalDofs();
-  const PetscInt nx = m.element().order() * m.mx() + 1, ny = m.element().order() * m.my() + 1;
+  const PetscInt nx = m.nodesX(), ny = m.nodesY();
   fixed_.assign(m.ghostedNodes() * dofs, 0);
   fixedValue_.assign(m.ghostedNodes() * dofs, 0.0);
   for (PetscInt n = 0; n < m.ghostedNodes(); ++n) {
     PetscInt i, j;
     m.nodeGridIndex(n, &i, &j);
-    const bool on[4] = {i == 0, i == nx - 1, j == 0, j == ny - 1};
+    // A periodic x has no side walls.
+    const bool side = !m.periodicX();
+    const bool on[4] = {side && i == 0, side && i == nx - 1, j == 0, j == ny - 1};
     const int normal[4] = {0, 0, 1, 1};
     double value[2] = {0, 0};
     if (bc_.velocity) bc_.velocity(m.nodeCoordinates(n), value);
@@ -96,7 +92,11 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
                          0, NULL, &Sp_));
   PetscCall(MatSetOption(Sp_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
 
-  if (bc_.closed()) PetscCall(createPressureNullSpace());
+  // Closed box: every wall that exists (a periodic x has none at the sides) fixes the normal
+  // velocity, so the pressure floats.
+  closed_ = true;
+  for (int w = mesh.periodicX() ? 2 : 0; w < 4; ++w) closed_ = closed_ && bc_.wall[w] != WallType::Open;
+  if (closed_) PetscCall(createPressureNullSpace());
   PetscFunctionReturn(0);
 }
 
@@ -107,8 +107,10 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
 PetscErrorCode StokesSystem::createPressureNullSpace() {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
-  bool enclosed = true;
-  for (WallType t : bc_.wall) enclosed = enclosed && (t == WallType::Velocity || t == WallType::NoSlip);
+  auto both = [](WallType t) { return t == WallType::Velocity || t == WallType::NoSlip; };
+  // Periodic x: the checkerboard wraps consistently only for an even number of columns.
+  bool enclosed = both(bc_.wall[kBottom]) && both(bc_.wall[kTop]) &&
+                  (m.periodicX() ? m.mx() % 2 == 0 : both(bc_.wall[kLeft]) && both(bc_.wall[kRight]));
   const bool checkerboard = enclosed && m.element().pressureDofsPerElement() == 1;
   Vec modes[2];
   const PetscInt nmodes = checkerboard ? 2 : 1;
@@ -478,7 +480,7 @@ PetscErrorCode StokesSystem::errorNorms(const ExactFn &exact, PetscReal *uL2, Pe
     sums[3] += w;
   });
   PetscCall(MPIU_Allreduce(sums, g, 4, MPI_DOUBLE, MPI_SUM, m.comm()));
-  const double gerr[2] = {g[0], bc_.closed() ? std::max(g[2] - g[1] * g[1] / g[3], 0.0) : g[2]};
+  const double gerr[2] = {g[0], closed_ ? std::max(g[2] - g[1] * g[1] / g[3], 0.0) : g[2]};
   *uL2 = std::sqrt(gerr[0]);
   *pL2 = std::sqrt(gerr[1]);
   PetscCall(VecRestoreArrayRead(uLocal, &ua));
