@@ -11,11 +11,23 @@ reader = OpenDataFile(path)
 times = list(getattr(reader, "TimestepValues", []) or [])
 UpdatePipeline(time=times[-1] if times else 0.0, proxy=reader)
 data = servermanager.Fetch(reader)
-# A temporal collection of one grid per step arrives as a plain dataset or a multiblock.
-if data.IsA("vtkMultiBlockDataSet"):
-    blocks = [data.GetBlock(i) for i in range(data.GetNumberOfBlocks())]
-else:
-    blocks = [data]
+# A step arrives as a plain dataset or as (nested) multiblocks: mesh and particles.
+
+
+def leaves(d):
+    if d is None:
+        return []
+    if d.IsA("vtkCompositeDataSet"):
+        it, out = d.NewIterator(), []
+        it.InitTraversal()
+        while not it.IsDoneWithTraversal():
+            out.append(it.GetCurrentDataObject())
+            it.GoToNextItem()
+        return out
+    return [d]
+
+
+blocks = leaves(data)
 report = {"reader": reader.GetXMLName(), "times": times, "blocks": []}
 for b in blocks:
     info = {"class": b.GetClassName(), "points": b.GetNumberOfPoints(), "cells": b.GetNumberOfCells(),

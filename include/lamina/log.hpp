@@ -6,6 +6,7 @@ namespace lamina {
 
 struct LogEvents {
   PetscLogEvent preallocate, assemble, errorNorms, output;
+  PetscLogEvent advect, migrate, weights, population;
 };
 // Registered on first use.
 const LogEvents &logEvents();

@@ -81,6 +81,12 @@ public:
   // Ghosted-local node index -> global (i, j) grid index.
   void nodeGridIndex(PetscInt localNode, PetscInt *i, PetscInt *j) const;
   PetscInt ghostedNodes() const { return gnx_ * gny_; }
+  // Ghosted-local index of grid node (i, j) (i may lie one period beyond the end when periodic).
+  PetscInt localNodeIndex(PetscInt i, PetscInt j) const { return (i - gxs_) + (j - gys_) * gnx_; }
+  // Owned node range [xs, xs + nx) x [ys, ys + ny).
+  void ownedNodes(PetscInt *xs, PetscInt *nx, PetscInt *ys, PetscInt *ny) const {
+    *xs = xs_, *nx = nxOwned_, *ys = ys_, *ny = nyOwned_;
+  }
   // Composite-global index of dof c of ghosted-local node, and of pressure dof k of an element.
   PetscInt nodalGlobalIndex(PetscInt localNode, PetscInt c) const {
     return nodalGlobal_[nodalDofs_ * localNode + c];

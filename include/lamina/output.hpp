@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "lamina/particles.hpp"
 #include "lamina/stokes.hpp"
 
 namespace lamina {
@@ -10,20 +11,28 @@ namespace lamina {
 class OutputWriter {
 public:
   PetscErrorCode setup(MPI_Comm comm, const std::string &directory, const std::string &scene);
-  // Writes DIR/<scene>_<step>.h5 and rewrites DIR/<scene>.xdmf to list every step so far.
-  PetscErrorCode write(const StokesSystem &stokes, PetscInt step, PetscReal time,
-                       PetscReal shortening);
+  // Writes DIR/<scene>_<step>.h5 (mesh, the composite solution vector, particles if any) and
+  // rewrites DIR/<scene>.xdmf to list every step so far.
+  PetscErrorCode write(const Mesh &mesh, Vec solution, const Particles *particles, PetscInt step,
+                       PetscReal time, PetscReal shortening);
   const std::string &directory() const { return directory_; }
   std::string xdmfPath() const;
   const std::vector<std::string> &files() const { return files_; }
 
+  ~OutputWriter();
+
 private:
   PetscErrorCode writeXdmf(const Mesh &mesh) const;
+  PetscErrorCode createOutputGrid(const Mesh &mesh);
 
+  // Velocity and coordinates go through a dof-2, non-periodic DMDA: a periodic mesh gets its
+  // closing column (x = x1, a copy of x = x0) and a rotation dof is left out.
+  DM grid_ = nullptr;
   MPI_Comm comm_ = MPI_COMM_NULL;
   std::string directory_, scene_;
   std::vector<std::string> files_;  // h5 file names (relative to directory)
   std::vector<double> times_;
+  std::vector<PetscInt> particleCounts_;  // per written step (0: no particles)
 };
 
 } // namespace lamina

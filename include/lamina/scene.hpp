@@ -1,15 +1,43 @@
 // Scenes: named problem set-ups. A scene reads its own -<name>_ options, builds geometry,
-// materials and boundary conditions, and computes its diagnostics.
+// materials and boundary conditions, declares which physics and particle fields it needs, and
+// computes its diagnostics.
 #pragma once
 #include <functional>
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "lamina/particles.hpp"
 #include "lamina/stokes.hpp"
 #include "lamina/summary.hpp"
 
 namespace lamina {
+
+// What the material laws see at one quadrature point (a particle, or a Gauss point carrying a
+// particle's properties).
+struct MaterialPoint {
+  double x[2];
+  PetscInt material;
+};
+
+// Run controls a scene may preset; command-line options override them.
+struct SceneDefaults {
+  Box box;
+  bool periodicX = false;
+  PetscInt maxSteps = 0;           // advection steps after the first solve
+  PetscReal maxTime = PETSC_MAX_REAL;
+  PetscReal dtMax = PETSC_MAX_REAL;
+};
+
+// Everything a scene may look at when it observes a step or reports.
+struct SceneState {
+  const Mesh &mesh;
+  const StokesSystem *stokes;   // null when the scene prescribes the velocity
+  const Particles *particles;   // null without particles
+  PetscInt step;
+  PetscReal time;
+};
 
 class Scene {
 public:
@@ -17,11 +45,20 @@ public:
   virtual const char *name() const = 0;
   // Registers and validates the scene's options (collective; listed by -help).
   virtual PetscErrorCode setFromOptions(MPI_Comm comm) = 0;
-  virtual Box defaultBox() const { return Box{}; }
-  virtual BoundaryConditions boundaryConditions() const = 0;
-  virtual void coefficient(const double x[2], Coefficient &c) const = 0;
+  virtual SceneDefaults defaults() const { return SceneDefaults{}; }
+  // Physics the scene needs: material points, a Stokes solve (else a prescribed velocity).
+  virtual bool usesParticles() const { return false; }
+  virtual bool solvesStokes() const { return true; }
+  virtual std::vector<ParticleField> particleFields() const { return {}; }
+  // Assigns materials (and scene fields) to freshly created particles; may delete some.
+  virtual PetscErrorCode initialiseParticles(Particles &particles) const { return 0; }
+  virtual BoundaryConditions boundaryConditions() const { return BoundaryConditions{}; }
+  virtual void coefficient(const MaterialPoint &p, Coefficient &c) const = 0;
+  virtual void prescribedVelocity(const double x[2], PetscReal t, double v[2]) const { v[0] = v[1] = 0; }
+  // Called after every solve (or velocity update); scenes keep their time series here.
+  virtual PetscErrorCode observe(const SceneState &state) { return 0; }
   // Scene results for the summary's "diagnostics" object.
-  virtual PetscErrorCode diagnostics(const StokesSystem &stokes, JsonObject &out) const = 0;
+  virtual PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const = 0;
 };
 
 using SceneFactory = std::function<std::unique_ptr<Scene>()>;
@@ -32,9 +69,7 @@ public:
   bool add(const std::string &name, const std::string &description, SceneFactory factory);
   std::unique_ptr<Scene> create(const std::string &name) const;
   std::string list() const;  // "a, b, c"
-  const std::map<std::string, std::pair<std::string, SceneFactory>> &entries() const {
-    return entries_;
-  }
+  const std::map<std::string, std::pair<std::string, SceneFactory>> &entries() const { return entries_; }
 
 private:
   std::map<std::string, std::pair<std::string, SceneFactory>> entries_;

@@ -19,7 +19,20 @@ struct Coefficient {
   double eta;      // a scalar viscosity for the Schur-complement preconditioner
   double f[2];     // body force per unit volume
 };
-using CoefficientFn = std::function<void(const double x[2], Coefficient &c)>;
+// One quadrature point of an element: reference coordinates, reference weight (the weights of
+// an element sum to 4, the area of [-1, 1]^2) and the material coefficients there.
+struct QuadraturePoint {
+  double xi[2];
+  double weight;
+  Coefficient c;
+};
+
+// The assembly asks a source for each owned element's points (src/stokes/quadrature.cpp).
+class QuadratureSource {
+public:
+  virtual ~QuadratureSource() = default;
+  virtual void points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const = 0;
+};
 
 // Per wall: which velocity components are prescribed. The values come from `velocity`
 // (zero when it is empty), so a moving free-slip wall is a FreeSlip wall with a velocity.
@@ -46,7 +59,7 @@ public:
   ~StokesSystem();
 
   PetscErrorCode setup(const Mesh &mesh, const BoundaryConditions &bc);
-  PetscErrorCode assemble(const CoefficientFn &coefficient);
+  PetscErrorCode assemble(const QuadratureSource &quadrature);
   PetscErrorCode solve(SolveReport *report);
 
   const Mesh &mesh() const { return *mesh_; }
@@ -67,7 +80,7 @@ public:
 private:
   PetscErrorCode markDirichlet();
   PetscErrorCode createPressureNullSpace();
-  PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const CoefficientFn &coefficient);
+  PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature);
   PetscErrorCode configureSolver();
   PetscErrorCode removePressureMean(Vec x) const;
 

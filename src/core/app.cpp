@@ -1,5 +1,7 @@
 #include "lamina/app.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -7,6 +9,8 @@
 
 #include "lamina/options.hpp"
 #include "lamina/output.hpp"
+#include "lamina/particles.hpp"
+#include "lamina/quadrature.hpp"
 #include "lamina/scene.hpp"
 #include "lamina/stokes.hpp"
 #include "lamina/summary.hpp"
@@ -40,8 +44,15 @@ struct RunOptions {
   char outputDir[PETSC_MAX_PATH_LEN] = "output";
   char summary[PETSC_MAX_PATH_LEN] = "";
   PetscInt mx = 32, my = 32, outputEvery = 1;
-  Box box;
-  PetscBool help = PETSC_FALSE;
+  SceneDefaults run;
+  PetscBool help = PETSC_FALSE, periodicX = PETSC_FALSE;
+  PetscReal dt = 0, courant = 0.25;
+  AdvectionScheme advection = AdvectionScheme::RK2;
+  QuadratureKind quadrature = QuadratureKind::Gauss;
+  GaussProperty gaussProperty = GaussProperty::Average;
+  bool particles = false;
+  ParticleLayout layout;
+  PetscInt particlesMin = 0, particlesMax = 0;
 };
 
 PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scene> *scene) {
@@ -58,38 +69,112 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
       if (e.first != o->scene) PetscCall(e.second.second()->setFromOptions(comm));
   }
   PetscCall((*scene)->setFromOptions(comm));
-  o->box = (*scene)->defaultBox();
-  PetscOptionsBegin(comm, NULL, "Lamina mesh and output options", NULL);
+  o->run = (*scene)->defaults();
+  o->periodicX = o->run.periodicX ? PETSC_TRUE : PETSC_FALSE;
+  Box &box = o->run.box;
+  const char *schemes[] = {"rk2", "rk4"}, *quadratures[] = {"gauss", "particles"}, *properties[] = {"average", "nearest"};
+  PetscInt scheme = 0, quadrature = (*scene)->usesParticles() ? 1 : 0, property = 0;
+  PetscOptionsBegin(comm, NULL, "Lamina mesh, time and output options", NULL);
   PetscCall(PetscOptionsInt("-mx", "Elements in x", NULL, o->mx, &o->mx, NULL));
   PetscCall(PetscOptionsInt("-my", "Elements in y", NULL, o->my, &o->my, NULL));
-  PetscCall(PetscOptionsReal("-x0", "Box left", NULL, o->box.x0, &o->box.x0, NULL));
-  PetscCall(PetscOptionsReal("-x1", "Box right", NULL, o->box.x1, &o->box.x1, NULL));
-  PetscCall(PetscOptionsReal("-y0", "Box bottom", NULL, o->box.y0, &o->box.y0, NULL));
-  PetscCall(PetscOptionsReal("-y1", "Box top", NULL, o->box.y1, &o->box.y1, NULL));
+  PetscCall(PetscOptionsReal("-x0", "Box left", NULL, box.x0, &box.x0, NULL));
+  PetscCall(PetscOptionsReal("-x1", "Box right", NULL, box.x1, &box.x1, NULL));
+  PetscCall(PetscOptionsReal("-y0", "Box bottom", NULL, box.y0, &box.y0, NULL));
+  PetscCall(PetscOptionsReal("-y1", "Box top", NULL, box.y1, &box.y1, NULL));
+  PetscCall(PetscOptionsBool("-periodic_x", "Periodic in x", NULL, o->periodicX, &o->periodicX, NULL));
   PetscCall(PetscOptionsString("-element", "Element type (q1p0)", NULL, o->element, o->element, sizeof o->element, NULL));
+  PetscCall(PetscOptionsInt("-max_steps", "Time steps after the first solve", NULL, o->run.maxSteps, &o->run.maxSteps, NULL));
+  PetscCall(PetscOptionsReal("-max_time", "End time", NULL, o->run.maxTime, &o->run.maxTime, NULL));
+  PetscCall(PetscOptionsReal("-dt", "Fixed time step (0: Courant step)", NULL, o->dt, &o->dt, NULL));
+  PetscCall(PetscOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, o->courant, &o->courant, NULL));
+  PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, o->run.dtMax, &o->run.dtMax, NULL));
+  PetscCall(PetscOptionsEList("-advection", "Particle advection scheme", NULL, schemes, 2, schemes[scheme], &scheme, NULL));
+  PetscCall(PetscOptionsEList("-quadrature", "Assembly quadrature: Gauss points or the particles", NULL, quadratures, 2, quadratures[quadrature], &quadrature, NULL));
+  PetscCall(PetscOptionsEList("-gauss_property", "With -quadrature gauss and particles: element average or nearest particle", NULL, properties, 2, properties[property], &property, NULL));
+  PetscCall(PetscOptionsInt("-particles_per_cell_dim", "Particles per element per direction", NULL, o->layout.perCellDim, &o->layout.perCellDim, NULL));
+  PetscCall(PetscOptionsReal("-particles_jitter", "Random displacement of the initial particles (fraction of a sub-cell)", NULL, o->layout.jitter, &o->layout.jitter, NULL));
+  PetscCall(PetscOptionsInt("-particles_seed", "Seed of the jitter", NULL, o->layout.seed, &o->layout.seed, NULL));
+  PetscCall(PetscOptionsInt("-particles_min", "Refill elements with fewer particles (0: off)", NULL, o->particlesMin, &o->particlesMin, NULL));
+  PetscCall(PetscOptionsInt("-particles_max", "Thin elements with more particles (0: off)", NULL, o->particlesMax, &o->particlesMax, NULL));
   PetscCall(PetscOptionsString("-output_dir", "Directory for HDF5 + XDMF output", NULL, o->outputDir, o->outputDir, sizeof o->outputDir, NULL));
   PetscCall(PetscOptionsInt("-output_every", "Write output every N steps (0: none)", NULL, o->outputEvery, &o->outputEvery, NULL));
   PetscCall(PetscOptionsString("-summary", "Write the JSON run summary to this file", NULL, o->summary, o->summary, sizeof o->summary, NULL));
   PetscOptionsEnd();
+  o->advection = scheme == 1 ? AdvectionScheme::RK4 : AdvectionScheme::RK2;
+  o->quadrature = quadrature == 1 ? QuadratureKind::Particles : QuadratureKind::Gauss;
+  o->gaussProperty = property == 1 ? GaussProperty::Nearest : GaussProperty::Average;
+  o->particles = (*scene)->usesParticles() || o->quadrature == QuadratureKind::Particles;
   PetscCall(requireAtLeast(comm, "-mx", o->mx, 1));
   PetscCall(requireAtLeast(comm, "-my", o->my, 1));
   PetscCall(requireAtLeast(comm, "-output_every", o->outputEvery, 0));
-  for (const auto &[name, v] : {std::pair{"-x0", o->box.x0}, {"-x1", o->box.x1}, {"-y0", o->box.y0}, {"-y1", o->box.y1}})
+  PetscCall(requireAtLeast(comm, "-max_steps", o->run.maxSteps, 0));
+  PetscCall(requireAtLeast(comm, "-particles_per_cell_dim", o->layout.perCellDim, 1));
+  PetscCall(requireAtLeast(comm, "-particles_min", o->particlesMin, 0));
+  PetscCall(requireAtLeast(comm, "-particles_max", o->particlesMax, 0));
+  PetscCheck(o->particlesMax == 0 || o->particlesMax >= o->particlesMin, comm, kInputError,
+             "options -particles_min/-particles_max: need max >= min, got %" PetscInt_FMT ", %" PetscInt_FMT, o->particlesMin, o->particlesMax);
+  PetscCheck(o->layout.jitter >= 0 && o->layout.jitter < 1, comm, kInputError, "option -particles_jitter must lie in [0, 1), got %g", (double)o->layout.jitter);
+  PetscCheck(o->dt >= 0 && !PetscIsInfOrNanReal(o->dt), comm, kInputError, "option -dt must be >= 0 and finite, got %g", (double)o->dt);
+  PetscCheck(o->courant > 0 && o->courant <= 1, comm, kInputError, "option -courant must lie in (0, 1], got %g", (double)o->courant);
+  PetscCall(requirePositive(comm, "-max_time", o->run.maxTime));
+  PetscCall(requirePositive(comm, "-dt_max", o->run.dtMax));
+  for (const auto &[name, v] : {std::pair{"-x0", box.x0}, {"-x1", box.x1}, {"-y0", box.y0}, {"-y1", box.y1}})
     PetscCall(requireFinite(comm, name, v));
-  PetscCheck(o->box.x1 > o->box.x0, comm, kInputError, "options -x0/-x1: need x1 > x0, got %g, %g", (double)o->box.x0, (double)o->box.x1);
-  PetscCheck(o->box.y1 > o->box.y0, comm, kInputError, "options -y0/-y1: need y1 > y0, got %g, %g", (double)o->box.y0, (double)o->box.y1);
+  PetscCheck(box.x1 > box.x0, comm, kInputError, "options -x0/-x1: need x1 > x0, got %g, %g", (double)box.x0, (double)box.x1);
+  PetscCheck(box.y1 > box.y0, comm, kInputError, "options -y0/-y1: need y1 > y0, got %g, %g", (double)box.y0, (double)box.y1);
+  PetscFunctionReturn(0);
+}
+
+// Fills the velocity part of the composite vector from a prescribed field (scenes without a
+// Stokes solve); the pressure part is zero.
+PetscErrorCode fillPrescribedVelocity(const Mesh &mesh, const Scene &scene, PetscReal time, Vec state) {
+  PetscFunctionBeginUser;
+  Vec u, p;
+  PetscCall(DMCompositeGetAccess(mesh.pack(), state, &u, &p));
+  PetscCall(VecZeroEntries(p));
+  PetscScalar *a;
+  PetscCall(VecGetArray(u, &a));
+  PetscInt xs, nx, ys, ny;
+  mesh.ownedNodes(&xs, &nx, &ys, &ny);
+  const PetscInt dofs = mesh.nodalDofs();
+  for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
+    for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
+      double v[2];
+      scene.prescribedVelocity(mesh.nodeCoordinates(mesh.localNodeIndex(i, j)), time, v);
+      a[dofs * k] = v[0];
+      a[dofs * k + 1] = v[1];
+    }
+  PetscCall(VecRestoreArray(u, &a));
+  PetscCall(DMCompositeRestoreAccess(mesh.pack(), state, &u, &p));
+  PetscFunctionReturn(0);
+}
+
+// Courant step: the fastest node travels `courant` of the smallest element side.
+PetscErrorCode courantStep(const Mesh &mesh, const PetscScalar *localVelocity, PetscReal courant, PetscReal *dt) {
+  PetscFunctionBeginUser;
+  double local[2] = {0, PETSC_MAX_REAL}, global[2];
+  for (PetscInt n = 0; n < mesh.ghostedNodes(); ++n) {
+    const PetscScalar *v = &localVelocity[mesh.nodalDofs() * n];
+    local[0] = std::max(local[0], (double)std::hypot(PetscRealPart(v[0]), PetscRealPart(v[1])));
+  }
+  for (PetscInt i = 0; i < mesh.mx(); ++i) local[1] = std::min(local[1], mesh.elementWidth(i));
+  for (PetscInt j = 0; j < mesh.my(); ++j) local[1] = std::min(local[1], mesh.elementHeight(j));
+  global[1] = local[1];
+  PetscCall(MPIU_Allreduce(&local[0], &global[0], 1, MPI_DOUBLE, MPI_MAX, mesh.comm()));
+  *dt = global[0] > 0 ? courant * global[1] / global[0] : PETSC_MAX_REAL;
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode run(MPI_Comm comm) {
   PetscFunctionBeginUser;
   const double wallStart = MPI_Wtime();
-  PetscLogStage stageSetup, stageAssembly, stageSolve, stageOutput;
+  PetscLogStage stageSetup, stageAssembly, stageSolve, stageParticles, stageOutput;
   PetscCall(PetscLogStageRegister("Setup", &stageSetup));
   PetscCall(PetscLogStageRegister("Assembly", &stageAssembly));
   PetscCall(PetscLogStageRegister("Solve", &stageSolve));
+  PetscCall(PetscLogStageRegister("Particles", &stageParticles));
   PetscCall(PetscLogStageRegister("Output", &stageOutput));
-  PhaseTimer setupTimer, assemblyTimer, solveTimer, outputTimer, diagnosticsTimer;
+  PhaseTimer setupTimer, assemblyTimer, solveTimer, particleTimer, outputTimer, diagnosticsTimer;
 
   setupTimer.begin();
   PetscCall(PetscLogStagePush(stageSetup));
@@ -99,67 +184,153 @@ PetscErrorCode run(MPI_Comm comm) {
   std::unique_ptr<ElementType> element = createElementType(o.element);
   PetscCheck(element, comm, kInputError, "option -element: unknown element type '%s' (available: q1p0)", o.element);
   Mesh mesh;
-  PetscCall(mesh.create(comm, *element, o.mx, o.my, o.box, 2));
+  PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, 2, o.periodicX));
   StokesSystem stokes;
-  PetscCall(stokes.setup(mesh, scene->boundaryConditions()));
+  const bool solves = scene->solvesStokes();
+  if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions()));
+  Particles particles;
+  if (o.particles) {
+    PetscCall(particles.create(mesh, scene->particleFields()));
+    PetscCall(particles.populate(o.layout));
+    PetscCall(scene->initialiseParticles(particles));
+  }
+  Vec state;  // the composite (velocity, pressure) the output and the advection read
+  if (!solves) PetscCall(DMCreateGlobalVector(mesh.pack(), &state));
   OutputWriter output;
   if (o.outputEvery > 0) PetscCall(output.setup(comm, o.outputDir, scene->name()));
   PetscCall(PetscLogStagePop());
   setupTimer.end();
 
-  assemblyTimer.begin();
-  PetscCall(PetscLogStagePush(stageAssembly));
-  PetscCall(stokes.assemble([&scene](const double x[2], Coefficient &c) { scene->coefficient(x, c); }));
-  PetscCall(PetscLogStagePop());
-  assemblyTimer.end();
+  std::vector<long> iterations;
+  std::vector<double> residuals, times;
+  PetscInt step = 0, lastOutput = -1;
+  PetscReal time = 0;
+  const PetscReal shortening = 0;
+  Vec velocityLocal;
+  PetscCall(DMGetLocalVector(mesh.nodal(), &velocityLocal));
+  for (;;) {
+    PetscInt its = 0;
+    PetscReal residual = 0;
+    if (solves) {
+      assemblyTimer.begin();
+      PetscCall(PetscLogStagePush(stageAssembly));
+      if (o.particles) {
+        ParticleQuadrature quadrature(particles, *scene, o.quadrature, o.gaussProperty);
+        PetscCall(stokes.assemble(quadrature));
+      } else {
+        PetscCall(stokes.assemble(FunctionQuadrature(mesh, *scene)));
+      }
+      PetscCall(PetscLogStagePop());
+      assemblyTimer.end();
+      solveTimer.begin();
+      PetscCall(PetscLogStagePush(stageSolve));
+      SolveReport report;
+      PetscCall(stokes.solve(&report));
+      PetscCall(PetscLogStagePop());
+      solveTimer.end();
+      its = report.iterations;
+      residual = report.residual;
+      iterations.push_back((long)its);
+      residuals.push_back((double)residual);
+      state = stokes.solution();
+    } else {
+      PetscCall(fillPrescribedVelocity(mesh, *scene, time, state));
+    }
+    Vec u, p;
+    PetscCall(DMCompositeGetAccess(mesh.pack(), state, &u, &p));
+    PetscCall(DMGlobalToLocal(mesh.nodal(), u, INSERT_VALUES, velocityLocal));
+    PetscCall(DMCompositeRestoreAccess(mesh.pack(), state, &u, &p));
+    times.push_back((double)time);
+    diagnosticsTimer.begin();
+    PetscCall(scene->observe(SceneState{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time}));
+    diagnosticsTimer.end();
 
-  solveTimer.begin();
-  PetscCall(PetscLogStagePush(stageSolve));
-  SolveReport report;
-  PetscCall(stokes.solve(&report));
-  PetscCall(PetscLogStagePop());
-  solveTimer.end();
-  const PetscInt step = 0;
-  const PetscReal time = 0, dt = 0, shortening = 0;
-  PetscCall(PetscPrintf(comm, "step %4" PetscInt_FMT "  time %.6e  shortening %.4f  dt %.3e  its %3" PetscInt_FMT
-                              "  residual %.3e  particles %d  wall %.2f s\n",
-                        step, (double)time, (double)shortening, (double)dt, report.iterations,
-                        (double)report.residual, 0, MPI_Wtime() - wallStart));
+    const bool last = step >= o.run.maxSteps || time >= o.run.maxTime * (1 - 1e-12);
+    if (o.outputEvery > 0 && (step % o.outputEvery == 0 || last)) {
+      outputTimer.begin();
+      PetscCall(PetscLogStagePush(stageOutput));
+      PetscCall(output.write(mesh, state, o.particles ? &particles : nullptr, step, time, shortening));
+      PetscCall(PetscLogStagePop());
+      outputTimer.end();
+      lastOutput = step;
+    }
+    // The time step that follows this solve.
+    PetscReal dt = 0;
+    if (!last) {
+      const PetscScalar *vl;
+      PetscCall(VecGetArrayRead(velocityLocal, &vl));
+      if (o.dt > 0) dt = o.dt;
+      else PetscCall(courantStep(mesh, vl, o.courant, &dt));
+      dt = std::min({dt, o.run.dtMax, o.run.maxTime - time});
+      PetscCheck(dt > 0 && dt < PETSC_MAX_REAL, comm, kInputError,
+                 "step %" PetscInt_FMT ": no time step (zero velocity and no -dt or -dt_max)", step);
+      particleTimer.begin();
+      PetscCall(PetscLogStagePush(stageParticles));
+      if (o.particles) {
+        PetscCall(particles.advect(vl, dt, o.advection, step + 1));
+        PetscCall(particles.controlPopulation(o.particlesMin, o.particlesMax, step + 1));
+      }
+      PetscCall(PetscLogStagePop());
+      particleTimer.end();
+      PetscCall(VecRestoreArrayRead(velocityLocal, &vl));
+    }
+    PetscInt nParticles = 0;
+    if (o.particles) PetscCall(particles.globalCount(&nParticles));
+    PetscCall(PetscPrintf(comm, "step %4" PetscInt_FMT "  time %.6e  shortening %.4f  dt %.3e  its %3" PetscInt_FMT
+                                "  residual %.3e  particles %" PetscInt_FMT "  wall %.2f s\n",
+                          step, (double)time, (double)shortening, (double)dt, its, (double)residual, nParticles,
+                          MPI_Wtime() - wallStart));
+    if (last) break;
+    time += dt;
+    ++step;
+  }
+  PetscCall(DMRestoreLocalVector(mesh.nodal(), &velocityLocal));
+  (void)lastOutput;
 
   diagnosticsTimer.begin();
   JsonObject diagnostics;
-  PetscCall(scene->diagnostics(stokes, diagnostics));
+  const SceneState final{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time};
+  PetscCall(scene->diagnostics(final, diagnostics));
   diagnosticsTimer.end();
-
-  if (o.outputEvery > 0) {
-    outputTimer.begin();
-    PetscCall(PetscLogStagePush(stageOutput));
-    PetscCall(output.write(stokes, step, time, shortening));
-    PetscCall(PetscLogStagePop());
-    outputTimer.end();
-    PetscCall(PetscPrintf(comm, "output: %s\n", output.xdmfPath().c_str()));
-  }
+  if (o.outputEvery > 0) PetscCall(PetscPrintf(comm, "output: %s\n", output.xdmfPath().c_str()));
 
   if (o.summary[0]) {
     PetscMPIInt size;
     PetscCallMPI(MPI_Comm_size(comm, &size));
-    JsonObject s, wall;
+    JsonObject s, wall, weights;
+    PetscInt nFinal = 0;
+    if (o.particles) PetscCall(particles.globalCount(&nFinal));
+    const ParticleCounts &pc = particles.counts();
     s.set("scene", scene->name());
     s.set("element", element->name());
     s.set("ranks", (long)size);
     s.set("mx", (long)o.mx);
     s.set("my", (long)o.my);
-    s.set("dofs", (long)mesh.globalSize());
-    s.set("steps", 1L);
+    s.set("dofs", (long)(solves ? mesh.globalSize() : 0));
+    s.set("steps", (long)step);
     s.set("time", (double)time);
-    s.set("particles_initial", 0L);
-    s.set("particles_final", 0L);
-    s.set("particles_lost", 0L);
-    s.set("stokes_iterations", std::vector<long>{(long)report.iterations});
-    s.set("stokes_residuals", std::vector<double>{(double)report.residual});
+    s.set("times", times);
+    s.set("particles_initial", (long)pc.initial);
+    s.set("particles_final", (long)nFinal);
+    s.set("particles_lost", (long)(pc.expected() - nFinal));
+    s.set("particles_added", (long)pc.added);
+    s.set("particles_removed", (long)pc.removed);
+    s.set("particles_clamped", (long)pc.clamped);
+    if (o.particles) {
+      const WeightReport &w = particles.weights();
+      weights.set("area_error", (double)w.areaError);
+      weights.set("moment_error", (double)w.momentError);
+      weights.set("fallback_elements", (long)w.fallbacks);
+      weights.set("min_per_element", (long)w.minPerElement);
+      weights.set("max_per_element", (long)w.maxPerElement);
+      s.set("particle_weights", weights);
+    }
+    s.set("stokes_iterations", iterations);
+    s.set("stokes_residuals", residuals);
     wall.set("setup", setupTimer.seconds);
     wall.set("assembly", assemblyTimer.seconds);
     wall.set("solve", solveTimer.seconds);
+    wall.set("particles", particleTimer.seconds);
     wall.set("diagnostics", diagnosticsTimer.seconds);
     wall.set("output", outputTimer.seconds);
     wall.set("total", MPI_Wtime() - wallStart);
@@ -168,6 +339,7 @@ PetscErrorCode run(MPI_Comm comm) {
     s.set("output_xdmf", o.outputEvery > 0 ? output.xdmfPath() : std::string());
     PetscCall(writeFileAtomically(comm, o.summary, s.render() + "\n"));
   }
+  if (!solves) PetscCall(VecDestroy(&state));
   PetscFunctionReturn(0);
 }
 

@@ -11,6 +11,10 @@ const LogEvents &logEvents() {
     PetscLogEventRegister("LamAssemble", id, &e.assemble);
     PetscLogEventRegister("LamErrorNorms", id, &e.errorNorms);
     PetscLogEventRegister("LamOutput", id, &e.output);
+    PetscLogEventRegister("LamAdvect", id, &e.advect);
+    PetscLogEventRegister("LamMigrate", id, &e.migrate);
+    PetscLogEventRegister("LamWeights", id, &e.weights);
+    PetscLogEventRegister("LamPopulation", id, &e.population);
     return e;
   }();
   return events;

@@ -3,6 +3,7 @@
 #include <petscviewerhdf5.h>
 
 #include <cstdio>
+#include <vector>
 #include <sstream>
 #include <sys/stat.h>
 
@@ -39,6 +40,23 @@ PetscErrorCode OutputWriter::setup(MPI_Comm comm, const std::string &directory, 
   PetscFunctionReturn(0);
 }
 
+OutputWriter::~OutputWriter() { DMDestroy(&grid_); }
+
+PetscErrorCode OutputWriter::createOutputGrid(const Mesh &mesh) {
+  PetscFunctionBeginUser;
+  PetscInt rx, ry;
+  const PetscInt *lx, *ly;
+  PetscCall(DMDAGetInfo(mesh.nodal(), NULL, NULL, NULL, NULL, &rx, &ry, NULL, NULL, NULL, NULL, NULL, NULL, NULL));
+  PetscCall(DMDAGetOwnershipRanges(mesh.nodal(), &lx, &ly, NULL));
+  std::vector<PetscInt> ox(lx, lx + rx), oy(ly, ly + ry);
+  const PetscInt extra = mesh.periodicX() ? 1 : 0;
+  ox.back() += extra;
+  PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra,
+                         mesh.nodesY(), rx, ry, 2, 0, ox.data(), oy.data(), &grid_));
+  PetscCall(DMSetUp(grid_));
+  PetscFunctionReturn(0);
+}
+
 std::string OutputWriter::xdmfPath() const { return directory_ + "/" + scene_ + ".xdmf"; }
 
 static PetscErrorCode viewNamed(PetscViewer viewer, Vec v, const char *name) {
@@ -48,12 +66,49 @@ static PetscErrorCode viewNamed(PetscViewer viewer, Vec v, const char *name) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode OutputWriter::write(const StokesSystem &stokes, PetscInt step, PetscReal time,
-                                   PetscReal shortening) {
+// A particle field as a plain MPI Vec of block size bs: HDF5 dataset [N][bs] ([N] for bs 1).
+template <typename T>
+static PetscErrorCode viewParticleField(PetscViewer viewer, const Particles &particles, const char *field,
+                                        PetscInt bs, const char *name) {
+  PetscFunctionBeginUser;
+  const PetscInt n = particles.localCount();
+  Vec v;
+  PetscCall(VecCreateMPI(particles.mesh().comm(), n * bs, PETSC_DETERMINE, &v));
+  PetscCall(VecSetBlockSize(v, bs));
+  T *data;
+  PetscScalar *a;
+  PetscCall(particles.get(field, &data));
+  PetscCall(VecGetArray(v, &a));
+  for (PetscInt k = 0; k < n * bs; ++k) a[k] = (PetscScalar)data[k];
+  PetscCall(VecRestoreArray(v, &a));
+  PetscCall(particles.restore(field, &data));
+  PetscCall(viewNamed(viewer, v, name));
+  PetscCall(VecDestroy(&v));
+  PetscFunctionReturn(0);
+}
+
+// 0 ... N-1: the Polyvertex connectivity. Without it ParaView's Xdmf3 readers load the particle
+// points but make no cells of them (nothing renders).
+static PetscErrorCode viewParticleIndex(PetscViewer viewer, const Particles &particles) {
+  PetscFunctionBeginUser;
+  Vec v;
+  PetscInt start, end;
+  PetscCall(VecCreateMPI(particles.mesh().comm(), particles.localCount(), PETSC_DETERMINE, &v));
+  PetscCall(VecGetOwnershipRange(v, &start, &end));
+  PetscScalar *a;
+  PetscCall(VecGetArray(v, &a));
+  for (PetscInt k = start; k < end; ++k) a[k - start] = (PetscScalar)k;
+  PetscCall(VecRestoreArray(v, &a));
+  PetscCall(viewNamed(viewer, v, "index"));
+  PetscCall(VecDestroy(&v));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particles *particles, PetscInt step,
+                                   PetscReal time, PetscReal shortening) {
   PetscMPIInt rank;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm_, &rank));
-  const Mesh &mesh = stokes.mesh();
   char name[PETSC_MAX_PATH_LEN];
   PetscCall(PetscSNPrintf(name, sizeof name, "%s_%05" PetscInt_FMT ".h5", scene_.c_str(), step));
   const std::string path = directory_ + "/" + name, tmp = path + ".tmp";
@@ -62,20 +117,54 @@ PetscErrorCode OutputWriter::write(const StokesSystem &stokes, PetscInt step, Pe
   PetscCall(PetscLogEventBegin(logEvents().output, 0, 0, 0, 0));
   PetscViewer viewer;
   PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &viewer));
+  if (!grid_) PetscCall(createOutputGrid(mesh));
+  Vec u, p, uLocal, coords, velocity;
+  PetscCall(DMCompositeGetAccess(mesh.pack(), solution, &u, &p));
+  PetscCall(DMGetLocalVector(mesh.nodal(), &uLocal));
+  PetscCall(DMGlobalToLocal(mesh.nodal(), u, INSERT_VALUES, uLocal));
+  PetscCall(DMCreateGlobalVector(grid_, &coords));
+  PetscCall(DMCreateGlobalVector(grid_, &velocity));
+  {
+    const PetscScalar *ul;
+    PetscScalar *c, *v;
+    PetscInt xs, ys, nx, ny;
+    PetscCall(DMDAGetCorners(grid_, &xs, &ys, NULL, &nx, &ny, NULL));
+    PetscCall(VecGetArrayRead(uLocal, &ul));
+    PetscCall(VecGetArray(coords, &c));
+    PetscCall(VecGetArray(velocity, &v));
+    const PetscInt dofs = mesh.nodalDofs();
+    for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
+      for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
+        const PetscInt n = mesh.localNodeIndex(i, j);
+        for (PetscInt d = 0; d < 2; ++d) {
+          c[2 * k + d] = mesh.nodeCoordinates(n)[d];
+          v[2 * k + d] = ul[dofs * n + d];
+        }
+      }
+    PetscCall(VecRestoreArrayRead(uLocal, &ul));
+    PetscCall(VecRestoreArray(coords, &c));
+    PetscCall(VecRestoreArray(velocity, &v));
+  }
+  PetscCall(DMRestoreLocalVector(mesh.nodal(), &uLocal));
   PetscCall(PetscViewerHDF5PushGroup(viewer, "/mesh"));
-  Vec coords;
-  PetscCall(DMGetCoordinates(mesh.nodal(), &coords));
   PetscCall(viewNamed(viewer, coords, "coordinates"));
   PetscCall(PetscViewerHDF5PopGroup(viewer));
-
   PetscCall(PetscViewerHDF5PushGroup(viewer, "/fields"));
-  Vec u, p;
-  PetscCall(DMCompositeGetAccess(mesh.pack(), stokes.solution(), &u, &p));
-  PetscCheck(mesh.nodalDofs() == 2, comm_, PETSC_ERR_SUP, "output of a rotation dof is not implemented");
-  PetscCall(viewNamed(viewer, u, "velocity"));
+  PetscCall(viewNamed(viewer, velocity, "velocity"));
   PetscCall(viewNamed(viewer, p, "pressure"));
-  PetscCall(DMCompositeRestoreAccess(mesh.pack(), stokes.solution(), &u, &p));
+  PetscCall(DMCompositeRestoreAccess(mesh.pack(), solution, &u, &p));
   PetscCall(PetscViewerHDF5PopGroup(viewer));
+  PetscCall(VecDestroy(&coords));
+  PetscCall(VecDestroy(&velocity));
+  PetscInt nParticles = 0;
+  if (particles) {
+    PetscCall(particles->globalCount(&nParticles));
+    PetscCall(PetscViewerHDF5PushGroup(viewer, "/particles"));
+    PetscCall(viewParticleField<double>(viewer, *particles, Particles::kPosition, 2, "position"));
+    PetscCall(viewParticleField<PetscInt>(viewer, *particles, Particles::kMaterial, 1, "material"));
+    PetscCall(viewParticleIndex(viewer, *particles));
+    PetscCall(PetscViewerHDF5PopGroup(viewer));
+  }
 
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "time", PETSC_REAL, &time));
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "step", PETSC_INT, &step));
@@ -88,6 +177,7 @@ PetscErrorCode OutputWriter::write(const StokesSystem &stokes, PetscInt step, Pe
 
   files_.push_back(name);
   times_.push_back(time);
+  particleCounts_.push_back(nParticles);
   PetscCall(writeXdmf(mesh));
   PetscCall(PetscLogEventEnd(logEvents().output, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -98,7 +188,7 @@ PetscErrorCode OutputWriter::write(const StokesSystem &stokes, PetscInt step, Pe
 PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
   PetscFunctionBeginUser;
   const PetscInt p = mesh.element().order();
-  const long nx = p * mesh.mx() + 1, ny = p * mesh.my() + 1, mx = mesh.mx(), my = mesh.my();
+  const long nx = p * mesh.mx() + 1, ny = mesh.nodesY(), mx = mesh.mx(), my = mesh.my();  // periodic: closing column added
   auto item = [](const std::string &dims, const std::string &file, const char *dataset) {
     return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" +
            file + ":" + dataset + "</DataItem>";
@@ -110,8 +200,10 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
      << " <Domain>\n  <Grid Name=\"" << scene_ << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (size_t s = 0; s < files_.size(); ++s) {
     const std::string &f = files_[s];
-    os << "   <Grid Name=\"mesh\" GridType=\"Uniform\">\n"
+    // One spatial collection per step: the mesh and, with particles, a Polyvertex grid.
+    os << "   <Grid Name=\"step\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
        << "    <Time Value=\"" << jsonNumber(times_[s]) << "\"/>\n"
+       << "   <Grid Name=\"mesh\" GridType=\"Uniform\">\n"
        << "    <Topology TopologyType=\"2DSMesh\" Dimensions=\"" << node << "\"/>\n"
        << "    <Geometry GeometryType=\"XY\">" << item(node + " 2", f, "/mesh/coordinates") << "</Geometry>\n"
        << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">"
@@ -119,6 +211,17 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
        << "    <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Cell\">"
        << item(cell, f, "/fields/pressure") << "</Attribute>\n"
        << "   </Grid>\n";
+    if (particleCounts_[s] > 0) {
+      const std::string np = std::to_string(particleCounts_[s]);
+      os << "   <Grid Name=\"particles\" GridType=\"Uniform\">\n"
+         << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << np << "\" NodesPerElement=\"1\">"
+         << item(np, f, "/particles/index") << "</Topology>\n"
+         << "    <Geometry GeometryType=\"XY\">" << item(np + " 2", f, "/particles/position") << "</Geometry>\n"
+         << "    <Attribute Name=\"material\" AttributeType=\"Scalar\" Center=\"Node\">"
+         << item(np, f, "/particles/material") << "</Attribute>\n"
+         << "   </Grid>\n";
+    }
+    os << "   </Grid>\n";
   }
   os << "  </Grid>\n </Domain>\n</Xdmf>\n";
   PetscCall(writeFileAtomically(comm_, xdmfPath(), os.str()));

@@ -48,7 +48,8 @@ public:
   }
   double viscosity(const double x[2]) const { return std::exp(beta_ * (x[0] + x[1])); }
   // f = -div(2 eta D(u)) + grad p, with div(2 eta D) = 2 D grad(eta) + eta lap(u) as div u = 0.
-  void coefficient(const double x[2], Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    const double *x = p.x;
     double Fx[4], Fy[4];
     polynomial(x[0], Fx);
     polynomial(x[1], Fy);
@@ -61,7 +62,8 @@ public:
     c.f[0] = -(2 * (ex * D11 + ey * D12) + eta * lapU) + (1 - 2 * x[0]);
     c.f[1] = -(2 * (ex * D12 + ey * D22) + eta * lapV);
   }
-  PetscErrorCode diagnostics(const StokesSystem &stokes, JsonObject &out) const override {
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    const StokesSystem &stokes = *state.stokes;
     PetscReal uL2, pL2;
     PetscFunctionBeginUser;
     PetscCall(stokes.errorNorms(exact, &uL2, &pL2));

@@ -32,14 +32,16 @@ public:
   bool inside(const double x[2]) const {
     return std::fabs(x[0] - 0.5) < 0.5 * size_ && std::fabs(x[1] - 0.5) < 0.5 * size_;
   }
-  void coefficient(const double x[2], Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    const double *x = p.x;
     const bool in = inside(x);
     c.eta = in ? eta1_ : eta0_;
     rheology::isotropicViscous(c.eta, c.C);
     c.f[0] = 0;
     c.f[1] = in ? -drho_ * gravity_ : 0.0;
   }
-  PetscErrorCode diagnostics(const StokesSystem &stokes, JsonObject &out) const override {
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    const StokesSystem &stokes = *state.stokes;
     PetscReal uL2, pL2;
     PetscFunctionBeginUser;
     // Norms of the solution itself: the error against zero.

@@ -29,13 +29,15 @@ public:
     PetscFunctionReturn(0);
   }
   BoundaryConditions boundaryConditions() const override { return BoundaryConditions{}; }
-  void coefficient(const double x[2], Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    const double *x = p.x;
     c.eta = x[0] < xc_ ? eta0_ : eta1_;
     rheology::isotropicViscous(c.eta, c.C);
     c.f[0] = 0;
     c.f[1] = std::sin(nz_ * M_PI * x[1]) * std::cos(M_PI * x[0]);
   }
-  PetscErrorCode diagnostics(const StokesSystem &stokes, JsonObject &out) const override {
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    const StokesSystem &stokes = *state.stokes;
     PetscReal uL2, pL2;
     PetscFunctionBeginUser;
     PetscCall(stokes.errorNorms([this](const double x[2], double u[2], double *p) { reference_->evaluate(x, u, p); },

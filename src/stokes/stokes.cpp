@@ -179,7 +179,7 @@ void mapPoint(const ElementType &el, const double X[][2], const double xi[2], El
 
 // The one assembly loop: element kernels at the quadrature points, boundary conditions by
 // elimination, scattered into A, b and the Schur preconditioner Sp.
-PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const CoefficientFn &coefficient) {
+PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature) {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
   const ElementType &el = m.element();
@@ -194,7 +194,7 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Coefficien
   double E[(2 * kMaxElementNodes + kMaxPressureDofs) * (2 * kMaxElementNodes + kMaxPressureDofs)];
   double F[2 * kMaxElementNodes + kMaxPressureDofs], S[kMaxPressureDofs * kMaxPressureDofs];
   double Np[kMaxPressureDofs];
-  const auto &rule = el.assemblyRule();
+  std::vector<QuadraturePoint> qps;
 
   for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej) {
     for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
@@ -210,11 +210,11 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Coefficien
       std::memset(E, 0, sizeof(double) * n * n);
       std::memset(F, 0, sizeof(double) * n);
       std::memset(S, 0, sizeof(double) * np * np);
-      for (const ReferencePoint &q : rule) {
+      quadrature.points(ei, ej, qps);
+      for (const QuadraturePoint &q : qps) {
         ElementGeometry g;
         mapPoint(el, X, q.xi, g);
-        Coefficient c;
-        coefficient(g.x, c);
+        const Coefficient &c = q.c;
         el.pressureBasis(q.xi, Np);
         const double w = q.weight * g.detJ;
         // K_ab = B_a^T C B_b with B_a = [[dx, 0], [0, dy], [dy, dx]] (engineering shear).
@@ -272,13 +272,13 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Coefficien
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode StokesSystem::assemble(const CoefficientFn &coefficient) {
+PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(logEvents().assemble, 0, 0, 0, 0));
   PetscCall(MatZeroEntries(A_));
   PetscCall(MatZeroEntries(Sp_));
   PetscCall(VecZeroEntries(b_));
-  PetscCall(assemblyLoop(A_, b_, Sp_, coefficient));
+  PetscCall(assemblyLoop(A_, b_, Sp_, quadrature));
   PetscCall(MatAssemblyBegin(A_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyBegin(Sp_, MAT_FINAL_ASSEMBLY));
   PetscCall(VecAssemblyBegin(b_));

@@ -1,0 +1,104 @@
+// Material points: a DMSwarm (basic type) whose points carry position, material and quadrature
+// weight, located on the tensor-product mesh and migrated by Lamina itself (PETSc's own cell-DM
+// migration silently deletes points; see doc/design.md).
+#pragma once
+#include <petscdmswarm.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "lamina/mesh.hpp"
+
+namespace lamina {
+
+struct ParticleField {
+  std::string name;
+  PetscInt blockSize;
+  PetscDataType type;
+};
+
+struct ParticleLayout {
+  PetscInt perCellDim = 4;  // p x p per element
+  PetscReal jitter = 0;     // random displacement as a fraction of the sub-cell, in [0, 1)
+  PetscInt seed = 0;
+};
+
+enum class AdvectionScheme { RK2, RK4 };
+
+// Global particle bookkeeping; a point is never lost silently.
+struct ParticleCounts {
+  PetscInt initial = 0, added = 0, removed = 0, clamped = 0;
+  PetscInt expected() const { return initial + added - removed; }
+};
+
+// Quality of the current quadrature weights, over all elements.
+struct WeightReport {
+  PetscReal areaError = 0;    // max |sum w - area| / area
+  PetscReal momentError = 0;  // max |sum w x - int x| / (area h), same for y
+  PetscInt fallbacks = 0;     // elements with too few or badly placed points: equal weights
+  PetscInt minPerElement = 0, maxPerElement = 0;
+};
+
+class Particles {
+public:
+  Particles() = default;
+  Particles(const Particles &) = delete;
+  Particles &operator=(const Particles &) = delete;
+  ~Particles();
+
+  // Registers position, reference coordinates, element, material, weight and `extra` fields.
+  PetscErrorCode create(const Mesh &mesh, const std::vector<ParticleField> &extra);
+  // Fills every owned element with perCellDim^2 points (regular sub-cell centres, jittered).
+  PetscErrorCode populate(const ParticleLayout &layout);
+  // Wraps / clamps positions, finds each point's element and owner, migrates, checks the global
+  // count against the bookkeeping (error naming the step on a mismatch), sorts by element and
+  // recomputes the weights.
+  PetscErrorCode relocate(PetscInt step);
+  // Refills elements with fewer than `minimum` points (copies of the nearest point) and thins
+  // those with more than `maximum` (0 disables either); then re-sorts and re-weights.
+  PetscErrorCode controlPopulation(PetscInt minimum, PetscInt maximum, PetscInt step);
+  // Deletes the points at which drop(x) holds (deliberately: counted as removed), re-sorts.
+  PetscErrorCode removeWhere(const std::function<bool(const double x[2])> &drop, PetscInt step);
+  // Moves every point through a frozen nodal velocity field (ghosted local array, `dofs` per
+  // node, velocity in the first two), then relocates.
+  PetscErrorCode advect(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step);
+
+  // Velocity interpolated at a point on this rank (false when the point is outside the halo).
+  bool interpolate(const PetscScalar *localVelocity, const double x[2], double v[2]) const;
+
+  DM swarm() const { return swarm_; }
+  const Mesh &mesh() const { return *mesh_; }
+  PetscInt localCount() const;
+  PetscErrorCode globalCount(PetscInt *n) const;
+  const ParticleCounts &counts() const { return counts_; }
+  const WeightReport &weights() const { return weightReport_; }
+  // Points of owned element (ei, ej) after relocate(): indices into the swarm's local arrays.
+  const PetscInt *elementPoints(PetscInt ei, PetscInt ej, PetscInt *n) const {
+    const PetscInt e = mesh_->cellLocalIndex(ei, ej);
+    *n = cellStart_[e + 1] - cellStart_[e];
+    return order_.data() + cellStart_[e];
+  }
+  // Typed access to a registered field (wrappers of DMSwarmGetField/RestoreField).
+  template <typename T> PetscErrorCode get(const char *name, T **data) const {
+    return DMSwarmGetField(swarm_, name, NULL, NULL, (void **)data);
+  }
+  template <typename T> PetscErrorCode restore(const char *name, T **data) const {
+    return DMSwarmRestoreField(swarm_, name, NULL, NULL, (void **)data);
+  }
+
+  static constexpr const char *kPosition = "position", *kXi = "xi", *kCell = "cell", *kMaterial = "material",
+                              *kWeight = "weight";
+
+private:
+  PetscErrorCode sortAndWeigh();
+  PetscErrorCode computeWeights();
+
+  const Mesh *mesh_ = nullptr;
+  DM swarm_ = nullptr;
+  ParticleCounts counts_;
+  WeightReport weightReport_;
+  std::vector<PetscInt> cellStart_, order_;
+};
+
+} // namespace lamina

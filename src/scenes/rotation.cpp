@@ -1,0 +1,120 @@
+// Advection test without a Stokes solve: particles in a prescribed rigid rotation about the box
+// centre (a disc of them, so the flow maps it onto itself), or in a simple shear that wraps them
+// through a periodic x. Diagnostic position_error: the largest distance of a particle from its
+// exact position at the final time.
+#include <cmath>
+#include <cstring>
+
+#include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
+#include "lamina/scene.hpp"
+
+namespace lamina {
+namespace {
+
+class RotationScene final : public Scene {
+public:
+  const char *name() const override { return "rotation"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override {
+    PetscFunctionBeginUser;
+    const char *flows[] = {"rigid", "shear"};
+    PetscInt flow = shear_ ? 1 : 0;
+    PetscOptionsBegin(comm, "rotation_", "Rotation (advection test) options", NULL);
+    PetscCall(PetscOptionsEList("-flow", "Prescribed flow: rigid rotation or periodic simple shear", NULL, flows, 2, flows[flow], &flow, NULL));
+    PetscCall(PetscOptionsReal("-omega", "Angular velocity of the rigid rotation", NULL, omega_, &omega_, NULL));
+    PetscCall(PetscOptionsReal("-radius", "Particles kept within this radius of the centre (rigid)", NULL, radius_, &radius_, NULL));
+    PetscCall(PetscOptionsReal("-rate", "Shear rate of the shear flow v_x = rate (y - 1/2)", NULL, rate_, &rate_, NULL));
+    PetscCall(PetscOptionsReal("-revolutions", "Run time in revolutions (rigid) or box-width wraps of the top particles (shear)", NULL, revolutions_, &revolutions_, NULL));
+    PetscOptionsEnd();
+    shear_ = flow == 1;
+    PetscCall(requireFinite(comm, "-rotation_omega", omega_));
+    PetscCheck(omega_ != 0, comm, kInputError, "option -rotation_omega must be non-zero");
+    PetscCall(requirePositive(comm, "-rotation_radius", radius_));
+    PetscCall(requirePositive(comm, "-rotation_rate", rate_));
+    PetscCall(requirePositive(comm, "-rotation_revolutions", revolutions_));
+    PetscFunctionReturn(0);
+  }
+  SceneDefaults defaults() const override {
+    SceneDefaults d;
+    d.periodicX = shear_;
+    d.maxSteps = 1000000;
+    // Rigid: period 2 pi / omega. Shear: the top row (y = 1) moves rate/2 per unit time.
+    d.maxTime = shear_ ? revolutions_ * 2.0 / rate_ : revolutions_ * 2 * M_PI / std::fabs(omega_);
+    return d;
+  }
+  bool usesParticles() const override { return true; }
+  bool solvesStokes() const override { return false; }
+  std::vector<ParticleField> particleFields() const override { return {{"origin", 2, PETSC_REAL}}; }
+  PetscErrorCode initialiseParticles(Particles &particles) const override {
+    PetscFunctionBeginUser;
+    if (!shear_) {
+      const double r2 = radius_ * radius_;
+      PetscCall(particles.removeWhere([r2](const double x[2]) {
+        return (x[0] - 0.5) * (x[0] - 0.5) + (x[1] - 0.5) * (x[1] - 0.5) > r2;
+      }, 0));
+    }
+    double *pos, *origin;
+    PetscCall(particles.get(Particles::kPosition, &pos));
+    PetscCall(particles.get("origin", &origin));
+    std::memcpy(origin, pos, sizeof(double) * 2 * particles.localCount());
+    PetscCall(particles.restore(Particles::kPosition, &pos));
+    PetscCall(particles.restore("origin", &origin));
+    PetscFunctionReturn(0);
+  }
+  void coefficient(const MaterialPoint &, Coefficient &c) const override {
+    c = Coefficient{};
+    rheology::isotropicViscous(1.0, c.C);
+    c.eta = 1.0;
+  }
+  void prescribedVelocity(const double x[2], PetscReal, double v[2]) const override {
+    if (shear_) {
+      v[0] = rate_ * (x[1] - 0.5);
+      v[1] = 0;
+    } else {
+      v[0] = -omega_ * (x[1] - 0.5);
+      v[1] = omega_ * (x[0] - 0.5);
+    }
+  }
+  void exactPosition(const double x0[2], double t, double x[2]) const {
+    if (shear_) {
+      x[0] = x0[0] + rate_ * (x0[1] - 0.5) * t;
+      x[1] = x0[1];
+    } else {
+      const double c = std::cos(omega_ * t), s = std::sin(omega_ * t), dx = x0[0] - 0.5, dy = x0[1] - 0.5;
+      x[0] = 0.5 + c * dx - s * dy;
+      x[1] = 0.5 + s * dx + c * dy;
+    }
+  }
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    PetscFunctionBeginUser;
+    const Particles &particles = *state.particles;
+    double *pos, *origin;
+    PetscCall(particles.get(Particles::kPosition, &pos));
+    PetscCall(particles.get("origin", &origin));
+    const Box &b = state.mesh.box();
+    const double period = b.x1 - b.x0;
+    double err = 0;
+    for (PetscInt k = 0; k < particles.localCount(); ++k) {
+      double x[2];
+      exactPosition(&origin[2 * k], state.time, x);
+      double dx = pos[2 * k] - x[0];
+      if (state.mesh.periodicX()) dx -= period * std::round(dx / period);  // nearest image
+      err = std::fmax(err, std::hypot(dx, pos[2 * k + 1] - x[1]));
+    }
+    PetscCall(particles.restore(Particles::kPosition, &pos));
+    PetscCall(particles.restore("origin", &origin));
+    double gerr;
+    PetscCall(MPIU_Allreduce(&err, &gerr, 1, MPI_DOUBLE, MPI_MAX, state.mesh.comm()));
+    out.set("position_error", gerr);
+    out.set("position_error_per_element", gerr / state.mesh.elementWidth(0));
+    PetscFunctionReturn(0);
+  }
+
+private:
+  bool shear_ = false;
+  PetscReal omega_ = 2 * M_PI, radius_ = 0.45, rate_ = 1.0, revolutions_ = 1.0;
+};
+
+} // namespace
+LAMINA_REGISTER_SCENE(RotationScene, "rotation", "Particle advection in a prescribed rotation or periodic shear");
+} // namespace lamina

@@ -1,0 +1,95 @@
+#include "lamina/quadrature.hpp"
+
+#include <cmath>
+
+namespace lamina {
+
+void referenceToPhysical(const Mesh &mesh, PetscInt ei, PetscInt ej, const double xi[2], double x[2]) {
+  x[0] = mesh.lineX(ei) + 0.5 * (1 + xi[0]) * mesh.elementWidth(ei);
+  x[1] = mesh.lineY(ej) + 0.5 * (1 + xi[1]) * mesh.elementHeight(ej);
+}
+
+void FunctionQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
+  out.clear();
+  for (const ReferencePoint &r : mesh_.element().assemblyRule()) {
+    QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
+    MaterialPoint mp{{0, 0}, 0};
+    referenceToPhysical(mesh_, ei, ej, r.xi, mp.x);
+    scene_.coefficient(mp, q.c);
+    out.push_back(q);
+  }
+}
+
+ParticleQuadrature::ParticleQuadrature(const Particles &particles, const Scene &scene, QuadratureKind kind,
+                                       GaussProperty property)
+    : particles_(particles), scene_(scene), kind_(kind), property_(property) {
+  PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kPosition, &pos_));
+  PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kXi, &xi_));
+  PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kWeight, &weight_));
+  PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kMaterial, &material_));
+}
+
+ParticleQuadrature::~ParticleQuadrature() {
+  particles_.restore(Particles::kPosition, &pos_);
+  particles_.restore(Particles::kXi, &xi_);
+  particles_.restore(Particles::kWeight, &weight_);
+  particles_.restore(Particles::kMaterial, &material_);
+}
+
+// Weighted sum of coefficients (the element average of the particles' properties).
+static void accumulate(Coefficient &sum, const Coefficient &c, double w) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) sum.C[i][j] += w * c.C[i][j];
+  sum.eta += w * c.eta;
+  sum.f[0] += w * c.f[0];
+  sum.f[1] += w * c.f[1];
+}
+
+void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
+  out.clear();
+  const Mesh &m = particles_.mesh();
+  PetscInt n;
+  const PetscInt *pts = particles_.elementPoints(ei, ej, &n);
+  const double toReference = 4.0 / (m.elementWidth(ei) * m.elementHeight(ej));
+  if (kind_ == QuadratureKind::Particles) {
+    // The material points are the quadrature points (paper eq. 13).
+    for (PetscInt t = 0; t < n; ++t) {
+      const PetscInt k = pts[t];
+      QuadraturePoint q{{xi_[2 * k], xi_[2 * k + 1]}, weight_[k] * toReference, {}};
+      scene_.coefficient(MaterialPoint{{pos_[2 * k], pos_[2 * k + 1]}, material_[k]}, q.c);
+      out.push_back(q);
+    }
+    return;
+  }
+  // Gauss points carrying the particles' properties (material) at the Gauss point's position:
+  // the weighted average over the element's particles, or the nearest particle's.
+  for (const ReferencePoint &r : m.element().assemblyRule()) {
+    QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
+    MaterialPoint mp{{0, 0}, 0};
+    referenceToPhysical(m, ei, ej, r.xi, mp.x);
+    if (property_ == GaussProperty::Nearest) {
+      double best = PETSC_MAX_REAL;
+      for (PetscInt t = 0; t < n; ++t) {
+        const PetscInt k = pts[t];
+        const double d = std::pow(xi_[2 * k] - r.xi[0], 2) + std::pow(xi_[2 * k + 1] - r.xi[1], 2);
+        if (d < best) best = d, mp.material = material_[k];
+      }
+      scene_.coefficient(mp, q.c);
+    } else {
+      Coefficient sum{};
+      double total = 0;
+      for (PetscInt t = 0; t < n; ++t) {
+        const PetscInt k = pts[t];
+        mp.material = material_[k];
+        Coefficient c;
+        scene_.coefficient(mp, c);
+        accumulate(sum, c, weight_[k]);
+        total += weight_[k];
+      }
+      accumulate(q.c, sum, 1.0 / total);
+    }
+    out.push_back(q);
+  }
+}
+
+} // namespace lamina
