@@ -29,6 +29,7 @@ enum class AdvectionScheme { RK2, RK4 };
 // Global particle bookkeeping; a point is never lost silently.
 struct ParticleCounts {
   PetscInt initial = 0, added = 0, removed = 0, clamped = 0;
+  PetscInt64 migrated = 0;  // rank changes over the run
   PetscInt expected() const { return initial + added - removed; }
 };
 

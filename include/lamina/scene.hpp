@@ -28,6 +28,7 @@ struct SceneDefaults {
   PetscInt maxSteps = 0;           // advection steps after the first solve
   PetscReal maxTime = PETSC_MAX_REAL;
   PetscReal dtMax = PETSC_MAX_REAL;
+  PetscInt particlesMin = 4;       // population control: refill elements below this
 };
 
 // Everything a scene may look at when it observes a step or reports.

@@ -73,7 +73,10 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   o->periodicX = o->run.periodicX ? PETSC_TRUE : PETSC_FALSE;
   Box &box = o->run.box;
   const char *schemes[] = {"rk2", "rk4"}, *quadratures[] = {"gauss", "particles"}, *properties[] = {"average", "nearest"};
-  PetscInt scheme = 0, quadrature = (*scene)->usesParticles() ? 1 : 0, property = 0;
+  // Gauss points with the element average of the particles' properties by default: with the
+  // particles as quadrature points the solver stalls on element-scale forcing (doc/performance.md).
+  PetscInt scheme = 0, quadrature = 0, property = 0;
+  o->particlesMin = o->run.particlesMin;
   PetscOptionsBegin(comm, NULL, "Lamina mesh, time and output options", NULL);
   PetscCall(PetscOptionsInt("-mx", "Elements in x", NULL, o->mx, &o->mx, NULL));
   PetscCall(PetscOptionsInt("-my", "Elements in y", NULL, o->my, &o->my, NULL));
@@ -212,6 +215,8 @@ PetscErrorCode run(MPI_Comm comm) {
     PetscInt its = 0;
     PetscReal residual = 0;
     if (solves) {
+      PetscCheck(!o.particles || particles.weights().minPerElement > 0, comm, kInputError,
+                 "step %" PetscInt_FMT ": an element holds no particle; raise -particles_min or -particles_per_cell_dim", step);
       assemblyTimer.begin();
       PetscCall(PetscLogStagePush(stageAssembly));
       if (o.particles) {
@@ -316,6 +321,7 @@ PetscErrorCode run(MPI_Comm comm) {
     s.set("particles_added", (long)pc.added);
     s.set("particles_removed", (long)pc.removed);
     s.set("particles_clamped", (long)pc.clamped);
+    s.set("particles_migrated", (long)pc.migrated);
     if (o.particles) {
       const WeightReport &w = particles.weights();
       weights.set("area_error", (double)w.areaError);

@@ -90,7 +90,9 @@ PetscErrorCode Particles::relocate(PetscInt step) {
   const Mesh &m = *mesh_;
   PetscCall(PetscLogEventBegin(logEvents().migrate, 0, 0, 0, 0));
   const Box &box = m.box();
-  PetscInt n = localCount(), clamped = 0;
+  PetscInt n = localCount(), clamped = 0, leaving = 0;
+  PetscMPIInt me;
+  PetscCallMPI(MPI_Comm_rank(m.comm(), &me));
   double *pos, *xi;
   PetscInt *cell, *rank;
   PetscCall(get(kPosition, &pos));
@@ -113,15 +115,17 @@ PetscErrorCode Particles::relocate(PetscInt step) {
     m.locate(x, &ei, &ej, &xi[2 * k]);
     cell[k] = ei + m.mx() * ej;
     rank[k] = m.elementOwner(ei, ej);
+    leaving += rank[k] != me;
   }
   PetscCall(restore(kPosition, &pos));
   PetscCall(restore(kXi, &xi));
   PetscCall(restore(kCell, &cell));
   PetscCall(restore(DMSwarmField_rank, &rank));
   PetscCall(DMSwarmMigrate(swarm_, PETSC_TRUE));
-  PetscInt total, clampedTotal;
-  PetscCall(MPIU_Allreduce(&clamped, &clampedTotal, 1, MPIU_INT, MPI_SUM, m.comm()));
-  counts_.clamped += clampedTotal;
+  PetscInt total, local[2] = {clamped, leaving}, global[2];
+  PetscCall(MPIU_Allreduce(local, global, 2, MPIU_INT, MPI_SUM, m.comm()));
+  counts_.clamped += global[0];
+  counts_.migrated += global[1];
   PetscCall(globalCount(&total));
   PetscCheck(total == counts_.expected(), m.comm(), PETSC_ERR_PLIB,
              "step %" PetscInt_FMT ": %" PetscInt_FMT " particles lost in migration (%" PetscInt_FMT " expected, %" PetscInt_FMT " present)",

@@ -38,6 +38,7 @@ public:
     SceneDefaults d;
     d.periodicX = shear_;
     d.maxSteps = 1000000;
+    d.particlesMin = 0;  // the empty corners outside the disc must stay empty
     // Rigid: period 2 pi / omega. Shear: the top row (y = 1) moves rate/2 per unit time.
     d.maxTime = shear_ ? revolutions_ * 2.0 / rate_ : revolutions_ * 2 * M_PI / std::fabs(omega_);
     return d;

@@ -26,6 +26,9 @@ cases = [
     (["-scene", "mms", "-my", "-3"], "-my"),
     (["-scene", "solcx", "-options_file", "does/not/exist.opts"], "-options_file"),
     (["-scene", "solcx", "-x1", "-1"], "-x1"),
+    (["-scene", "rotation", "-particles_per_cell_dim", "0"], "-particles_per_cell_dim"),
+    (["-scene", "rotation", "-courant", "2"], "-courant"),
+    (["-scene", "rayleigh_taylor", "-rt_end_time", "-5"], "-rt_end_time"),
 ]
 for ranks in (1, 2):
     for args, option in cases:

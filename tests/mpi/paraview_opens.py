@@ -34,4 +34,25 @@ if lines:
     check(abs(v.get("range", [0, 0])[1] - np.sqrt((vel ** 2).sum(axis=2)).max()) < 1e-12, "velocity magnitude range matches HDF5")
     pr = block["cell_arrays"].get("pressure", {})
     check(np.allclose(pr.get("range", [0, 0]), [p.min(), p.max()], rtol=1e-12), "cell pressure range matches HDF5")
+# Particles: a Polyvertex grid beside the mesh in every step, one vertex cell per particle.
+out = "pv_particles"
+shutil.rmtree(out, ignore_errors=True)
+subprocess.run(command(["-scene", "rayleigh_taylor", "-mx", 16, "-my", 16, "-rt_end_time", 20, "-output_every", 5,
+                        "-output_dir", out], 2), env=ENV, check=True, capture_output=True)
+proc = subprocess.run(["pvbatch", os.path.join(SOURCE, "scripts", "paraview_check.py"), f"{out}/rayleigh_taylor.xdmf"],
+                      capture_output=True, text=True, timeout=300)
+lines = [l for l in proc.stdout.splitlines() if l.startswith("PARAVIEW_REPORT ")]
+check(len(lines) == 1, "pvbatch read the particle run")
+if lines:
+    report = json.loads(lines[0][len("PARAVIEW_REPORT "):])
+    grids = {b["class"]: b for b in report["blocks"]}
+    part = grids.get("vtkUnstructuredGrid", {})
+    with h5py.File(sorted(f for f in os.listdir(out) if f.endswith(".h5"))[-1] and
+                   os.path.join(out, sorted(f for f in os.listdir(out) if f.endswith(".h5"))[-1])) as h5:
+        n, material = h5["/particles/position"].shape[0], h5["/particles/material"][...]
+    check(len(report["times"]) >= 3, f"time steps seen: {report['times']}")
+    check(part.get("points") == n and part.get("cells") == n, f"particles: {part.get('points')} points, {part.get('cells')} cells, {n} in HDF5")
+    check(part.get("point_arrays", {}).get("material", {}).get("range") == [material.min(), material.max()],
+          "particle material range matches HDF5")
+    check("vtkStructuredGrid" in grids, "mesh grid present beside the particles")
 finish()

@@ -1,0 +1,37 @@
+"""Particle advection (scene rotation, no Stokes solve): RK2/RK4 error slopes in dt, one RK4
+revolution within 1e-6 of an element size, and on 1, 2, 4 ranks the same answer with no particle
+lost while they cross rank boundaries; the same for a periodic shear that wraps them 3 times."""
+from lamina_test import run, slope, check, finish
+
+base = ["-scene", "rotation", "-mx", 16, "-my", 16]
+dts = [0.02, 0.01, 0.005]
+for scheme, least in (("rk2", 1.9), ("rk4", 3.8)):
+    errors = [run(base + ["-advection", scheme, "-dt", dt])["diagnostics"]["position_error"] for dt in dts]
+    s = slope(dts, errors)
+    print(scheme, ["%.3e" % e for e in errors])
+    check(s >= least, f"{scheme}: position error slope {s:.3f} >= {least}")
+
+reference = None
+for ranks in (1, 2, 4):
+    r = run(["-scene", "rotation", "-mx", 32, "-my", 32, "-advection", "rk4"], ranks=ranks)
+    d = r["diagnostics"]
+    print(f"[{ranks}] rigid: error/h {d['position_error_per_element']:.3e}, migrated {r['particles_migrated']}, "
+          f"final {r['particles_final']}")
+    check(d["position_error_per_element"] < 1e-6, f"[{ranks}] one RK4 revolution within 1e-6 element sizes")
+    check(r["particles_lost"] == 0 and r["particles_final"] == r["particles_initial"] - r["particles_removed"],
+          f"[{ranks}] no particle lost (the disc cut is the only deletion)")
+    # Each particle of the disc crosses every rank boundary through the centre twice a revolution.
+    check(ranks == 1 or r["particles_migrated"] >= 1.5 * r["particles_final"],
+          f"[{ranks}] particles crossed rank boundaries ({r['particles_migrated']} rank changes, "
+          f"{r['particles_migrated'] / r['particles_final']:.1f} per particle)")
+    if reference is None:
+        reference = d["position_error"]
+    check(abs(d["position_error"] - reference) <= 1e-12, f"[{ranks}] same error as on 1 rank")
+
+    s = run(["-scene", "rotation", "-rotation_flow", "shear", "-rotation_revolutions", 3, "-mx", 24, "-my", 16,
+             "-advection", "rk4"], ranks=ranks)
+    print(f"[{ranks}] shear: error {s['diagnostics']['position_error']:.3e}, migrated {s['particles_migrated']}")
+    check(s["particles_lost"] == 0 and s["particles_final"] == s["particles_initial"], f"[{ranks}] periodic shear: no particle lost")
+    check(s["diagnostics"]["position_error"] < 1e-10, f"[{ranks}] periodic shear: positions exact after 3 wraps")
+    check(ranks == 1 or s["particles_migrated"] > s["particles_final"], f"[{ranks}] periodic shear: particles changed rank")
+finish()
