@@ -13,19 +13,30 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 
 
 def run_logged(cmd, ranks=1):
-    """Runs cmd (list) under mpiexec with -log_view twice over (table and flame graph);
-    returns (stdout, wall seconds, events of the table, top-level inclusive times)."""
+    """Runs cmd (list) under mpiexec with -log_view as a flame graph; returns (stdout, wall
+    seconds, exclusive seconds per event, top-level inclusive seconds per event)."""
     with tempfile.TemporaryDirectory() as tmp:
         flame = os.path.join(tmp, "flame.txt")
-        full = ["mpiexec", "-n", str(ranks)] + cmd + ["-log_view", "-log_view", f":{flame}:ascii_flamegraph"]
+        full = ["mpiexec", "-n", str(ranks)] + cmd + ["-log_view", f":{flame}:ascii_flamegraph"]
         t0 = time.perf_counter()
         proc = subprocess.run(full, env=ENV, capture_output=True, text=True)
         wall = time.perf_counter() - t0
         if proc.returncode != 0:
             raise RuntimeError(" ".join(full) + "\n" + proc.stdout[-3000:] + proc.stderr[-3000:])
         with open(flame) as f:
-            top = top_level_times(f.read())
-    return proc.stdout, wall, log_events(proc.stdout), top
+            text = f.read()
+    return proc.stdout, wall, exclusive_times(text), top_level_times(text)
+
+
+def exclusive_times(flame):
+    """Self seconds of each event (time not spent in events nested inside it)."""
+    times = {}
+    for line in flame.splitlines():
+        stack, _, us = line.rpartition(" ")
+        if stack:
+            ev = stack.split(";")[-1]
+            times[ev] = times.get(ev, 0.0) + float(us) * 1e-6
+    return times
 
 
 def top_level_times(flame):

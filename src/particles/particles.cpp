@@ -399,7 +399,7 @@ PetscErrorCode Particles::controlPopulation(PetscInt minimum, PetscInt maximum, 
   counts_.added += global[0];
   counts_.removed += global[1];
   PetscCall(PetscLogEventEnd(logEvents().population, 0, 0, 0, 0));
-  PetscCall(relocate(step));
+  if (global[0] + global[1] > 0) PetscCall(relocate(step));  // nothing changed: lists and weights stand
   PetscFunctionReturn(0);
 }
 
