@@ -14,6 +14,15 @@ struct Box {
   double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
 };
 
+// Tensor-product spacing: element sizes grow geometrically so that the last element is `ratio`
+// times the first along that axis (1 = uniform).
+struct Grading {
+  double ratioX = 1, ratioY = 1;
+};
+
+// Element lines 0..m of [a, b] with geometric grading (last / first element size = ratio).
+std::vector<double> gradedLines(double a, double b, PetscInt m, double ratio);
+
 enum Wall { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3 };
 
 class Mesh {
@@ -25,7 +34,8 @@ public:
 
   // nodalDofs: 2 (velocity) or 3 (velocity + rotation). periodicX wraps the mesh in x.
   PetscErrorCode create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
-                        const Box &box, PetscInt nodalDofs, bool periodicX = false);
+                        const Box &box, PetscInt nodalDofs, bool periodicX = false,
+                        const Grading &grading = Grading{});
 
   const ElementType &element() const { return *element_; }
   MPI_Comm comm() const { return comm_; }

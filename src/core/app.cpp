@@ -45,6 +45,7 @@ struct RunOptions {
   char summary[PETSC_MAX_PATH_LEN] = "";
   PetscInt mx = 32, my = 32, outputEvery = 1;
   SceneDefaults run;
+  Grading grading;
   PetscBool help = PETSC_FALSE, periodicX = PETSC_FALSE;
   PetscReal dt = 0, courant = 0.25;
   AdvectionScheme advection = AdvectionScheme::RK2;
@@ -85,6 +86,8 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(PetscOptionsReal("-y0", "Box bottom", NULL, box.y0, &box.y0, NULL));
   PetscCall(PetscOptionsReal("-y1", "Box top", NULL, box.y1, &box.y1, NULL));
   PetscCall(PetscOptionsBool("-periodic_x", "Periodic in x", NULL, o->periodicX, &o->periodicX, NULL));
+  PetscCall(PetscOptionsReal("-grid_ratio_x", "Last / first element width (geometric grading; 1 = uniform)", NULL, o->grading.ratioX, &o->grading.ratioX, NULL));
+  PetscCall(PetscOptionsReal("-grid_ratio_y", "Last / first element height (geometric grading; 1 = uniform)", NULL, o->grading.ratioY, &o->grading.ratioY, NULL));
   PetscCall(PetscOptionsString("-element", "Element type (q1p0)", NULL, o->element, o->element, sizeof o->element, NULL));
   PetscCall(PetscOptionsInt("-max_steps", "Time steps after the first solve", NULL, o->run.maxSteps, &o->run.maxSteps, NULL));
   PetscCall(PetscOptionsReal("-max_time", "End time", NULL, o->run.maxTime, &o->run.maxTime, NULL));
@@ -120,6 +123,8 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCheck(o->dt >= 0 && !PetscIsInfOrNanReal(o->dt), comm, kInputError, "option -dt must be >= 0 and finite, got %g", (double)o->dt);
   PetscCheck(o->courant > 0 && o->courant <= 1, comm, kInputError, "option -courant must lie in (0, 1], got %g", (double)o->courant);
   PetscCall(requirePositive(comm, "-max_time", o->run.maxTime));
+  PetscCall(requirePositive(comm, "-grid_ratio_x", o->grading.ratioX));
+  PetscCall(requirePositive(comm, "-grid_ratio_y", o->grading.ratioY));
   PetscCall(requirePositive(comm, "-dt_max", o->run.dtMax));
   for (const auto &[name, v] : {std::pair{"-x0", box.x0}, {"-x1", box.x1}, {"-y0", box.y0}, {"-y1", box.y1}})
     PetscCall(requireFinite(comm, name, v));
@@ -187,7 +192,7 @@ PetscErrorCode run(MPI_Comm comm) {
   std::unique_ptr<ElementType> element = createElementType(o.element);
   PetscCheck(element, comm, kInputError, "option -element: unknown element type '%s' (available: q1p0)", o.element);
   Mesh mesh;
-  PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, 2, o.periodicX));
+  PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, 2, o.periodicX, o.grading));
   StokesSystem stokes;
   const bool solves = scene->solvesStokes();
   if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions()));

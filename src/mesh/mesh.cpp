@@ -42,8 +42,20 @@ static PetscErrorCode cellOwnership(MPI_Comm comm, PetscInt ranks, const PetscIn
   PetscFunctionReturn(0);
 }
 
+std::vector<double> gradedLines(double a, double b, PetscInt m, double ratio) {
+  std::vector<double> lines(m + 1);
+  const double q = m > 1 ? std::pow(ratio, 1.0 / (m - 1)) : 1.0;  // size ratio of neighbours
+  double total = 0, size = 1;
+  for (PetscInt i = 0; i < m; ++i, size *= q) total += size;
+  lines[0] = a;
+  size = 1;
+  for (PetscInt i = 1; i <= m; ++i, size *= q) lines[i] = lines[i - 1] + (b - a) * size / total;
+  lines[m] = b;
+  return lines;
+}
+
 PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
-                            const Box &box, PetscInt nodalDofs, bool periodicX) {
+                            const Box &box, PetscInt nodalDofs, bool periodicX, const Grading &grading) {
   PetscFunctionBeginUser;
   comm_ = comm;
   element_ = &element;
@@ -54,10 +66,8 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   periodicX_ = periodicX;
   const PetscInt p = element.order();
   PetscCheck(!periodicX || mx >= 3, comm, kInputError, "option -mx must be >= 3 with -periodic_x, got %" PetscInt_FMT, mx);
-  xLines_.resize(mx + 1);
-  yLines_.resize(my + 1);
-  for (PetscInt i = 0; i <= mx; ++i) xLines_[i] = box.x0 + (box.x1 - box.x0) * i / mx;
-  for (PetscInt j = 0; j <= my; ++j) yLines_[j] = box.y0 + (box.y1 - box.y0) * j / my;
+  xLines_ = gradedLines(box.x0, box.x1, mx, grading.ratioX);
+  yLines_ = gradedLines(box.y0, box.y1, my, grading.ratioY);
 
   // Ghost width 2 * order: the elements an owned element touches plus one more layer, so that
   // particles that leave the owned elements within a step can still be interpolated.
@@ -66,9 +76,6 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
                          NULL, NULL, &nodal_));
   PetscCall(DMSetOptionsPrefix(nodal_, "nodal_"));
   PetscCall(DMSetUp(nodal_));
-  // Periodic DMDA coordinates stop one spacing short of x1 (the last column is the first).
-  PetscCall(DMDASetUniformCoordinates(nodal_, box.x0, periodicX ? box.x1 - (box.x1 - box.x0) / (p * mx) : box.x1,
-                                      box.y0, box.y1, 0, 0));
   PetscCall(DMDASetFieldName(nodal_, 0, "vx"));
   PetscCall(DMDASetFieldName(nodal_, 1, "vy"));
   if (nodalDofs > 2) PetscCall(DMDASetFieldName(nodal_, 2, "rotation"));

@@ -17,6 +17,14 @@ for n in (32, 64):
     for key in ("u_L2", "p_L2"):
         rel = abs(two[key] - results[n][key]) / results[n][key]
         check(rel < 1e-8, f"{n}^2 {key}: 1 vs 2 ranks differ by {rel:.2e} relative (< 1e-8)")
+# Graded tensor-product mesh (element sizes vary 3x in x, 1/0.3x in y): rates hold.
+gsizes = [16, 32, 64]
+gerr = [run(["-scene", "mms", "-mx", n, "-my", n, "-grid_ratio_x", 3, "-grid_ratio_y", 0.3] + TIGHT)["diagnostics"]
+        for n in gsizes]
+gu = slope([1.0 / n for n in gsizes], [e["u_L2"] for e in gerr])
+gp = slope([1.0 / n for n in gsizes], [e["p_L2"] for e in gerr])
+check(gu >= 1.9 and gp >= 0.9, f"graded mesh: velocity slope {gu:.3f} >= 1.9, pressure {gp:.3f} >= 0.9")
+
 # The pressure null space (constant + Q1-P0 checkerboard of the enclosed box) is a true kernel.
 import subprocess
 from lamina_test import command, ENV

@@ -34,4 +34,19 @@ for ranks in (1, 2, 4):
     check(s["particles_lost"] == 0 and s["particles_final"] == s["particles_initial"], f"[{ranks}] periodic shear: no particle lost")
     check(s["diagnostics"]["position_error"] < 1e-10, f"[{ranks}] periodic shear: positions exact after 3 wraps")
     check(ranks == 1 or s["particles_migrated"] > s["particles_final"], f"[{ranks}] periodic shear: particles changed rank")
+# Tensor-product (graded) mesh: element sizes vary 4x in x and 4x (decreasing) in y.
+graded = None
+for ranks in (1, 2, 4):
+    g = run(["-scene", "rotation", "-mx", 32, "-my", 32, "-grid_ratio_x", 4, "-grid_ratio_y", 0.25,
+             "-advection", "rk4"], ranks=ranks)
+    print(f"[{ranks}] graded mesh: error {g['diagnostics']['position_error']:.3e}, migrated {g['particles_migrated']}")
+    check(g["particles_lost"] == 0, f"[{ranks}] graded mesh: no particle lost")
+    graded = graded if graded is not None else g["diagnostics"]["position_error"]
+    check(abs(g["diagnostics"]["position_error"] - graded) <= 1e-12 and graded < 1e-9,
+          f"[{ranks}] graded mesh: same small error as on 1 rank")
+# 4 x 1 ranks, periodic: points leaving the last rank through the seam land on rank 0.
+s4 = run(["-scene", "rotation", "-rotation_flow", "shear", "-rotation_revolutions", 2, "-mx", 32, "-my", 8,
+          "-advection", "rk4", "-nodal_da_processors_x", 4, "-nodal_da_processors_y", 1], ranks=4)
+check(s4["particles_lost"] == 0 and s4["particles_migrated"] > s4["particles_final"],
+      f"[4 x 1] periodic seam: no particle lost, {s4['particles_migrated']} rank changes")
 finish()
