@@ -10,12 +10,16 @@ import sys
 from lamina_test import LAMINA, command, ENV, check, finish
 
 small = ["-scene", "mms", "-mx", 6, "-my", 5, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
+# A particle run too: time loop, migration, population control, particle output.
+particles = ["-scene", "rayleigh_taylor", "-mx", 8, "-my", 8, "-rt_end_time", 30, "-particles_max", 12,
+             "-output_every", 2, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
 for ranks in (1, 2):
-    shutil.rmtree("mem_out", ignore_errors=True)
-    proc = subprocess.run(command(small + ["-malloc_debug", "-malloc_dump"], ranks), env=ENV, capture_output=True,
-                          text=True)
-    leaked = [l for l in (proc.stdout + proc.stderr).splitlines() if "[ 0]" in l or "PetscMalloc" in l or "leak" in l.lower()]
-    check(proc.returncode == 0 and not leaked, f"[{ranks}] -malloc_dump clean ({leaked[:3]})")
+    for args in (small, particles):
+        shutil.rmtree("mem_out", ignore_errors=True)
+        proc = subprocess.run(command(args + ["-malloc_debug", "-malloc_dump"], ranks), env=ENV, capture_output=True,
+                              text=True)
+        leaked = [l for l in (proc.stdout + proc.stderr).splitlines() if "[ 0]" in l or "PetscMalloc" in l or "leak" in l.lower()]
+        check(proc.returncode == 0 and not leaked, f"[{ranks}] {args[1]}: -malloc_dump clean ({leaked[:3]})")
 if not shutil.which("valgrind"):
     print("valgrind not found: skipped")
     finish()
@@ -23,7 +27,7 @@ if not shutil.which("valgrind"):
 shutil.rmtree("mem_out", ignore_errors=True)
 log = os.path.abspath("valgrind.log")
 proc = subprocess.run(["valgrind", "--leak-check=full", "--show-leak-kinds=definite", f"--log-file={log}", LAMINA]
-                      + [str(a) for a in small], env=ENV, capture_output=True, text=True)
+                      + [str(a) for a in particles], env=ENV, capture_output=True, text=True)
 text = open(log).read()
 check(proc.returncode == 0, "lamina under valgrind exits 0")
 # Every error record whose stack passes through Lamina's own code (namespace lamina::).
