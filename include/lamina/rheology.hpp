@@ -1,5 +1,6 @@
 // Constitutive relations as small pure functions (no PETSc objects), unit-tested without MPI.
 // Voigt convention throughout: strain rate (D11, D22, 2 D12), stress (s11, s22, s12).
+// Director n = unit normal of the layering. Derivations: doc/theory.md §7.
 #pragma once
 
 namespace lamina {
@@ -9,6 +10,21 @@ using Matrix3 = double[3][3];
 
 // C_iso = 2 eta diag(1, 1, 1/2): the isotropic viscous matrix in the mixed Voigt form.
 void isotropicViscous(double eta, Matrix3 C);
+
+// [Lambda(n)] of paper eq. (4) in the mixed Voigt form:
+// [[d0, -d0, d1], [-d0, d0, -d1], [d1, -d1, 1/2 - d0]], d0 = 2 n1^2 n2^2, d1 = n1 n2^3 - n1^3 n2.
+void layerProjector(const double n[2], Matrix3 L);
+
+// Paper eq. (8): C = C_iso - 2 (eta - eta_s) [Lambda(n)]; eta_s = eta gives C_iso.
+void layeredViscous(double eta, double etaS, const double n[2], Matrix3 C);
+
+// Director rate of paper eq. (1): n_dot = W^n n = -L^T n + (n . D n) n, with L_ij = dv_i/dx_j.
+void directorRate(const double L[2][2], const double n[2], double ndot[2]);
+
+// The part of the director rate that is linear in n: m_dot = -L^T m, the rate of the normal of a
+// material line. Integrated and then normalised it gives the director exactly (the omitted
+// term only changes the length), and RK4 integrates it exactly when L^T is nilpotent.
+void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]);
 
 // True when value is finite and strictly positive.
 bool isPositiveFinite(double value);

@@ -13,6 +13,36 @@ void isotropicViscous(double eta, Matrix3 C) {
   C[2][2] = eta;  // s12 = eta * (2 D12)
 }
 
+void layerProjector(const double n[2], Matrix3 L) {
+  const double n1 = n[0], n2 = n[1];
+  const double d0 = 2 * n1 * n1 * n2 * n2, d1 = n1 * n2 * n2 * n2 - n1 * n1 * n1 * n2;
+  const double rows[3][3] = {{d0, -d0, d1}, {-d0, d0, -d1}, {d1, -d1, 0.5 - d0}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) L[i][j] = rows[i][j];
+}
+
+void layeredViscous(double eta, double etaS, const double n[2], Matrix3 C) {
+  isotropicViscous(eta, C);
+  if (etaS == eta) return;  // isotropic material: nothing to add
+  Matrix3 L;
+  layerProjector(n, L);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) C[i][j] -= 2 * (eta - etaS) * L[i][j];
+}
+
+void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]) {
+  mdot[0] = -(L[0][0] * m[0] + L[1][0] * m[1]);
+  mdot[1] = -(L[0][1] * m[0] + L[1][1] * m[1]);
+}
+
+void directorRate(const double L[2][2], const double n[2], double ndot[2]) {
+  materialNormalRate(L, n, ndot);
+  const double D[2][2] = {{L[0][0], 0.5 * (L[0][1] + L[1][0])}, {0.5 * (L[0][1] + L[1][0]), L[1][1]}};
+  const double nDn = n[0] * (D[0][0] * n[0] + D[0][1] * n[1]) + n[1] * (D[1][0] * n[0] + D[1][1] * n[1]);
+  ndot[0] += nDn * n[0];
+  ndot[1] += nDn * n[1];
+}
+
 bool isPositiveFinite(double value) { return std::isfinite(value) && value > 0.0; }
 
 } // namespace rheology

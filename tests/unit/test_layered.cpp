@@ -1,0 +1,114 @@
+// Layered viscosity (paper eq. 4, 8) and director spin (eq. 1) against closed forms
+// (../shared/notes/benchmarks.md sections 1, 2), independent of the implementation's algebra.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lamina/rheology.hpp"
+
+using namespace lamina::rheology;
+
+namespace {
+constexpr double kEta = 7.0, kEtaS = 0.35;
+double rel(double a, double b) { return std::fabs(a - b) / std::max(1.0, std::fabs(b)); }
+void applyVoigt(const Matrix3 C, const double D[3], double s[3]) {
+  for (int i = 0; i < 3; ++i) s[i] = C[i][0] * D[0] + C[i][1] * D[1] + C[i][2] * D[2];
+}
+} // namespace
+
+class LayeredSweep : public ::testing::TestWithParam<int> {};
+
+// 25 angles from 0 to 180 degrees (7.5 degree steps), plus off-grid ones below.
+TEST_P(LayeredSweep, ClosedFormsInSimpleAndPureShear) {
+  const double theta = GetParam() * M_PI / 24.0 + (GetParam() % 3) * 1e-3;
+  const double n[2] = {std::sin(theta), std::cos(theta)};
+  Matrix3 C;
+  layeredViscous(kEta, kEtaS, n, C);
+  // Simple shear v_x = g y: (D11, D22, 2 D12) = (0, 0, g).
+  const double g = 1.7, Dss[3] = {0, 0, g};
+  double s[3];
+  applyVoigt(C, Dss, s);
+  const double c2 = std::cos(2 * theta);
+  EXPECT_LT(rel(s[2], g * (kEta - (kEta - kEtaS) * c2 * c2)), 1e-13);
+  EXPECT_LT(rel(s[0], -0.5 * (kEta - kEtaS) * std::sin(4 * theta) * g), 1e-13);
+  EXPECT_LT(rel(s[1], -s[0]), 1e-13);
+  // Pure shear D11 = -D22 = e.
+  const double e = 0.3, Dps[3] = {e, -e, 0};
+  applyVoigt(C, Dps, s);
+  const double s2 = std::sin(2 * theta);
+  EXPECT_LT(rel(s[0] / (2 * e), kEta - (kEta - kEtaS) * s2 * s2), 1e-13);
+  // Projector: [Lambda] diag(1, 1, 2) [Lambda] = [Lambda].
+  Matrix3 L;
+  layerProjector(n, L);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double lsl = 0;
+      for (int k = 0; k < 3; ++k) lsl += L[i][k] * (k == 2 ? 2.0 : 1.0) * L[k][j];
+      EXPECT_NEAR(lsl, L[i][j], 1e-14);
+    }
+  // Symmetric, and the stress of any rate is deviatoric in the layered part: rows 0 + 1 = 0.
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(L[0][j] + L[1][j], 0.0, 1e-15);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(C[i][j], C[j][i], 1e-14);
+}
+
+INSTANTIATE_TEST_SUITE_P(Angles, LayeredSweep, ::testing::Range(0, 25));
+
+TEST(Layered, NormalToLayersGivesShearViscosityEtaS) {
+  const double n[2] = {0, 1};
+  Matrix3 C;
+  layeredViscous(kEta, kEtaS, n, C);
+  const double D[3] = {0, 0, 2.0}, *d = D;
+  double s[3];
+  applyVoigt(C, d, s);
+  EXPECT_NEAR(s[2], kEtaS * 2.0, 1e-14 * kEta);
+}
+
+// Rotation invariance: C(R n) = T C(n) T^T, with T the Voigt stress rotation.
+TEST(Layered, RotationInvariance) {
+  const double theta = 0.41, phi = 1.13;
+  const double n[2] = {std::sin(theta), std::cos(theta)};
+  const double c = std::cos(phi), s = std::sin(phi);
+  const double rn[2] = {c * n[0] - s * n[1], s * n[0] + c * n[1]};
+  // Stress s' = R s R^T in Voigt (s11, s22, s12); rate D' = R D R^T with (D11, D22, 2 D12).
+  const double Ts[3][3] = {{c * c, s * s, -2 * c * s}, {s * s, c * c, 2 * c * s}, {c * s, -c * s, c * c - s * s}};
+  const double Td[3][3] = {{c * c, s * s, -c * s}, {s * s, c * c, c * s}, {2 * c * s, -2 * c * s, c * c - s * s}};
+  Matrix3 C, Cr;
+  layeredViscous(kEta, kEtaS, n, C);
+  layeredViscous(kEta, kEtaS, rn, Cr);
+  const double D[3] = {0.3, -0.1, 0.7};
+  double Dr[3] = {0, 0, 0}, sv[3], sr[3], srot[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) Dr[i] += Td[i][j] * D[j];
+  applyVoigt(C, D, sv);
+  applyVoigt(Cr, Dr, sr);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) srot[i] += Ts[i][j] * sv[j];
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(sr[i], srot[i], 1e-13);
+}
+
+TEST(Director, SpinSpecialCasesAndMaterialLine) {
+  const double g = 2.0, L[2][2] = {{0, g}, {0, 0}};  // simple shear v_x = g y
+  double nd[2];
+  const double n01[2] = {0, 1};
+  directorRate(L, n01, nd);  // W^n = 0
+  EXPECT_NEAR(nd[0], 0, 1e-15);
+  EXPECT_NEAR(nd[1], 0, 1e-15);
+  const double n10[2] = {1, 0};
+  directorRate(L, n10, nd);  // W^n = 2 W: n_dot = (0, -g)
+  EXPECT_NEAR(nd[0], 0, 1e-15);
+  EXPECT_NEAR(nd[1], -g, 1e-15);
+  // W^n n = W n - (D lambda - lambda D) n equals the implemented form for a general L.
+  const double Lg[2][2] = {{0.3, -1.2}, {0.5, -0.3}};
+  const double n[2] = {0.6, 0.8};
+  const double D[2][2] = {{0.3, -0.35}, {-0.35, -0.3}}, W[2][2] = {{0, -0.85}, {0.85, 0}};
+  double Dn[2] = {D[0][0] * n[0] + D[0][1] * n[1], D[1][0] * n[0] + D[1][1] * n[1]};
+  const double nDn = n[0] * Dn[0] + n[1] * Dn[1];
+  // (D lambda - lambda D) n = D n (n.n) - n (n . D n) = D n - nDn n.
+  const double expected[2] = {W[0][0] * n[0] + W[0][1] * n[1] - (Dn[0] - nDn * n[0]),
+                              W[1][0] * n[0] + W[1][1] * n[1] - (Dn[1] - nDn * n[1])};
+  directorRate(Lg, n, nd);
+  EXPECT_NEAR(nd[0], expected[0], 1e-15);
+  EXPECT_NEAR(nd[1], expected[1], 1e-15);
+  EXPECT_NEAR(nd[0] * n[0] + nd[1] * n[1], 0, 1e-15);  // unit length preserved
+}
