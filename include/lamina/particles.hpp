@@ -65,8 +65,9 @@ public:
   // node, velocity in the first two), then relocates.
   PetscErrorCode advect(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step);
 
-  // Velocity interpolated at a point on this rank (false when the point is outside the halo).
-  bool interpolate(const PetscScalar *localVelocity, const double x[2], double v[2]) const;
+  // Velocity (and, if L is given, its gradient L_ij = dv_i/dx_j) interpolated at a point on
+  // this rank (false when the point is outside the halo).
+  bool interpolate(const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2] = nullptr) const;
 
   DM swarm() const { return swarm_; }
   const Mesh &mesh() const { return *mesh_; }
@@ -89,7 +90,10 @@ public:
   }
 
   static constexpr const char *kPosition = "position", *kXi = "xi", *kCell = "cell", *kMaterial = "material",
-                              *kWeight = "weight";
+                              *kWeight = "weight", *kDirector = "director";
+  bool hasField(const std::string &name) const;
+  // Director evolution (paper eq. 1) during advect(); off with -director_fixed.
+  void setDirectorFrozen(bool frozen) { directorFrozen_ = frozen; }
 
 private:
   PetscErrorCode sortAndWeigh();
@@ -100,6 +104,8 @@ private:
   ParticleCounts counts_;
   WeightReport weightReport_;
   std::vector<PetscInt> cellStart_, order_;
+  std::vector<std::string> extraFields_;
+  bool directorFrozen_ = false;
 };
 
 } // namespace lamina

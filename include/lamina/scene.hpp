@@ -19,6 +19,7 @@ namespace lamina {
 struct MaterialPoint {
   double x[2];
   PetscInt material;
+  const double *director = nullptr;  // unit layer normal, when the scene carries one
 };
 
 // Run controls a scene may preset; command-line options override them.
@@ -38,6 +39,7 @@ struct SceneState {
   const Particles *particles;   // null without particles
   PetscInt step;
   PetscReal time;
+  const PetscScalar *velocityLocal = nullptr;  // ghosted nodal velocity of this step
 };
 
 class Scene {
@@ -50,6 +52,8 @@ public:
   // Physics the scene needs: material points, a Stokes solve (else a prescribed velocity).
   virtual bool usesParticles() const { return false; }
   virtual bool solvesStokes() const { return true; }
+  // Some material has a finite bulk viscosity (pressure block, no pressure null space).
+  virtual bool compressible() const { return false; }
   virtual std::vector<ParticleField> particleFields() const { return {}; }
   // Assigns materials (and scene fields) to freshly created particles; may delete some.
   virtual PetscErrorCode initialiseParticles(Particles &particles) const { return 0; }

@@ -18,6 +18,7 @@ struct Coefficient {
   double C[3][3];  // viscous matrix, Voigt (D11, D22, 2 D12) -> (s11, s22, s12)
   double eta;      // a scalar viscosity for the Schur-complement preconditioner
   double f[2];     // body force per unit volume
+  double invKappa; // 1 / bulk viscosity: div v = -p / kappa (0: incompressible)
 };
 // One quadrature point of an element: reference coordinates, reference weight (the weights of
 // an element sum to 4, the area of [-1, 1]^2) and the material coefficients there.
@@ -58,7 +59,8 @@ public:
   StokesSystem &operator=(const StokesSystem &) = delete;
   ~StokesSystem();
 
-  PetscErrorCode setup(const Mesh &mesh, const BoundaryConditions &bc);
+  // compressible: some material has a finite bulk viscosity (the pressure is then unique).
+  PetscErrorCode setup(const Mesh &mesh, const BoundaryConditions &bc, bool compressible = false);
   PetscErrorCode assemble(const QuadratureSource &quadrature);
   PetscErrorCode solve(SolveReport *report);
 
@@ -75,6 +77,9 @@ public:
   // L2 errors against an exact solution (pressure compared up to its area-weighted mean when
   // the box is closed).
   using ExactFn = std::function<void(const double x[2], double u[2], double *p)>;
+  // Per owned element (cell-local order): the integrals of div u_h and of p_h, and the area.
+  PetscErrorCode elementBalance(std::vector<double> *divergence, std::vector<double> *pressure,
+                                std::vector<double> *area) const;
   PetscErrorCode errorNorms(const ExactFn &exact, PetscReal *uL2, PetscReal *pL2) const;
 
 private:

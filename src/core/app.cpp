@@ -46,7 +46,7 @@ struct RunOptions {
   PetscInt mx = 32, my = 32, outputEvery = 1;
   SceneDefaults run;
   Grading grading;
-  PetscBool help = PETSC_FALSE, periodicX = PETSC_FALSE;
+  PetscBool help = PETSC_FALSE, periodicX = PETSC_FALSE, directorFixed = PETSC_FALSE;
   PetscReal dt = 0, courant = 0.25;
   AdvectionScheme advection = AdvectionScheme::RK2;
   QuadratureKind quadrature = QuadratureKind::Gauss;
@@ -92,6 +92,7 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(PetscOptionsInt("-max_steps", "Time steps after the first solve", NULL, o->run.maxSteps, &o->run.maxSteps, NULL));
   PetscCall(PetscOptionsReal("-max_time", "End time", NULL, o->run.maxTime, &o->run.maxTime, NULL));
   PetscCall(PetscOptionsReal("-dt", "Fixed time step (0: Courant step)", NULL, o->dt, &o->dt, NULL));
+  PetscCall(PetscOptionsBool("-director_fixed", "Freeze the particles' directors (no evolution, paper eq. 1)", NULL, o->directorFixed, &o->directorFixed, NULL));
   PetscCall(PetscOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, o->courant, &o->courant, NULL));
   PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, o->run.dtMax, &o->run.dtMax, NULL));
   PetscCall(PetscOptionsEList("-advection", "Particle advection scheme", NULL, schemes, 2, schemes[scheme], &scheme, NULL));
@@ -195,10 +196,11 @@ PetscErrorCode run(MPI_Comm comm) {
   PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, 2, o.periodicX, o.grading));
   StokesSystem stokes;
   const bool solves = scene->solvesStokes();
-  if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions()));
+  if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions(), scene->compressible()));
   Particles particles;
   if (o.particles) {
     PetscCall(particles.create(mesh, scene->particleFields()));
+    particles.setDirectorFrozen(o.directorFixed);
     PetscCall(particles.populate(o.layout));
     PetscCall(scene->initialiseParticles(particles));
   }
@@ -252,7 +254,12 @@ PetscErrorCode run(MPI_Comm comm) {
     PetscCall(DMCompositeRestoreAccess(mesh.pack(), state, &u, &p));
     times.push_back((double)time);
     diagnosticsTimer.begin();
-    PetscCall(scene->observe(SceneState{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time}));
+    {
+      const PetscScalar *vl;
+      PetscCall(VecGetArrayRead(velocityLocal, &vl));
+      PetscCall(scene->observe(SceneState{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time, vl}));
+      PetscCall(VecRestoreArrayRead(velocityLocal, &vl));
+    }
     diagnosticsTimer.end();
 
     const bool last = step >= o.run.maxSteps || time >= o.run.maxTime * (1 - 1e-12);
@@ -294,13 +301,18 @@ PetscErrorCode run(MPI_Comm comm) {
     time += dt;
     ++step;
   }
-  PetscCall(DMRestoreLocalVector(mesh.nodal(), &velocityLocal));
   (void)lastOutput;
 
   diagnosticsTimer.begin();
   JsonObject diagnostics;
-  const SceneState final{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time};
-  PetscCall(scene->diagnostics(final, diagnostics));
+  {
+    const PetscScalar *vl;
+    PetscCall(VecGetArrayRead(velocityLocal, &vl));
+    const SceneState final{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time, vl};
+    PetscCall(scene->diagnostics(final, diagnostics));
+    PetscCall(VecRestoreArrayRead(velocityLocal, &vl));
+  }
+  PetscCall(DMRestoreLocalVector(mesh.nodal(), &velocityLocal));
   diagnosticsTimer.end();
   if (o.outputEvery > 0) PetscCall(PetscPrintf(comm, "output: %s\n", output.xdmfPath().c_str()));
 

@@ -163,6 +163,8 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
     PetscCall(viewParticleField<double>(viewer, *particles, Particles::kPosition, 2, "position"));
     PetscCall(viewParticleField<PetscInt>(viewer, *particles, Particles::kMaterial, 1, "material"));
     PetscCall(viewParticleIndex(viewer, *particles));
+    if (particles->hasField(Particles::kDirector))
+      PetscCall(viewParticleField<double>(viewer, *particles, Particles::kDirector, 2, "director"));
     PetscCall(PetscViewerHDF5PopGroup(viewer));
   }
 
@@ -178,6 +180,7 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   files_.push_back(name);
   times_.push_back(time);
   particleCounts_.push_back(nParticles);
+  hasDirector_ = particles && particles->hasField(Particles::kDirector);
   PetscCall(writeXdmf(mesh));
   PetscCall(PetscLogEventEnd(logEvents().output, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -218,7 +221,11 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
          << item(np, f, "/particles/index") << "</Topology>\n"
          << "    <Geometry GeometryType=\"XY\">" << item(np + " 2", f, "/particles/position") << "</Geometry>\n"
          << "    <Attribute Name=\"material\" AttributeType=\"Scalar\" Center=\"Node\">"
-         << item(np, f, "/particles/material") << "</Attribute>\n"
+         << item(np, f, "/particles/material") << "</Attribute>\n";
+      if (hasDirector_)
+        os << "    <Attribute Name=\"director\" AttributeType=\"Vector\" Center=\"Node\">"
+           << item(np + " 2", f, "/particles/director") << "</Attribute>\n";
+      os
          << "   </Grid>\n";
     }
     os << "   </Grid>\n";

@@ -7,6 +7,7 @@
 
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
 
 namespace lamina {
 
@@ -27,10 +28,17 @@ PetscErrorCode Particles::create(const Mesh &mesh, const std::vector<ParticleFie
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kCell, 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kMaterial, 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kWeight, 1, PETSC_REAL));
-  for (const ParticleField &f : extra) PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, f.name.c_str(), f.blockSize, f.type));
+  for (const ParticleField &f : extra) {
+    PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, f.name.c_str(), f.blockSize, f.type));
+    extraFields_.push_back(f.name);
+  }
   PetscCall(DMSwarmFinalizeFieldRegister(swarm_));
   PetscCall(DMSwarmSetLocalSizes(swarm_, 0, 64));
   PetscFunctionReturn(0);
+}
+
+bool Particles::hasField(const std::string &name) const {
+  return std::find(extraFields_.begin(), extraFields_.end(), name) != extraFields_.end();
 }
 
 PetscInt Particles::localCount() const {
@@ -238,7 +246,7 @@ PetscErrorCode Particles::computeWeights() {
   PetscFunctionReturn(0);
 }
 
-bool Particles::interpolate(const PetscScalar *localVelocity, const double x[2], double v[2]) const {
+bool Particles::interpolate(const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2]) const {
   const Mesh &m = *mesh_;
   const Box &box = m.box();
   double p[2] = {x[0], x[1]}, xi[2];
@@ -256,36 +264,66 @@ bool Particles::interpolate(const PetscScalar *localVelocity, const double x[2],
   v[0] = v[1] = 0;
   for (int a = 0; a < m.element().nodesPerElement(); ++a)
     for (int d = 0; d < 2; ++d) v[d] += N[a] * PetscRealPart(localVelocity[dofs * nodes[a] + d]);
+  if (L) {
+    // Tensor-product element: dxi/dx = 2 / width, deta/dy = 2 / height.
+    const PetscInt ew = (ei % m.mx() + m.mx()) % m.mx();
+    const double sx = 2.0 / m.elementWidth(ew), sy = 2.0 / m.elementHeight(ej);
+    L[0][0] = L[0][1] = L[1][0] = L[1][1] = 0;
+    for (int a = 0; a < m.element().nodesPerElement(); ++a)
+      for (int d = 0; d < 2; ++d) {
+        const double va = PetscRealPart(localVelocity[dofs * nodes[a] + d]);
+        L[d][0] += dN[a][0] * sx * va;
+        L[d][1] += dN[a][1] * sy * va;
+      }
+  }
   return true;
 }
 
+// One explicit Runge-Kutta step of positions and (optionally) material normals through a frozen
+// velocity field. Stages: RK2 = midpoint, RK4 = classical.
 PetscErrorCode Particles::advect(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(logEvents().advect, 0, 0, 0, 0));
   const PetscInt n = localCount();
-  double *pos;
+  const bool director = hasField(kDirector) && !directorFrozen_;
+  double *pos, *dir = nullptr;
   PetscCall(get(kPosition, &pos));
+  if (director) PetscCall(get(kDirector, &dir));
+  const int stages = scheme == AdvectionScheme::RK2 ? 2 : 4;
+  // Stage offsets and final weights (Butcher tableaux of the midpoint rule and of RK4).
+  static const double a2[2] = {0, 0.5}, b2[2] = {0, 1}, a4[4] = {0, 0.5, 0.5, 1}, b4[4] = {1. / 6, 1. / 3, 1. / 3, 1. / 6};
+  const double *a = stages == 2 ? a2 : a4, *b = stages == 2 ? b2 : b4;
   PetscInt failed = 0;
   for (PetscInt k = 0; k < n && !failed; ++k) {
-    double *x = &pos[2 * k], k1[2], k2[2], k3[2], k4[2], y[2];
-    bool ok = interpolate(localVelocity, x, k1);
-    if (scheme == AdvectionScheme::RK2) {  // midpoint rule
-      y[0] = x[0] + 0.5 * dt * k1[0], y[1] = x[1] + 0.5 * dt * k1[1];
-      ok = ok && interpolate(localVelocity, y, k2);
-      if (ok) x[0] += dt * k2[0], x[1] += dt * k2[1];
-    } else {  // classical fourth-order Runge-Kutta
-      y[0] = x[0] + 0.5 * dt * k1[0], y[1] = x[1] + 0.5 * dt * k1[1];
-      ok = ok && interpolate(localVelocity, y, k2);
-      y[0] = x[0] + 0.5 * dt * k2[0], y[1] = x[1] + 0.5 * dt * k2[1];
-      ok = ok && interpolate(localVelocity, y, k3);
-      y[0] = x[0] + dt * k3[0], y[1] = x[1] + dt * k3[1];
-      ok = ok && interpolate(localVelocity, y, k4);
-      if (ok)
-        for (int d = 0; d < 2; ++d) x[d] += dt / 6 * (k1[d] + 2 * k2[d] + 2 * k3[d] + k4[d]);
+    double *x = &pos[2 * k], *m = director ? &dir[2 * k] : nullptr;
+    double kx[2] = {0, 0}, km[2] = {0, 0}, dx[2] = {0, 0}, dm[2] = {0, 0};
+    for (int s = 0; s < stages && !failed; ++s) {
+      // Stage point from the previous stage's slope (a[s] = 0 for the first stage).
+      const double y[2] = {x[0] + a[s] * dt * kx[0], x[1] + a[s] * dt * kx[1]};
+      double L[2][2], v[2];
+      if (!interpolate(localVelocity, y, v, director ? L : nullptr)) {
+        failed = 1;
+        break;
+      }
+      kx[0] = v[0], kx[1] = v[1];
+      dx[0] += b[s] * dt * kx[0], dx[1] += b[s] * dt * kx[1];
+      if (director) {
+        const double ym[2] = {m[0] + a[s] * dt * km[0], m[1] + a[s] * dt * km[1]};
+        rheology::materialNormalRate(L, ym, km);
+        dm[0] += b[s] * dt * km[0], dm[1] += b[s] * dt * km[1];
+      }
     }
-    failed = !ok;
+    if (failed) break;
+    x[0] += dx[0], x[1] += dx[1];
+    if (director) {
+      // The normal of a material line, renormalised: the director of paper eq. (1).
+      m[0] += dm[0], m[1] += dm[1];
+      const double len = std::hypot(m[0], m[1]);
+      m[0] /= len, m[1] /= len;
+    }
   }
   PetscCall(restore(kPosition, &pos));
+  if (director) PetscCall(restore(kDirector, &dir));
   PetscInt anyFailed;
   PetscCall(MPIU_Allreduce(&failed, &anyFailed, 1, MPIU_INT, MPI_MAX, mesh_->comm()));
   PetscCheck(!anyFailed, mesh_->comm(), kInputError,

@@ -27,6 +27,7 @@ ParticleQuadrature::ParticleQuadrature(const Particles &particles, const Scene &
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kXi, &xi_));
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kWeight, &weight_));
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kMaterial, &material_));
+  if (particles.hasField(Particles::kDirector)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kDirector, &director_));
 }
 
 ParticleQuadrature::~ParticleQuadrature() {
@@ -34,6 +35,7 @@ ParticleQuadrature::~ParticleQuadrature() {
   particles_.restore(Particles::kXi, &xi_);
   particles_.restore(Particles::kWeight, &weight_);
   particles_.restore(Particles::kMaterial, &material_);
+  if (director_) particles_.restore(Particles::kDirector, &director_);
 }
 
 // Weighted sum of coefficients (the element average of the particles' properties).
@@ -43,6 +45,7 @@ static void accumulate(Coefficient &sum, const Coefficient &c, double w) {
   sum.eta += w * c.eta;
   sum.f[0] += w * c.f[0];
   sum.f[1] += w * c.f[1];
+  sum.invKappa += w * c.invKappa;  // volume average of the compliance
 }
 
 void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
@@ -56,7 +59,7 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
     for (PetscInt t = 0; t < n; ++t) {
       const PetscInt k = pts[t];
       QuadraturePoint q{{xi_[2 * k], xi_[2 * k + 1]}, weight_[k] * toReference, {}};
-      scene_.coefficient(MaterialPoint{{pos_[2 * k], pos_[2 * k + 1]}, material_[k]}, q.c);
+      scene_.coefficient(MaterialPoint{{pos_[2 * k], pos_[2 * k + 1]}, material_[k], director_ ? &director_[2 * k] : nullptr}, q.c);
       out.push_back(q);
     }
     return;
@@ -72,7 +75,7 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
       for (PetscInt t = 0; t < n; ++t) {
         const PetscInt k = pts[t];
         const double d = std::pow(xi_[2 * k] - r.xi[0], 2) + std::pow(xi_[2 * k + 1] - r.xi[1], 2);
-        if (d < best) best = d, mp.material = material_[k];
+        if (d < best) best = d, mp.material = material_[k], mp.director = director_ ? &director_[2 * k] : nullptr;
       }
       scene_.coefficient(mp, q.c);
     } else {
@@ -81,7 +84,8 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
       for (PetscInt t = 0; t < n; ++t) {
         const PetscInt k = pts[t];
         mp.material = material_[k];
-        Coefficient c;
+        mp.director = director_ ? &director_[2 * k] : nullptr;
+        Coefficient c{};
         scene_.coefficient(mp, c);
         accumulate(sum, c, weight_[k]);
         total += weight_[k];

@@ -60,7 +60,7 @@ PetscErrorCode StokesSystem::markDirichlet() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &bc) {
+PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &bc, bool compressible) {
   PetscFunctionBeginUser;
   mesh_ = &mesh;
   bc_ = bc;
@@ -94,7 +94,7 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
 
   // Closed box: every wall that exists (a periodic x has none at the sides) fixes the normal
   // velocity, so the pressure floats.
-  closed_ = true;
+  closed_ = !compressible;
   for (int w = mesh.periodicX() ? 2 : 0; w < 4; ++w) closed_ = closed_ && bc_.wall[w] != WallType::Open;
   if (closed_) PetscCall(createPressureNullSpace());
   PetscFunctionReturn(0);
@@ -242,8 +242,14 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
           F[2 * a] += w * g.N[a] * c.f[0];
           F[2 * a + 1] += w * g.N[a] * c.f[1];
         }
+        // Compressible material: -(q, p / kappa) in the pressure block; the Schur preconditioner
+        // approximates C - G^T K^-1 G by -(1/eta + 1/kappa) M_p.
         for (int k = 0; k < np; ++k)
-          for (int l = 0; l < np; ++l) S[k * np + l] -= w * Np[k] * Np[l] / c.eta;
+          for (int l = 0; l < np; ++l) {
+            const double m = w * Np[k] * Np[l];
+            E[(nu + k) * n + nu + l] -= m * c.invKappa;
+            S[k * np + l] -= m * (1.0 / c.eta + c.invKappa);
+          }
       }
       // Eliminate prescribed velocities, keeping the element's own diagonal so that the
       // assembled row reads K_ii u_i = K_ii g_i and the matrix stays symmetric and scaled.
@@ -445,6 +451,52 @@ void StokesSystem::evaluate(const PetscScalar *localVelocity, const PetscScalar 
   const int np = el.pressureDofsPerElement();
   *p = 0;
   for (int k = 0; k < np; ++k) *p += Np[k] * PetscRealPart(cellPressure[m.cellLocalIndex(ei, ej) * np + k]);
+}
+
+PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std::vector<double> *pressure,
+                                           std::vector<double> *area) const {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  const ElementType &el = m.element();
+  Vec u, p, uLocal;
+  PetscCall(DMCompositeGetAccess(m.pack(), x_, &u, &p));
+  PetscCall(DMGetLocalVector(m.nodal(), &uLocal));
+  PetscCall(DMGlobalToLocal(m.nodal(), u, INSERT_VALUES, uLocal));
+  const PetscScalar *ua, *pa;
+  PetscCall(VecGetArrayRead(uLocal, &ua));
+  PetscCall(VecGetArrayRead(p, &pa));
+  divergence->assign(m.ownedElements(), 0.0);
+  pressure->assign(m.ownedElements(), 0.0);
+  area->assign(m.ownedElements(), 0.0);
+  PetscInt nodes[kMaxElementNodes];
+  double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
+  const PetscInt dofs = m.nodalDofs();
+  const int np = el.pressureDofsPerElement();
+  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
+    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
+      const PetscInt e = m.cellLocalIndex(ei, ej);
+      m.elementNodes(ei, ej, nodes);
+      for (int a = 0; a < el.nodesPerElement(); ++a)
+        for (int d = 0; d < 2; ++d) X[a][d] = m.nodeCoordinates(nodes[a])[d];
+      for (const ReferencePoint &q : el.errorRule()) {
+        ElementGeometry g;
+        mapPoint(el, X, q.xi, g);
+        el.pressureBasis(q.xi, Np);
+        const double w = q.weight * g.detJ;
+        double div = 0, ph = 0;
+        for (int a = 0; a < el.nodesPerElement(); ++a)
+          div += g.dNdx[a][0] * PetscRealPart(ua[dofs * nodes[a]]) + g.dNdx[a][1] * PetscRealPart(ua[dofs * nodes[a] + 1]);
+        for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[e * np + k]);
+        (*divergence)[e] += w * div;
+        (*pressure)[e] += w * ph;
+        (*area)[e] += w;
+      }
+    }
+  PetscCall(VecRestoreArrayRead(uLocal, &ua));
+  PetscCall(VecRestoreArrayRead(p, &pa));
+  PetscCall(DMRestoreLocalVector(m.nodal(), &uLocal));
+  PetscCall(DMCompositeRestoreAccess(m.pack(), x_, &u, &p));
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode StokesSystem::errorNorms(const ExactFn &exact, PetscReal *uL2, PetscReal *pL2) const {

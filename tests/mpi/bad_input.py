@@ -29,6 +29,10 @@ cases = [
     (["-scene", "rotation", "-particles_per_cell_dim", "0"], "-particles_per_cell_dim"),
     (["-scene", "rotation", "-courant", "2"], "-courant"),
     (["-scene", "rayleigh_taylor", "-rt_end_time", "-5"], "-rt_end_time"),
+    (["-scene", "compressible_layer", "-mat_1_eta_s", "5"], "-mat_1_eta_s"),
+    (["-scene", "compressible_layer", "-mat_0_eta", "-1"], "-mat_0_eta"),
+    (["-scene", "compressible_layer", "-mat_0_bulk_viscosity", "nan"], "-mat_0_bulk_viscosity"),
+    (["-scene", "aniso_shear", "-aniso_shear_eta_s", "20"], "-aniso_shear_eta_s"),
 ]
 for ranks in (1, 2):
     for args, option in cases:

@@ -1,0 +1,101 @@
+// Manufactured solution with the layered tensor of paper eq. (8) and a smoothly varying
+// director n = (sin phi, cos phi), phi = pi/6 + 0.6 sin(pi x) sin(pi y) (not mesh aligned):
+// the Donea-Huerta velocity and pressure of `mms`, eta = 1, eta_s = eta / ratio, Dirichlet
+// velocity on all walls. f = -div(C(n(x)) D(u)) + grad p, with the x-derivatives of C through
+// dLambda/dphi (doc/theory.md §7). Diagnostics u_L2, p_L2.
+#include <cmath>
+
+#include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
+#include "lamina/scene.hpp"
+
+namespace lamina {
+namespace {
+
+void polynomial(double s, double F[4]) {
+  F[0] = s * s * (1 - s) * (1 - s);
+  F[1] = 2 * s - 6 * s * s + 4 * s * s * s;
+  F[2] = 2 - 12 * s + 12 * s * s;
+  F[3] = -12 + 24 * s;
+}
+
+class AnisoMmsScene final : public Scene {
+public:
+  const char *name() const override { return "aniso_mms"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override {
+    PetscFunctionBeginUser;
+    PetscOptionsBegin(comm, "aniso_mms_", "Layered manufactured solution options", NULL);
+    PetscCall(PetscOptionsReal("-ratio", "eta / eta_s", NULL, ratio_, &ratio_, NULL));
+    PetscOptionsEnd();
+    PetscCheck(!PetscIsInfOrNanReal(ratio_) && ratio_ >= 1, comm, kInputError, "option -aniso_mms_ratio must be >= 1, got %g", (double)ratio_);
+    PetscFunctionReturn(0);
+  }
+  BoundaryConditions boundaryConditions() const override {
+    BoundaryConditions bc;
+    bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
+    bc.velocity = [](const double x[2], double v[2]) {
+      double p;
+      exact(x, v, &p);
+    };
+    return bc;
+  }
+  static void exact(const double x[2], double u[2], double *p) {
+    double Fx[4], Fy[4];
+    polynomial(x[0], Fx);
+    polynomial(x[1], Fy);
+    u[0] = Fx[0] * Fy[1];
+    u[1] = -Fx[1] * Fy[0];
+    *p = x[0] * (1 - x[0]) - 1.0 / 6.0;
+  }
+  // Director angle from the y axis and its gradient.
+  static void angle(const double x[2], double *phi, double grad[2]) {
+    const double sx = std::sin(M_PI * x[0]), sy = std::sin(M_PI * x[1]);
+    *phi = M_PI / 6 + 0.6 * sx * sy;
+    grad[0] = 0.6 * M_PI * std::cos(M_PI * x[0]) * sy;
+    grad[1] = 0.6 * M_PI * sx * std::cos(M_PI * x[1]);
+  }
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    const double *x = p.x, eta = 1.0, etaS = eta / ratio_;
+    double phi, g[2];
+    angle(x, &phi, g);
+    const double n[2] = {std::sin(phi), std::cos(phi)};
+    rheology::layeredViscous(eta, etaS, n, c.C);
+    c.eta = 0.5 * (eta + etaS);
+    c.invKappa = 0;
+    // Strain rates (Voigt) and their x and y derivatives.
+    double Fx[4], Fy[4];
+    polynomial(x[0], Fx);
+    polynomial(x[1], Fy);
+    const double Dv[3] = {Fx[1] * Fy[1], -Fx[1] * Fy[1], Fx[0] * Fy[2] - Fx[2] * Fy[0]};
+    const double dDx[3] = {Fx[2] * Fy[1], -Fx[2] * Fy[1], Fx[1] * Fy[2] - Fx[3] * Fy[0]};
+    const double dDy[3] = {Fx[1] * Fy[2], -Fx[1] * Fy[2], Fx[0] * Fy[3] - Fx[2] * Fy[1]};
+    // dC/dphi = -2 (eta - eta_s) dLambda/dphi; d0 = sin^2(2 phi)/2, d1 = sin(4 phi)/4.
+    const double s4 = std::sin(4 * phi), c4 = std::cos(4 * phi), k = -2 * (eta - etaS);
+    const double dC[3][3] = {{k * s4, -k * s4, k * c4}, {-k * s4, k * s4, -k * c4}, {k * c4, -k * c4, -k * s4}};
+    double dsx[3], dsy[3];  // d sigma / dx, d sigma / dy
+    for (int i = 0; i < 3; ++i) {
+      dsx[i] = dsy[i] = 0;
+      for (int j = 0; j < 3; ++j) {
+        dsx[i] += dC[i][j] * g[0] * Dv[j] + c.C[i][j] * dDx[j];
+        dsy[i] += dC[i][j] * g[1] * Dv[j] + c.C[i][j] * dDy[j];
+      }
+    }
+    c.f[0] = -(dsx[0] + dsy[2]) + (1 - 2 * x[0]);
+    c.f[1] = -(dsx[2] + dsy[1]);
+  }
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    PetscReal uL2, pL2;
+    PetscFunctionBeginUser;
+    PetscCall(state.stokes->errorNorms(exact, &uL2, &pL2));
+    out.set("u_L2", uL2);
+    out.set("p_L2", pL2);
+    PetscFunctionReturn(0);
+  }
+
+private:
+  PetscReal ratio_ = 10;
+};
+
+} // namespace
+LAMINA_REGISTER_SCENE(AnisoMmsScene, "aniso_mms", "Manufactured solution with the layered tensor and a varying director");
+} // namespace lamina

@@ -1,0 +1,80 @@
+#include "lamina/materials.hpp"
+
+#include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
+
+namespace lamina {
+
+PetscErrorCode MaterialTable::setFromOptions(MPI_Comm comm, const std::vector<Material> &defaults) {
+  PetscFunctionBeginUser;
+  PetscInt n = (PetscInt)defaults.size();
+  PetscOptionsBegin(comm, NULL, "Materials", NULL);
+  PetscCall(PetscOptionsInt("-materials", "Number of materials", NULL, n, &n, NULL));
+  PetscOptionsEnd();
+  PetscCall(requireAtLeast(comm, "-materials", n, 1));
+  materials_.assign(n, Material{});
+  for (PetscInt k = 0; k < n; ++k) {
+    Material &m = materials_[k];
+    if (k < (PetscInt)defaults.size()) m = defaults[k];
+    else m.name = "material" + std::to_string(k);
+    char prefix[32], name[64];
+    PetscCall(PetscSNPrintf(prefix, sizeof prefix, "mat_%" PetscInt_FMT "_", k));
+    PetscCall(PetscStrncpy(name, m.name.c_str(), sizeof name));
+    PetscReal etaS = m.etaS;
+    PetscBool etaSSet;
+    PetscOptionsBegin(comm, prefix, "Material properties", NULL);
+    PetscCall(PetscOptionsString("-name", "Name", NULL, name, name, sizeof name, NULL));
+    PetscCall(PetscOptionsReal("-eta", "Normal viscosity", NULL, m.eta, &m.eta, NULL));
+    PetscCall(PetscOptionsReal("-eta_s", "Layer-parallel shear viscosity (= eta: isotropic)", NULL, etaS, &etaS, &etaSSet));
+    PetscCall(PetscOptionsReal("-density", "Density (gravity acts in -y)", NULL, m.density, &m.density, NULL));
+    PetscCall(PetscOptionsReal("-bulk_viscosity", "Bulk viscosity kappa: div v = -p/kappa (0: incompressible)", NULL, m.bulkViscosity, &m.bulkViscosity, NULL));
+    PetscCall(PetscOptionsReal("-mu", "Shear modulus (visco-elasticity)", NULL, m.mu, &m.mu, NULL));
+    PetscCall(PetscOptionsReal("-mu_s", "Layer-parallel shear modulus", NULL, m.muS, &m.muS, NULL));
+    PetscCall(PetscOptionsReal("-thickness", "Layer thickness of the couple-stress model", NULL, m.thickness, &m.thickness, NULL));
+    PetscOptionsEnd();
+    m.name = name;
+    // An isotropic default follows eta unless eta_s is given.
+    m.etaS = (etaSSet || defaults.size() > (size_t)k && defaults[k].etaS != defaults[k].eta) ? etaS : m.eta;
+    char opt[64];
+    PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_eta", k));
+    PetscCall(requirePositive(comm, opt, m.eta));
+    PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_eta_s", k));
+    PetscCall(requirePositive(comm, opt, m.etaS));
+    PetscCheck(m.etaS <= m.eta, comm, kInputError, "option %s must not exceed -mat_%" PetscInt_FMT "_eta (%g > %g)", opt, k,
+               (double)m.etaS, (double)m.eta);
+    PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_density", k));
+    PetscCall(requireFinite(comm, opt, m.density));
+    PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_bulk_viscosity", k));
+    PetscCheck(!PetscIsInfOrNanReal(m.bulkViscosity) && m.bulkViscosity >= 0, comm, kInputError,
+               "option %s must be >= 0 (0: incompressible) and finite, got %g", opt, (double)m.bulkViscosity);
+    for (const auto &[suffix, v] : {std::pair{"mu", m.mu}, {"mu_s", m.muS}, {"thickness", m.thickness}}) {
+      PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_%s", k, suffix));
+      PetscCheck(!PetscIsInfOrNanReal(v) && v >= 0, comm, kInputError, "option %s must be >= 0 and finite, got %g", opt, (double)v);
+    }
+  }
+  PetscFunctionReturn(0);
+}
+
+bool MaterialTable::compressible() const {
+  for (const Material &m : materials_)
+    if (m.bulkViscosity > 0) return true;
+  return false;
+}
+
+bool MaterialTable::layered() const {
+  for (const Material &m : materials_)
+    if (m.layered()) return true;
+  return false;
+}
+
+void materialCoefficient(const Material &m, const double *director, double gravity, Coefficient &c) {
+  static const double up[2] = {0, 1};
+  if (m.layered()) rheology::layeredViscous(m.eta, m.etaS, director ? director : up, c.C);
+  else rheology::isotropicViscous(m.eta, c.C);
+  c.eta = m.eta;
+  c.f[0] = 0;
+  c.f[1] = -m.density * gravity;
+  c.invKappa = m.bulkViscosity > 0 ? 1.0 / m.bulkViscosity : 0.0;
+}
+
+} // namespace lamina
