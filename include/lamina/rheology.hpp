@@ -26,6 +26,9 @@ void directorRate(const double L[2][2], const double n[2], double ndot[2]);
 // term only changes the length), and RK4 integrates it exactly when L^T is nilpotent.
 void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]);
 
+// Unit normal of the perturbed layering y = y0 + A cos(q x) at x: n ∝ (A q sin(q x), 1).
+void perturbedLayerNormal(double x, double amplitude, double q, double n[2]);
+
 // True when value is finite and strictly positive.
 bool isPositiveFinite(double value);
 

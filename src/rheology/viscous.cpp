@@ -43,6 +43,12 @@ void directorRate(const double L[2][2], const double n[2], double ndot[2]) {
   ndot[1] += nDn * n[1];
 }
 
+void perturbedLayerNormal(double x, double amplitude, double q, double n[2]) {
+  const double nx = amplitude * q * std::sin(q * x), len = std::hypot(nx, 1.0);
+  n[0] = nx / len;
+  n[1] = 1.0 / len;
+}
+
 bool isPositiveFinite(double value) { return std::isfinite(value) && value > 0.0; }
 
 } // namespace rheology

@@ -55,4 +55,21 @@ if lines:
     check(part.get("point_arrays", {}).get("material", {}).get("range") == [material.min(), material.max()],
           "particle material range matches HDF5")
     check("vtkStructuredGrid" in grids, "mesh grid present beside the particles")
+# Periodic mesh with directors: the closing node column is present, the director is a
+# 2-component particle vector.
+out = "pv_periodic"
+shutil.rmtree(out, ignore_errors=True)
+subprocess.run(command(["-scene", "aniso_shear", "-mx", 12, "-my", 6, "-output_dir", out], 2), env=ENV, check=True,
+               capture_output=True)
+proc = subprocess.run(["pvbatch", os.path.join(SOURCE, "scripts", "paraview_check.py"), f"{out}/aniso_shear.xdmf"],
+                      capture_output=True, text=True, timeout=300)
+lines = [l for l in proc.stdout.splitlines() if l.startswith("PARAVIEW_REPORT ")]
+check(len(lines) == 1, "pvbatch read the periodic run")
+if lines:
+    grids = {b["class"]: b for b in json.loads(lines[0][len("PARAVIEW_REPORT "):])["blocks"]}
+    mesh = grids.get("vtkStructuredGrid", {})
+    check(mesh.get("points") == 13 * 7 and mesh.get("cells") == 12 * 6 and np.allclose(mesh.get("bounds", [])[:2], [0, 1]),
+          f"periodic mesh: {mesh.get('points')} points, {mesh.get('cells')} cells, x bounds {mesh.get('bounds', [])[:2]}")
+    director = grids.get("vtkUnstructuredGrid", {}).get("point_arrays", {}).get("director", {})
+    check(director.get("components") == 2, f"particle director: {director}")
 finish()

@@ -112,3 +112,16 @@ TEST(Director, SpinSpecialCasesAndMaterialLine) {
   EXPECT_NEAR(nd[1], expected[1], 1e-15);
   EXPECT_NEAR(nd[0] * n[0] + nd[1] * n[1], 0, 1e-15);  // unit length preserved
 }
+
+TEST(Director, PerturbedLayerNormalIsNormalToTheCurve) {
+  const double A = 0.03, q = 2 * M_PI / 0.7;
+  for (double x : {0.0, 0.1, 0.33, 0.5, 0.91}) {
+    double n[2];
+    perturbedLayerNormal(x, A, q, n);
+    const double h = 1e-6;  // tangent of y = A cos(q x) by central differences
+    const double t[2] = {2 * h, A * std::cos(q * (x + h)) - A * std::cos(q * (x - h))};
+    EXPECT_NEAR(n[0] * t[0] + n[1] * t[1], 0, 1e-12);
+    EXPECT_NEAR(std::hypot(n[0], n[1]), 1, 1e-15);
+    EXPECT_GT(n[1], 0);
+  }
+}
