@@ -5,16 +5,10 @@
 #include <string>
 #include <vector>
 
+#include "lamina/material.hpp"
 #include "lamina/scene.hpp"
 
 namespace lamina {
-
-struct Material {
-  std::string name;
-  double eta = 1, etaS = 1, density = 0, bulkViscosity = 0;
-  double mu = 0, muS = 0, thickness = 0;  // elasticity and couple stresses (later issues)
-  bool layered() const { return etaS != eta; }
-};
 
 class MaterialTable {
 public:
@@ -32,6 +26,17 @@ private:
 // Coefficients of one material at a point: layered C with the local director (isotropic
 // materials skip the anisotropic term), the Schur scaling viscosity, gravity body force
 // (gravity acts in -y) and the compressibility.
-void materialCoefficient(const Material &m, const double *director, double gravity, Coefficient &c);
+// Maxwell modes of a material over the elastic step: effective normal and layer-parallel shear
+// viscosities and their history factors. mu_s absent: the same relaxation time as the normal
+// mode (the paper's eta/eta_s = mu/mu_s). Viscous material: (eta, eta_s, 0, 0).
+struct MaxwellModes {
+  double eta, etaS, chiN, chiS;
+};
+MaxwellModes maxwellModes(const Material &m, double dtElastic);
+
+// With dtElastic > 0 and a shear modulus, the viscosities are the Maxwell effective ones and
+// `history` (may be null) is the particle's history stress (doc/theory.md §8).
+void materialCoefficient(const Material &m, const double *director, double gravity, Coefficient &c,
+                         double dtElastic = 0, const double *history = nullptr);
 
 } // namespace lamina

@@ -33,7 +33,7 @@ private:
   std::vector<std::string> files_;  // h5 file names (relative to directory)
   std::vector<double> times_;
   std::vector<PetscInt> particleCounts_;  // per written step (0: no particles)
-  bool hasDirector_ = false;
+  bool hasDirector_ = false, hasStress_ = false;
 };
 
 } // namespace lamina

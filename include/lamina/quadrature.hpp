@@ -32,7 +32,7 @@ private:
   const Scene &scene_;
   QuadratureKind kind_;
   GaussProperty property_;
-  double *pos_ = nullptr, *xi_ = nullptr, *weight_ = nullptr, *director_ = nullptr;
+  double *pos_ = nullptr, *xi_ = nullptr, *weight_ = nullptr, *director_ = nullptr, *history_ = nullptr;
   PetscInt *material_ = nullptr;
 };
 

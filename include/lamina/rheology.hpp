@@ -34,3 +34,28 @@ bool isPositiveFinite(double value);
 
 } // namespace rheology
 } // namespace lamina
+
+namespace lamina {
+namespace rheology {
+
+// Maxwell visco-elasticity, backward Euler over the elastic step dt_e (paper eq. 9-11; derivation
+// doc/theory.md §8). Per mode (normal: eta, mu; layer-parallel shear: eta_s, mu_s):
+//   eta_eff = eta dt_e / (eta/mu + dt_e),  chi = (eta/mu) / (eta/mu + dt_e)  (history factor).
+// mu = 0 means purely viscous: eta_eff = eta, chi = 0.
+void maxwellFactors(double eta, double mu, double dtE, double *etaEff, double *chi);
+
+// The old stress carried to the new configuration by the corotational rate (paper eq. 2):
+// s_hat = s + dt (W s - s W) for the antisymmetric spin with W_12 = w.
+void corotate(const double s[3], double w, double dt, double out[3]);
+
+// History stress of the update s_new = C_eff D + history: chi_n (I - Pi) s_hat + chi_s Pi s_hat,
+// where Pi = [Lambda(n)] diag(1, 1, 2) projects stresses onto the layer-parallel shear mode.
+void historyStress(const double sHat[3], const double n[2], double chiN, double chiS, double out[3]);
+
+// Spin of the director frame, W^n_12 = W_12 - (D lambda - lambda D)_12 (paper eq. 1).
+double directorSpin(const double L[2][2], const double n[2]);
+// Continuum spin W_12 = (dv_x/dy - dv_y/dx) / 2.
+double continuumSpin(const double L[2][2]);
+
+} // namespace rheology
+} // namespace lamina

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "lamina/material.hpp"
 #include "lamina/particles.hpp"
 #include "lamina/stokes.hpp"
 #include "lamina/summary.hpp"
@@ -20,6 +21,7 @@ struct MaterialPoint {
   double x[2];
   PetscInt material;
   const double *director = nullptr;  // unit layer normal, when the scene carries one
+  const double *history = nullptr;   // visco-elastic history stress, when the scene carries one
 };
 
 // Run controls a scene may preset; command-line options override them.
@@ -30,6 +32,7 @@ struct SceneDefaults {
   PetscReal maxTime = PETSC_MAX_REAL;
   PetscReal dtMax = PETSC_MAX_REAL;
   PetscInt particlesMin = 4;       // population control: refill elements below this
+  PetscReal dtElastic = 0;         // visco-elastic scenes: the elastic time step
 };
 
 // Everything a scene may look at when it observes a step or reports.
@@ -54,6 +57,15 @@ public:
   virtual bool solvesStokes() const { return true; }
   // Some material has a finite bulk viscosity (pressure block, no pressure null space).
   virtual bool compressible() const { return false; }
+  // Visco-elastic scenes carry stress and history on the particles and name each particle's
+  // Maxwell properties; the app runs the predictor-corrector (doc/theory.md §8).
+  virtual bool elastic() const { return false; }
+  virtual const Material &material(PetscInt id) const {
+    static const Material viscous;
+    return viscous;
+  }
+  void setElasticStep(PetscReal dtE) { elasticStep_ = dtE; }
+  PetscReal elasticStep() const { return elasticStep_; }
   virtual std::vector<ParticleField> particleFields() const { return {}; }
   // Assigns materials (and scene fields) to freshly created particles; may delete some.
   virtual PetscErrorCode initialiseParticles(Particles &particles) const { return 0; }
@@ -64,6 +76,9 @@ public:
   virtual PetscErrorCode observe(const SceneState &state) { return 0; }
   // Scene results for the summary's "diagnostics" object.
   virtual PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const = 0;
+
+private:
+  PetscReal elasticStep_ = 0;
 };
 
 using SceneFactory = std::function<std::unique_ptr<Scene>()>;

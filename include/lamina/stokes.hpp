@@ -19,6 +19,7 @@ struct Coefficient {
   double eta;      // a scalar viscosity for the Schur-complement preconditioner
   double f[2];     // body force per unit volume
   double invKappa; // 1 / bulk viscosity: div v = -p / kappa (0: incompressible)
+  double history[3]; // visco-elastic history stress (s11, s22, s12): its force goes to the RHS
 };
 // One quadrature point of an element: reference coordinates, reference weight (the weights of
 // an element sum to 4, the area of [-1, 1]^2) and the material coefficients there.

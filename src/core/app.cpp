@@ -14,6 +14,7 @@
 #include "lamina/scene.hpp"
 #include "lamina/stokes.hpp"
 #include "lamina/summary.hpp"
+#include "lamina/viscoelastic.hpp"
 
 namespace lamina {
 namespace {
@@ -54,6 +55,9 @@ struct RunOptions {
   bool particles = false;
   ParticleLayout layout;
   PetscInt particlesMin = 0, particlesMax = 0;
+  StressRate stressRate = StressRate::Director;
+  PetscReal picardRtol = 1e-8;
+  PetscInt picardMaxIt = 10;
 };
 
 PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scene> *scene) {
@@ -92,6 +96,13 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(PetscOptionsInt("-max_steps", "Time steps after the first solve", NULL, o->run.maxSteps, &o->run.maxSteps, NULL));
   PetscCall(PetscOptionsReal("-max_time", "End time", NULL, o->run.maxTime, &o->run.maxTime, NULL));
   PetscCall(PetscOptionsReal("-dt", "Fixed time step (0: Courant step)", NULL, o->dt, &o->dt, NULL));
+  const char *rates[] = {"director", "jaumann"};
+  PetscInt rate = 0;
+  PetscCall(PetscOptionsReal("-dt_elastic", "Elastic time step of the Maxwell update (visco-elastic scenes)", NULL, o->run.dtElastic, &o->run.dtElastic, NULL));
+  PetscCall(PetscOptionsEList("-stress_rate", "Corotational stress rate: director spin W^n or continuum spin W", NULL, rates, 2, rates[rate], &rate, NULL));
+  PetscCall(PetscOptionsReal("-picard_rtol", "Corrector iterations stop when |du| / |u| falls below this", NULL, o->picardRtol, &o->picardRtol, NULL));
+  PetscCall(PetscOptionsInt("-picard_max_it", "Largest number of corrector iterations per step", NULL, o->picardMaxIt, &o->picardMaxIt, NULL));
+  o->stressRate = rate == 1 ? StressRate::Jaumann : StressRate::Director;
   PetscCall(PetscOptionsBool("-director_fixed", "Freeze the particles' directors (no evolution, paper eq. 1)", NULL, o->directorFixed, &o->directorFixed, NULL));
   PetscCall(PetscOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, o->courant, &o->courant, NULL));
   PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, o->run.dtMax, &o->run.dtMax, NULL));
@@ -124,6 +135,9 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCheck(o->dt >= 0 && !PetscIsInfOrNanReal(o->dt), comm, kInputError, "option -dt must be >= 0 and finite, got %g", (double)o->dt);
   PetscCheck(o->courant > 0 && o->courant <= 1, comm, kInputError, "option -courant must lie in (0, 1], got %g", (double)o->courant);
   PetscCall(requirePositive(comm, "-max_time", o->run.maxTime));
+  if ((*scene)->elastic()) PetscCall(requirePositive(comm, "-dt_elastic", o->run.dtElastic));
+  PetscCall(requirePositive(comm, "-picard_rtol", o->picardRtol));
+  PetscCall(requireAtLeast(comm, "-picard_max_it", o->picardMaxIt, 1));
   PetscCall(requirePositive(comm, "-grid_ratio_x", o->grading.ratioX));
   PetscCall(requirePositive(comm, "-grid_ratio_y", o->grading.ratioY));
   PetscCall(requirePositive(comm, "-dt_max", o->run.dtMax));
@@ -199,7 +213,12 @@ PetscErrorCode run(MPI_Comm comm) {
   if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions(), scene->compressible()));
   Particles particles;
   if (o.particles) {
-    PetscCall(particles.create(mesh, scene->particleFields()));
+    std::vector<ParticleField> fields = scene->particleFields();
+    if (scene->elastic()) {  // stress history only where the scene is visco-elastic
+      fields.push_back({Particles::kStress, 3, PETSC_REAL});
+      fields.push_back({Particles::kHistory, 3, PETSC_REAL});
+    }
+    PetscCall(particles.create(mesh, fields));
     particles.setDirectorFrozen(o.directorFixed);
     PetscCall(particles.populate(o.layout));
     PetscCall(scene->initialiseParticles(particles));
@@ -211,7 +230,12 @@ PetscErrorCode run(MPI_Comm comm) {
   PetscCall(PetscLogStagePop());
   setupTimer.end();
 
-  std::vector<long> iterations;
+  const bool elastic = scene->elastic();
+  scene->setElasticStep(o.run.dtElastic);
+  std::vector<long> iterations, picardIterations;
+  PetscReal previousDt = 0;  // time since the previous solve (stress update)
+  Vec previous = nullptr;    // last corrector iterate
+  if (elastic) PetscCall(DMCreateGlobalVector(mesh.pack(), &previous));
   std::vector<double> residuals, times;
   PetscInt step = 0, lastOutput = -1;
   PetscReal time = 0;
@@ -224,26 +248,60 @@ PetscErrorCode run(MPI_Comm comm) {
     if (solves) {
       PetscCheck(!o.particles || particles.weights().minPerElement > 0, comm, kInputError,
                  "step %" PetscInt_FMT ": an element holds no particle; raise -particles_min or -particles_per_cell_dim", step);
-      assemblyTimer.begin();
-      PetscCall(PetscLogStagePush(stageAssembly));
-      if (o.particles) {
-        ParticleQuadrature quadrature(particles, *scene, o.quadrature, o.gaussProperty);
-        PetscCall(stokes.assemble(quadrature));
-      } else {
-        PetscCall(stokes.assemble(FunctionQuadrature(mesh, *scene)));
+      // Visco-elastic: predictor with the spin of the previous velocity (beta = 0), then
+      // correctors with the spin of the latest iterate (beta = 1) until |du| / |u| < picard_rtol.
+      PetscInt picard = 0;
+      for (;; ++picard) {
+        if (elastic) {
+          const PetscScalar *vl = nullptr;
+          if (picard > 0 || step > 0) PetscCall(VecGetArrayRead(velocityLocal, &vl));
+          PetscCall(prepareHistory(*scene, particles, vl, o.stressRate, o.run.dtElastic));
+          if (vl) PetscCall(VecRestoreArrayRead(velocityLocal, &vl));
+        }
+        assemblyTimer.begin();
+        PetscCall(PetscLogStagePush(stageAssembly));
+        if (o.particles) {
+          ParticleQuadrature quadrature(particles, *scene, o.quadrature, o.gaussProperty);
+          PetscCall(stokes.assemble(quadrature));
+        } else {
+          PetscCall(stokes.assemble(FunctionQuadrature(mesh, *scene)));
+        }
+        PetscCall(PetscLogStagePop());
+        assemblyTimer.end();
+        solveTimer.begin();
+        PetscCall(PetscLogStagePush(stageSolve));
+        SolveReport report;
+        PetscCall(stokes.solve(&report));
+        PetscCall(PetscLogStagePop());
+        solveTimer.end();
+        its += report.iterations;
+        residual = report.residual;
+        if (!elastic) break;
+        Vec u, p;
+        PetscCall(DMCompositeGetAccess(mesh.pack(), stokes.solution(), &u, &p));
+        PetscCall(DMGlobalToLocal(mesh.nodal(), u, INSERT_VALUES, velocityLocal));
+        PetscCall(DMCompositeRestoreAccess(mesh.pack(), stokes.solution(), &u, &p));
+        if (picard > 0) {
+          PetscReal du, un;
+          PetscCall(VecAXPY(previous, -1.0, stokes.solution()));
+          PetscCall(VecNorm(previous, NORM_2, &du));
+          PetscCall(VecNorm(stokes.solution(), NORM_2, &un));
+          if (du <= o.picardRtol * un) break;
+          PetscCheck(picard < o.picardMaxIt, comm, PETSC_ERR_NOT_CONVERGED,
+                     "step %" PetscInt_FMT ": visco-elastic corrector did not converge in %" PetscInt_FMT " iterations (|du|/|u| = %g)",
+                     step, o.picardMaxIt, (double)(du / un));
+        }
+        PetscCall(VecCopy(stokes.solution(), previous));
       }
-      PetscCall(PetscLogStagePop());
-      assemblyTimer.end();
-      solveTimer.begin();
-      PetscCall(PetscLogStagePush(stageSolve));
-      SolveReport report;
-      PetscCall(stokes.solve(&report));
-      PetscCall(PetscLogStagePop());
-      solveTimer.end();
-      its = report.iterations;
-      residual = report.residual;
       iterations.push_back((long)its);
       residuals.push_back((double)residual);
+      if (elastic) {
+        picardIterations.push_back((long)picard);
+        const PetscScalar *vl;
+        PetscCall(VecGetArrayRead(velocityLocal, &vl));
+        PetscCall(updateStress(*scene, particles, vl, previousDt, o.run.dtElastic));
+        PetscCall(VecRestoreArrayRead(velocityLocal, &vl));
+      }
       state = stokes.solution();
     } else {
       PetscCall(fillPrescribedVelocity(mesh, *scene, time, state));
@@ -279,6 +337,7 @@ PetscErrorCode run(MPI_Comm comm) {
       if (o.dt > 0) dt = o.dt;
       else PetscCall(courantStep(mesh, vl, o.courant, &dt));
       dt = std::min({dt, o.run.dtMax, o.run.maxTime - time});
+      if (elastic) dt = std::min(dt, o.run.dtElastic);  // the advection step never exceeds dt_e
       PetscCheck(dt > 0 && dt < PETSC_MAX_REAL, comm, kInputError,
                  "step %" PetscInt_FMT ": no time step (zero velocity and no -dt or -dt_max)", step);
       particleTimer.begin();
@@ -298,6 +357,7 @@ PetscErrorCode run(MPI_Comm comm) {
                           step, (double)time, (double)shortening, (double)dt, its, (double)residual, nParticles,
                           MPI_Wtime() - wallStart));
     if (last) break;
+    previousDt = dt;
     time += dt;
     ++step;
   }
@@ -349,6 +409,7 @@ PetscErrorCode run(MPI_Comm comm) {
       s.set("particle_weights", weights);
     }
     s.set("stokes_iterations", iterations);
+    if (elastic) s.set("picard_iterations", picardIterations);
     s.set("stokes_residuals", residuals);
     wall.set("setup", setupTimer.seconds);
     wall.set("assembly", assemblyTimer.seconds);
@@ -363,6 +424,7 @@ PetscErrorCode run(MPI_Comm comm) {
     PetscCall(writeFileAtomically(comm, o.summary, s.render() + "\n"));
   }
   if (!solves) PetscCall(VecDestroy(&state));
+  PetscCall(VecDestroy(&previous));
   PetscFunctionReturn(0);
 }
 

@@ -165,6 +165,8 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
     PetscCall(viewParticleIndex(viewer, *particles));
     if (particles->hasField(Particles::kDirector))
       PetscCall(viewParticleField<double>(viewer, *particles, Particles::kDirector, 2, "director"));
+    if (particles->hasField(Particles::kStress))
+      PetscCall(viewParticleField<double>(viewer, *particles, Particles::kStress, 3, "stress"));
     PetscCall(PetscViewerHDF5PopGroup(viewer));
   }
 
@@ -181,6 +183,7 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   times_.push_back(time);
   particleCounts_.push_back(nParticles);
   hasDirector_ = particles && particles->hasField(Particles::kDirector);
+  hasStress_ = particles && particles->hasField(Particles::kStress);
   PetscCall(writeXdmf(mesh));
   PetscCall(PetscLogEventEnd(logEvents().output, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -225,6 +228,9 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
       if (hasDirector_)
         os << "    <Attribute Name=\"director\" AttributeType=\"Vector\" Center=\"Node\">"
            << item(np + " 2", f, "/particles/director") << "</Attribute>\n";
+      if (hasStress_)  // (xx, yy, xy): three components, shown as a 3-vector
+        os << "    <Attribute Name=\"stress\" AttributeType=\"Vector\" Center=\"Node\">"
+           << item(np + " 3", f, "/particles/stress") << "</Attribute>\n";
       os
          << "   </Grid>\n";
     }

@@ -28,6 +28,7 @@ ParticleQuadrature::ParticleQuadrature(const Particles &particles, const Scene &
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kWeight, &weight_));
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kMaterial, &material_));
   if (particles.hasField(Particles::kDirector)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kDirector, &director_));
+  if (particles.hasField(Particles::kHistory)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kHistory, &history_));
 }
 
 ParticleQuadrature::~ParticleQuadrature() {
@@ -36,6 +37,7 @@ ParticleQuadrature::~ParticleQuadrature() {
   particles_.restore(Particles::kWeight, &weight_);
   particles_.restore(Particles::kMaterial, &material_);
   if (director_) particles_.restore(Particles::kDirector, &director_);
+  if (history_) particles_.restore(Particles::kHistory, &history_);
 }
 
 // Weighted sum of coefficients (the element average of the particles' properties).
@@ -46,6 +48,7 @@ static void accumulate(Coefficient &sum, const Coefficient &c, double w) {
   sum.f[0] += w * c.f[0];
   sum.f[1] += w * c.f[1];
   sum.invKappa += w * c.invKappa;  // volume average of the compliance
+  for (int i = 0; i < 3; ++i) sum.history[i] += w * c.history[i];
 }
 
 void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
@@ -59,7 +62,8 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
     for (PetscInt t = 0; t < n; ++t) {
       const PetscInt k = pts[t];
       QuadraturePoint q{{xi_[2 * k], xi_[2 * k + 1]}, weight_[k] * toReference, {}};
-      scene_.coefficient(MaterialPoint{{pos_[2 * k], pos_[2 * k + 1]}, material_[k], director_ ? &director_[2 * k] : nullptr}, q.c);
+      scene_.coefficient(MaterialPoint{{pos_[2 * k], pos_[2 * k + 1]}, material_[k], director_ ? &director_[2 * k] : nullptr,
+                                       history_ ? &history_[3 * k] : nullptr}, q.c);
       out.push_back(q);
     }
     return;
@@ -75,7 +79,9 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
       for (PetscInt t = 0; t < n; ++t) {
         const PetscInt k = pts[t];
         const double d = std::pow(xi_[2 * k] - r.xi[0], 2) + std::pow(xi_[2 * k + 1] - r.xi[1], 2);
-        if (d < best) best = d, mp.material = material_[k], mp.director = director_ ? &director_[2 * k] : nullptr;
+        if (d < best)
+          best = d, mp.material = material_[k], mp.director = director_ ? &director_[2 * k] : nullptr,
+          mp.history = history_ ? &history_[3 * k] : nullptr;
       }
       scene_.coefficient(mp, q.c);
     } else {
@@ -85,6 +91,7 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
         const PetscInt k = pts[t];
         mp.material = material_[k];
         mp.director = director_ ? &director_[2 * k] : nullptr;
+        mp.history = history_ ? &history_[3 * k] : nullptr;
         Coefficient c{};
         scene_.coefficient(mp, c);
         accumulate(sum, c, weight_[k]);

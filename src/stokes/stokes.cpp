@@ -241,6 +241,8 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
           }
           F[2 * a] += w * g.N[a] * c.f[0];
           F[2 * a + 1] += w * g.N[a] * c.f[1];
+          // History force of paper eq. (12): -(D(v), sigma_history) = -B^T sigma_history.
+          for (int s = 0; s < 2; ++s) F[2 * a + s] -= w * (Ba[0][s] * c.history[0] + Ba[1][s] * c.history[1] + Ba[2][s] * c.history[2]);
         }
         // Compressible material: -(q, p / kappa) in the pressure block; the Schur preconditioner
         // approximates C - G^T K^-1 G by -(1/eta + 1/kappa) M_p.

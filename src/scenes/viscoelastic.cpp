@@ -1,0 +1,183 @@
+// Maxwell visco-elastic tests (paper §2.1, §3). ve_buildup: homogeneous pure shear at constant
+// rate from a stress-free start (series time, sigma_xx; with dt = dt_e the discrete stress is
+// 2 eta D (1 - r^n), r = eta / (eta + mu dt_e)). ve_shear: simple shear of a slab (periodic x,
+// top velocity V, height h), layered or isotropic, director frozen or evolving (series time,
+// sigma_xy, sigma_xx). Stresses are the particle averages of the stored (deviatoric) stress.
+#include <cmath>
+
+#include "lamina/materials.hpp"
+#include "lamina/options.hpp"
+#include "lamina/scene.hpp"
+
+namespace lamina {
+namespace {
+
+// Weighted mean of the particles' stored stress.
+PetscErrorCode meanStress(const Particles &particles, double mean[3]) {
+  PetscFunctionBeginUser;
+  double *s, *w, local[4] = {0, 0, 0, 0}, global[4];
+  PetscCall(particles.get(Particles::kStress, &s));
+  PetscCall(particles.get(Particles::kWeight, &w));
+  for (PetscInt k = 0; k < particles.localCount(); ++k) {
+    for (int i = 0; i < 3; ++i) local[i] += w[k] * s[3 * k + i];
+    local[3] += w[k];
+  }
+  PetscCall(particles.restore(Particles::kStress, &s));
+  PetscCall(particles.restore(Particles::kWeight, &w));
+  PetscCall(MPIU_Allreduce(local, global, 4, MPI_DOUBLE, MPI_SUM, particles.mesh().comm()));
+  for (int i = 0; i < 3; ++i) mean[i] = global[i] / global[3];
+  PetscFunctionReturn(0);
+}
+
+class VeBuildupScene final : public Scene {
+public:
+  const char *name() const override { return "ve_buildup"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override {
+    PetscFunctionBeginUser;
+    PetscOptionsBegin(comm, "ve_", "Visco-elastic stress build-up options", NULL);
+    PetscCall(PetscOptionsReal("-rate", "Pure-shear rate D_xx = -D_yy", NULL, rate_, &rate_, NULL));
+    PetscCall(PetscOptionsReal("-eta", "Viscosity", NULL, material_.eta, &material_.eta, NULL));
+    PetscCall(PetscOptionsReal("-mu", "Shear modulus", NULL, material_.mu, &material_.mu, NULL));
+    PetscOptionsEnd();
+    PetscCall(requirePositive(comm, "-ve_rate", rate_));
+    PetscCall(requirePositive(comm, "-ve_eta", material_.eta));
+    PetscCall(requirePositive(comm, "-ve_mu", material_.mu));
+    material_.etaS = material_.eta;
+    PetscFunctionReturn(0);
+  }
+  SceneDefaults defaults() const override {
+    SceneDefaults d;
+    d.maxSteps = 50;
+    d.dtElastic = 0.1;
+    d.particlesMin = 4;
+    return d;
+  }
+  bool usesParticles() const override { return true; }
+  bool elastic() const override { return true; }
+  const Material &material(PetscInt) const override { return material_; }
+  BoundaryConditions boundaryConditions() const override {
+    BoundaryConditions bc;
+    bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
+    const double e = rate_;
+    bc.velocity = [e](const double x[2], double v[2]) {
+      v[0] = e * (x[0] - 0.5);
+      v[1] = -e * (x[1] - 0.5);
+    };
+    return bc;
+  }
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    materialCoefficient(material_, p.director, 0.0, c, elasticStep(), p.history);
+  }
+  PetscErrorCode observe(const SceneState &state) override {
+    double s[3];
+    PetscFunctionBeginUser;
+    PetscCall(meanStress(*state.particles, s));
+    times_.push_back(state.time);
+    sxx_.push_back(s[0]);
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    PetscFunctionBeginUser;
+    out.set("time", times_);
+    out.set("sigma_xx", sxx_);
+    out.set("viscous_limit", 2 * material_.eta * rate_);
+    out.set("r", material_.eta / (material_.eta + material_.mu * elasticStep()));
+    PetscFunctionReturn(0);
+  }
+
+private:
+  PetscReal rate_ = 0.01;
+  Material material_{"elastic", 1, 1, 0, 0, 1, 0, 0};
+  std::vector<double> times_, sxx_;
+};
+
+class VeShearScene final : public Scene {
+public:
+  const char *name() const override { return "ve_shear"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override {
+    PetscFunctionBeginUser;
+    PetscReal etaS = -1, muS = -1;
+    PetscOptionsBegin(comm, "ve_shear_", "Visco-elastic simple shear options", NULL);
+    PetscCall(PetscOptionsReal("-V", "Top velocity", NULL, V_, &V_, NULL));
+    PetscCall(PetscOptionsReal("-h", "Height", NULL, h_, &h_, NULL));
+    PetscCall(PetscOptionsReal("-theta", "Director angle from the y axis [degrees]", NULL, thetaDeg_, &thetaDeg_, NULL));
+    PetscCall(PetscOptionsReal("-eta", "Normal viscosity", NULL, m_.eta, &m_.eta, NULL));
+    PetscCall(PetscOptionsReal("-eta_s", "Layer-parallel shear viscosity (default eta)", NULL, etaS, &etaS, NULL));
+    PetscCall(PetscOptionsReal("-mu", "Shear modulus", NULL, m_.mu, &m_.mu, NULL));
+    PetscCall(PetscOptionsReal("-mu_s", "Layer-parallel shear modulus (default mu eta_s / eta)", NULL, muS, &muS, NULL));
+    PetscOptionsEnd();
+    m_.etaS = etaS > 0 ? etaS : m_.eta;
+    m_.muS = muS > 0 ? muS : m_.mu * m_.etaS / m_.eta;
+    PetscCall(requirePositive(comm, "-ve_shear_V", V_));
+    PetscCall(requirePositive(comm, "-ve_shear_h", h_));
+    PetscCall(requireFinite(comm, "-ve_shear_theta", thetaDeg_));
+    PetscCall(requirePositive(comm, "-ve_shear_eta", m_.eta));
+    PetscCall(requirePositive(comm, "-ve_shear_eta_s", m_.etaS));
+    PetscCheck(m_.etaS <= m_.eta, comm, kInputError, "option -ve_shear_eta_s must not exceed -ve_shear_eta");
+    PetscCall(requirePositive(comm, "-ve_shear_mu", m_.mu));
+    PetscCall(requirePositive(comm, "-ve_shear_mu_s", m_.muS));
+    PetscFunctionReturn(0);
+  }
+  SceneDefaults defaults() const override {
+    SceneDefaults d;
+    d.box = Box{0, 1, 0, h_};
+    d.periodicX = true;
+    d.maxSteps = 1000000;
+    d.maxTime = 1;
+    d.dtElastic = 0.01;
+    d.particlesMin = 0;
+    return d;
+  }
+  bool usesParticles() const override { return true; }
+  bool elastic() const override { return true; }
+  const Material &material(PetscInt) const override { return m_; }
+  std::vector<ParticleField> particleFields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
+  PetscErrorCode initialiseParticles(Particles &particles) const override {
+    PetscFunctionBeginUser;
+    double *n;
+    PetscCall(particles.get(Particles::kDirector, &n));
+    const double t = thetaDeg_ * M_PI / 180;
+    for (PetscInt k = 0; k < particles.localCount(); ++k) n[2 * k] = std::sin(t), n[2 * k + 1] = std::cos(t);
+    PetscCall(particles.restore(Particles::kDirector, &n));
+    PetscFunctionReturn(0);
+  }
+  BoundaryConditions boundaryConditions() const override {
+    BoundaryConditions bc;
+    bc.wall = {WallType::Open, WallType::Open, WallType::NoSlip, WallType::Velocity};
+    const double V = V_, h = h_;
+    bc.velocity = [V, h](const double x[2], double v[2]) {
+      v[0] = x[1] > 0.5 * h ? V : 0.0;
+      v[1] = 0;
+    };
+    return bc;
+  }
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    materialCoefficient(m_, p.director, 0.0, c, elasticStep(), p.history);
+  }
+  PetscErrorCode observe(const SceneState &state) override {
+    double s[3];
+    PetscFunctionBeginUser;
+    PetscCall(meanStress(*state.particles, s));
+    times_.push_back(state.time);
+    sxx_.push_back(s[0]);
+    sxy_.push_back(s[2]);
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    PetscFunctionBeginUser;
+    out.set("time", times_);
+    out.set("sigma_xy", sxy_);
+    out.set("sigma_xx", sxx_);
+    PetscFunctionReturn(0);
+  }
+
+private:
+  PetscReal V_ = 0.05, h_ = 1, thetaDeg_ = 0;
+  Material m_{"layer", 100, 100, 0, 0, 100, 100, 0};
+  std::vector<double> times_, sxx_, sxy_;
+};
+
+} // namespace
+LAMINA_REGISTER_SCENE(VeBuildupScene, "ve_buildup", "Maxwell stress build-up in pure shear");
+LAMINA_REGISTER_SCENE(VeShearScene, "ve_shear", "Maxwell simple shear of a (layered) slab, periodic x");
+} // namespace lamina

@@ -1,0 +1,90 @@
+"""Maxwell visco-elasticity with a corotational rate (paper eq. 2, 5, 9-12):
+- ve_buildup: the discrete stress is 2 eta D (1 - r^n), r = eta / (eta + mu dt_e), to 1e-10, and
+  the error against 2 eta D (1 - exp(-mu t / eta)) falls with dt_e at slope >= 0.9;
+- ve_shear, Jaumann, isotropic eta = mu = 100, V = 0.05, h = 1, dt_e = 0.01 (2 ranks): sigma_xy(t)
+  within 1% of the closed form for t <= 1, and the steady value 4.9875 at late time;
+- ve_shear, director rate, n = (0, 1): sigma_xy = eta_s g (1 - exp(-mu_s t / eta_s)) (1%),
+  sigma_xx = 0 (1e-6); frozen n = (1, 0) (W^n = 2 W): within 1% of an independent 0-D ODE
+  integrated here by RK4 with a tiny step;
+- De = eta V / (mu h) from 0.05 to 50: finite stresses, corrector iterations bounded."""
+import math
+
+import numpy as np
+
+from lamina_test import run, slope, check, finish
+
+# Build-up: discrete recurrence and convergence to the continuous solution.
+eta, mu, rate = 1.0, 1.0, 0.01
+exp_errors, dts = [], [0.2, 0.1, 0.05, 0.025]
+for dt in dts:
+    steps = int(round(2.0 / dt))
+    g = run(["-scene", "ve_buildup", "-mx", 4, "-my", 4, "-dt_elastic", dt, "-max_steps", steps, "-ve_eta", eta, "-ve_mu", mu,
+             "-ve_rate", rate, "-stokes_ksp_rtol", "1e-12"])["diagnostics"]
+    limit, r = g["viscous_limit"], g["r"]
+    disc = max(abs(s - limit * (1 - r ** n)) / limit for n, s in enumerate(g["sigma_xx"]))
+    cont = max(abs(s - limit * (1 - math.exp(-mu * t / eta))) / limit for t, s in zip(g["time"], g["sigma_xx"]))
+    exp_errors.append(cont)
+    print(f"dt_e {dt}: discrete error {disc:.2e}, against exp {cont:.3e}")
+    check(disc < 1e-10, f"dt_e {dt}: sigma_xx = 2 eta D (1 - r^n) to {disc:.1e}")
+s = slope(dts, exp_errors)
+check(s >= 0.9, f"error against the exponential falls at slope {s:.3f} >= 0.9")
+
+# Jaumann simple shear, closed form.
+eta = mu = 100.0
+V, h = 0.05, 1.0
+r = run(["-scene", "ve_shear", "-mx", 4, "-my", 4, "-stress_rate", "jaumann", "-max_time", 20, "-stokes_ksp_rtol", "1e-10"], ranks=2)
+d = r["diagnostics"]
+C1 = -V ** 2 * eta ** 2 * mu / (mu ** 2 * h ** 2 + V ** 2 * eta ** 2)
+C2 = -V * h * eta * mu ** 2 / (mu ** 2 * h ** 2 + V ** 2 * eta ** 2)
+exact = lambda t: math.exp(-mu * t / eta) * (C2 * math.cos(V * t / h) - C1 * math.sin(V * t / h)) - C2
+err = max(abs(sv - exact(t)) / abs(exact(t)) for t, sv in zip(d["time"], d["sigma_xy"]) if 0 < t <= 1 + 1e-12)
+at1 = [sv for t, sv in zip(d["time"], d["sigma_xy"]) if abs(t - 1) < 1e-9][0]
+print(f"jaumann: sigma_xy(1) = {at1:.7f} (closed form {exact(1):.7f}), max error t <= 1 {err:.2e}, final {d['sigma_xy'][-1]:.7f}")
+check(err < 0.01, f"Jaumann sigma_xy(t) within 1% for t <= 1 ({err:.2%})")
+check(abs(d["sigma_xy"][-1] - 4.9875312) / 4.9875312 < 1e-3, f"late-time sigma_xy {d['sigma_xy'][-1]:.6f} near 4.9875")
+check(max(r["picard_iterations"]) <= 3, f"corrector iterations {max(r['picard_iterations'])}")
+
+# Director rate, n = (0, 1): no rotation; layered eta_s = 10, mu_s = 10.
+etaS, muS, g_rate = 10.0, 10.0, V / h
+d = run(["-scene", "ve_shear", "-mx", 4, "-my", 4, "-ve_shear_eta_s", etaS, "-ve_shear_mu_s", muS, "-ve_shear_theta", 0,
+         "-max_time", 3, "-stokes_ksp_rtol", "1e-12"], ranks=2)["diagnostics"]
+err = max(abs(sv - etaS * g_rate * (1 - math.exp(-muS * t / etaS))) / (etaS * g_rate) for t, sv in zip(d["time"], d["sigma_xy"]) if t > 0)
+sxx = max(abs(v) for v in d["sigma_xx"]) / (etaS * g_rate)
+check(err < 0.01, f"n = (0,1): sigma_xy = eta_s g (1 - exp(-mu_s t/eta_s)) within {err:.2%}")
+check(sxx < 1e-6, f"n = (0,1): sigma_xx = 0 ({sxx:.1e} of the shear stress)")
+
+# Frozen n = (1, 0): compare with the 0-D ODE  ds/dt = C_e (D - C_v^-1 s) + W^n s - s W^n, W^n_12 = g.
+eta, etaS, mu, muS = 100.0, 10.0, 100.0, 10.0
+d = run(["-scene", "ve_shear", "-mx", 4, "-my", 4, "-ve_shear_eta_s", etaS, "-ve_shear_mu_s", muS, "-ve_shear_theta", 90,
+         "-director_fixed", "-max_time", 3, "-stokes_ksp_rtol", "1e-12"], ranks=2)["diagnostics"]
+Cv, Ce = np.diag([2 * eta, 2 * eta, etaS]), np.diag([2 * mu, 2 * mu, muS])  # n = (1,0): Lambda = diag(0, 0, 1/2)
+Dv, w = np.array([0, 0, g_rate]), g_rate
+
+
+def rhs(s):
+    rot = np.array([2 * w * s[2], -2 * w * s[2], w * (s[1] - s[0])])
+    return Ce @ (Dv - np.linalg.solve(Cv, s)) + rot
+
+
+s, t, dt, ref = np.zeros(3), 0.0, 1e-4, {}
+times = [round(tt, 9) for tt in d["time"]]
+for k in range(int(3 / dt) + 1):
+    ref[round(t, 9)] = s.copy()
+    k1 = rhs(s); k2 = rhs(s + dt / 2 * k1); k3 = rhs(s + dt / 2 * k2); k4 = rhs(s + dt * k3)
+    s = s + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    t = (k + 1) * dt
+scale = max(abs(ref[tt][2]) for tt in times if tt in ref)
+exy = max(abs(sv - ref[tt][2]) for tt, sv in zip(times, d["sigma_xy"]) if tt in ref and tt > 0.05) / scale
+exx = max(abs(sv - ref[tt][0]) for tt, sv in zip(times, d["sigma_xx"]) if tt in ref and tt > 0.05) / scale
+print(f"n = (1,0) frozen: sigma_xy(3) {d['sigma_xy'][-1]:.6f} vs ODE {ref[3.0][2]:.6f}; sigma_xx(3) {d['sigma_xx'][-1]:.6f} vs {ref[3.0][0]:.6f}")
+check(exy < 0.01 and exx < 0.01, f"n = (1,0) frozen: within 1% of the 0-D ODE (xy {exy:.2%}, xx {exx:.2%})")
+
+# Deborah sweep on a layered, evolving layer: all finite.
+for De in (0.05, 0.5, 5, 50):
+    mu = 100.0 * 0.05 / (De * 1.0)
+    r = run(["-scene", "ve_shear", "-mx", 8, "-my", 8, "-ve_shear_mu", mu, "-ve_shear_eta_s", 10, "-ve_shear_theta", 30,
+             "-max_time", 2, "-dt_elastic", 0.02], ranks=2)
+    vals = r["diagnostics"]["sigma_xy"] + r["diagnostics"]["sigma_xx"]
+    ok = all(v is not None and math.isfinite(v) for v in vals)
+    check(ok and max(r["picard_iterations"]) <= 10, f"De {De}: finite, corrector iterations <= {max(r['picard_iterations'])}")
+finish()
