@@ -352,9 +352,11 @@ PetscErrorCode run(MPI_Comm comm) {
     }
     PetscInt nParticles = 0;
     if (o.particles) PetscCall(particles.globalCount(&nParticles));
+    char corrector[32] = "";
+    if (elastic) PetscCall(PetscSNPrintf(corrector, sizeof corrector, "  picard %ld", picardIterations.back()));
     PetscCall(PetscPrintf(comm, "step %4" PetscInt_FMT "  time %.6e  shortening %.4f  dt %.3e  its %3" PetscInt_FMT
-                                "  residual %.3e  particles %" PetscInt_FMT "  wall %.2f s\n",
-                          step, (double)time, (double)shortening, (double)dt, its, (double)residual, nParticles,
+                                "  residual %.3e  particles %" PetscInt_FMT "%s  wall %.2f s\n",
+                          step, (double)time, (double)shortening, (double)dt, its, (double)residual, nParticles, corrector,
                           MPI_Wtime() - wallStart));
     if (last) break;
     previousDt = dt;
