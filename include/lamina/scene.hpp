@@ -60,6 +60,8 @@ public:
   // Visco-elastic scenes carry stress and history on the particles and name each particle's
   // Maxwell properties; the app runs the predictor-corrector (doc/theory.md §8).
   virtual bool elastic() const { return false; }
+  // Couple stresses: a Cosserat rotation dof on the nodes (otherwise none is created).
+  virtual bool cosserat() const { return false; }
   virtual const Material &material(PetscInt id) const {
     static const Material viscous;
     return viscous;

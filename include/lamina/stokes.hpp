@@ -20,6 +20,9 @@ struct Coefficient {
   double f[2];     // body force per unit volume
   double invKappa; // 1 / bulk viscosity: div v = -p / kappa (0: incompressible)
   double history[3]; // visco-elastic history stress (s11, s22, s12): its force goes to the RHS
+  // Cosserat (only read when the mesh carries the rotation dof): penalty P on the relative spin
+  // W^n_12 + phi3, bending stiffness B of the layers, and the director n.
+  double penalty, bending, n[2];
 };
 // One quadrature point of an element: reference coordinates, reference weight (the weights of
 // an element sum to 4, the area of [-1, 1]^2) and the material coefficients there.
@@ -45,7 +48,15 @@ struct BoundaryConditions {
   std::array<WallType, 4> wall{WallType::FreeSlip, WallType::FreeSlip, WallType::FreeSlip,
                                WallType::FreeSlip};
   std::function<void(const double x[2], double v[2])> velocity;
+  // Traction (t_x, t_y) on the free components of a wall (natural condition), per wall.
+  std::array<std::function<void(const double x[2], double t[2])>, 4> traction;
+  // Cosserat rotation phi3 = 0 on these walls (the rotation dof only).
+  std::array<bool, 4> rotationFixed{false, false, false, false};
 };
+
+// How the Cosserat penalty terms are integrated (paper Fig. 7): at the element centre with the
+// element-average coefficients, or with the assembly's own points.
+enum class PenaltyQuadrature { OnePoint, Full };
 
 struct SolveReport {
   PetscInt iterations = 0;
@@ -62,6 +73,7 @@ public:
 
   // compressible: some material has a finite bulk viscosity (the pressure is then unique).
   PetscErrorCode setup(const Mesh &mesh, const BoundaryConditions &bc, bool compressible = false);
+  void setPenaltyQuadrature(PenaltyQuadrature q) { penaltyQuadrature_ = q; }
   PetscErrorCode assemble(const QuadratureSource &quadrature);
   PetscErrorCode solve(SolveReport *report);
 
@@ -98,6 +110,7 @@ private:
   MatNullSpace nullspace_ = nullptr;
   bool solverConfigured_ = false;
   bool closed_ = false;  // pressure defined up to a constant
+  PenaltyQuadrature penaltyQuadrature_ = PenaltyQuadrature::OnePoint;
   // Per ghosted-local nodal dof: prescribed (1) or free (0), and the prescribed value.
   std::vector<char> fixed_;
   std::vector<double> fixedValue_;

@@ -58,6 +58,7 @@ struct RunOptions {
   StressRate stressRate = StressRate::Director;
   PetscReal picardRtol = 1e-8;
   PetscInt picardMaxIt = 10;
+  PenaltyQuadrature penaltyQuadrature = PenaltyQuadrature::OnePoint;
 };
 
 PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scene> *scene) {
@@ -103,6 +104,11 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(PetscOptionsReal("-picard_rtol", "Corrector iterations stop when |du| / |u| falls below this", NULL, o->picardRtol, &o->picardRtol, NULL));
   PetscCall(PetscOptionsInt("-picard_max_it", "Largest number of corrector iterations per step", NULL, o->picardMaxIt, &o->picardMaxIt, NULL));
   o->stressRate = rate == 1 ? StressRate::Jaumann : StressRate::Director;
+  const char *penaltyRules[] = {"one_point", "full"};
+  PetscInt penaltyRule = 0;
+  PetscCall(PetscOptionsEList("-cosserat_penalty_quadrature", "Cosserat penalty terms: element centre or full rule", NULL, penaltyRules, 2,
+                              penaltyRules[penaltyRule], &penaltyRule, NULL));
+  o->penaltyQuadrature = penaltyRule == 1 ? PenaltyQuadrature::Full : PenaltyQuadrature::OnePoint;
   PetscCall(PetscOptionsBool("-director_fixed", "Freeze the particles' directors (no evolution, paper eq. 1)", NULL, o->directorFixed, &o->directorFixed, NULL));
   PetscCall(PetscOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, o->courant, &o->courant, NULL));
   PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, o->run.dtMax, &o->run.dtMax, NULL));
@@ -207,10 +213,12 @@ PetscErrorCode run(MPI_Comm comm) {
   std::unique_ptr<ElementType> element = createElementType(o.element);
   PetscCheck(element, comm, kInputError, "option -element: unknown element type '%s' (available: q1p0)", o.element);
   Mesh mesh;
-  PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, 2, o.periodicX, o.grading));
+  // The rotation dof exists only when the scene has couple stresses.
+  PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, scene->cosserat() ? 3 : 2, o.periodicX, o.grading));
   StokesSystem stokes;
   const bool solves = scene->solvesStokes();
   if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions(), scene->compressible()));
+  stokes.setPenaltyQuadrature(o.penaltyQuadrature);
   Particles particles;
   if (o.particles) {
     std::vector<ParticleField> fields = scene->particleFields();

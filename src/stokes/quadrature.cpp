@@ -49,6 +49,10 @@ static void accumulate(Coefficient &sum, const Coefficient &c, double w) {
   sum.f[1] += w * c.f[1];
   sum.invKappa += w * c.invKappa;  // volume average of the compliance
   for (int i = 0; i < 3; ++i) sum.history[i] += w * c.history[i];
+  sum.penalty += w * c.penalty;
+  sum.bending += w * c.bending;
+  sum.n[0] += w * c.n[0];  // averaged directors are renormalised where they are used
+  sum.n[1] += w * c.n[1];
 }
 
 void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {

@@ -56,6 +56,9 @@ PetscErrorCode StokesSystem::markDirichlet() {
     }
     for (int c = 0; c < 2; ++c)
       if (fixed_[dofs * n + c]) fixedValue_[dofs * n + c] = noSlip ? 0.0 : value[c];
+    if (dofs > 2)
+      for (int w = 0; w < 4; ++w)
+        if (on[w] && bc_.rotationFixed[w]) fixed_[dofs * n + 2] = 1;  // phi3 = 0
   }
   PetscFunctionReturn(0);
 }
@@ -184,15 +187,18 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
   const Mesh &m = *mesh_;
   const ElementType &el = m.element();
   const int nen = el.nodesPerElement(), np = el.pressureDofsPerElement();
-  const int nu = 2 * nen, n = nu + np;
   const PetscInt dofs = m.nodalDofs();
+  const int nu = (int)dofs * nen, n = nu + np;  // element dofs: per node (vx, vy[, phi3]), then pressure
+  const bool cosserat = dofs > 2;
+  auto vel = [dofs](int a, int s) { return (int)dofs * a + s; };
   PetscInt spStart;
   PetscCall(MatGetOwnershipRange(Sp, &spStart, NULL));
 
-  PetscInt nodes[kMaxElementNodes], idx[2 * kMaxElementNodes + kMaxPressureDofs];
+  constexpr int kMaxDofs = 3 * kMaxElementNodes + kMaxPressureDofs;
+  PetscInt nodes[kMaxElementNodes], idx[kMaxDofs];
   double X[kMaxElementNodes][2];
-  double E[(2 * kMaxElementNodes + kMaxPressureDofs) * (2 * kMaxElementNodes + kMaxPressureDofs)];
-  double F[2 * kMaxElementNodes + kMaxPressureDofs], S[kMaxPressureDofs * kMaxPressureDofs];
+  double E[kMaxDofs * kMaxDofs];
+  double F[kMaxDofs], S[kMaxPressureDofs * kMaxPressureDofs];
   double Np[kMaxPressureDofs];
   std::vector<QuadraturePoint> qps;
 
@@ -203,8 +209,7 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
         const double *c = m.nodeCoordinates(nodes[a]);
         X[a][0] = c[0];
         X[a][1] = c[1];
-        idx[2 * a] = m.nodalGlobalIndex(nodes[a], 0);
-        idx[2 * a + 1] = m.nodalGlobalIndex(nodes[a], 1);
+        for (int c = 0; c < dofs; ++c) idx[vel(a, c)] = m.nodalGlobalIndex(nodes[a], c);
       }
       for (int k = 0; k < np; ++k) idx[nu + k] = m.pressureGlobalIndex(ei, ej, k);
       std::memset(E, 0, sizeof(double) * n * n);
@@ -228,21 +233,21 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
             const double Bb[3][2] = {{g.dNdx[bnode][0], 0}, {0, g.dNdx[bnode][1]}, {g.dNdx[bnode][1], g.dNdx[bnode][0]}};
             for (int s = 0; s < 2; ++s)
               for (int t = 0; t < 2; ++t)
-                E[(2 * bnode + t) * n + 2 * a + s] +=
+                E[vel(bnode, t) * n + vel(a, s)] +=
                     w * (Bb[0][t] * CB[0][s] + Bb[1][t] * CB[1][s] + Bb[2][t] * CB[2][s]);
           }
           // Pressure coupling: -(q, div v) in both off-diagonal blocks (symmetric system).
           for (int k = 0; k < np; ++k) {
             for (int s = 0; s < 2; ++s) {
               const double v = -w * g.dNdx[a][s] * Np[k];
-              E[(2 * a + s) * n + nu + k] += v;
-              E[(nu + k) * n + 2 * a + s] += v;
+              E[vel(a, s) * n + nu + k] += v;
+              E[(nu + k) * n + vel(a, s)] += v;
             }
           }
-          F[2 * a] += w * g.N[a] * c.f[0];
-          F[2 * a + 1] += w * g.N[a] * c.f[1];
+          F[vel(a, 0)] += w * g.N[a] * c.f[0];
+          F[vel(a, 1)] += w * g.N[a] * c.f[1];
           // History force of paper eq. (12): -(D(v), sigma_history) = -B^T sigma_history.
-          for (int s = 0; s < 2; ++s) F[2 * a + s] -= w * (Ba[0][s] * c.history[0] + Ba[1][s] * c.history[1] + Ba[2][s] * c.history[2]);
+          for (int s = 0; s < 2; ++s) F[vel(a, s)] -= w * (Ba[0][s] * c.history[0] + Ba[1][s] * c.history[1] + Ba[2][s] * c.history[2]);
         }
         // Compressible material: -(q, p / kappa) in the pressure block; the Schur preconditioner
         // approximates C - G^T K^-1 G by -(1/eta + 1/kappa) M_p.
@@ -253,13 +258,71 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
             S[k * np + l] -= m * (1.0 / c.eta + c.invKappa);
           }
       }
+      if (cosserat) {
+        // Penalty on the relative spin and layer bending (doc/theory.md §9): at each point (full)
+        // or once at the centre with the element-average coefficients (one point).
+        auto cosseratPoint = [&](const double xi[2], double w, double P, double B, const double nd[2]) {
+          ElementGeometry g;
+          mapPoint(el, X, xi, g);
+          w *= g.detJ;
+          double r[kMaxDofs] = {0};  // relative spin W^n_12 + phi3 as a row over the element dofs
+          const double n1 = nd[0], n2 = nd[1], t[2] = {-n2, n1};
+          for (int a = 0; a < nen; ++a) {
+            r[vel(a, 0)] = -n1 * n2 * g.dNdx[a][0] + n1 * n1 * g.dNdx[a][1];
+            r[vel(a, 1)] = -n2 * n2 * g.dNdx[a][0] + n1 * n2 * g.dNdx[a][1];
+            r[vel(a, 2)] = g.N[a];
+          }
+          for (int i = 0; i < nu; ++i)
+            for (int j = 0; j < nu; ++j) E[i * n + j] += 2 * P * w * r[i] * r[j];
+          for (int a = 0; a < nen; ++a)
+            for (int b2 = 0; b2 < nen; ++b2)
+              E[vel(a, 2) * n + vel(b2, 2)] += B * w * (t[0] * g.dNdx[a][0] + t[1] * g.dNdx[a][1]) *
+                                               (t[0] * g.dNdx[b2][0] + t[1] * g.dNdx[b2][1]);
+        };
+        if (penaltyQuadrature_ == PenaltyQuadrature::Full) {
+          for (const QuadraturePoint &q : qps) {
+            const double len = std::hypot(q.c.n[0], q.c.n[1]);
+            const double nd[2] = {q.c.n[0] / len, q.c.n[1] / len};
+            cosseratPoint(q.xi, q.weight, q.c.penalty, q.c.bending, nd);
+          }
+        } else {
+          double P = 0, B = 0, nd[2] = {0, 0}, total = 0;
+          for (const QuadraturePoint &q : qps) {
+            P += q.weight * q.c.penalty, B += q.weight * q.c.bending, total += q.weight;
+            nd[0] += q.weight * q.c.n[0], nd[1] += q.weight * q.c.n[1];
+          }
+          const double len = std::hypot(nd[0], nd[1]), centre[2] = {0, 0};
+          if (len > 0) nd[0] /= len, nd[1] /= len;
+          else nd[1] = 1;
+          cosseratPoint(centre, total, P / total, B / total, nd);
+        }
+      }
+      // Traction on a wall's free components (natural condition), 2-point Gauss on the edge.
+      {
+        const bool onWall[4] = {!m.periodicX() && ei == 0, !m.periodicX() && ei == m.mx() - 1, ej == 0, ej == m.my() - 1};
+        const double gp = 1.0 / std::sqrt(3.0);
+        for (int wl = 0; wl < 4; ++wl) {
+          if (!onWall[wl] || !bc_.traction[wl]) continue;
+          const double side = wl % 2 ? 1.0 : -1.0;
+          for (double q : {-gp, gp}) {
+            const double xi[2] = {wl < 2 ? side : q, wl < 2 ? q : side};
+            ElementGeometry g;
+            mapPoint(el, X, xi, g);
+            const double len = wl < 2 ? m.elementHeight(ej) : m.elementWidth(ei);
+            double tr[2];
+            bc_.traction[wl](g.x, tr);
+            for (int a = 0; a < nen; ++a)
+              for (int s = 0; s < 2; ++s) F[vel(a, s)] += 0.5 * len * g.N[a] * tr[s];  // weight 1, ds = len/2 dxi
+          }
+        }
+      }
       // Eliminate prescribed velocities, keeping the element's own diagonal so that the
       // assembled row reads K_ii u_i = K_ii g_i and the matrix stays symmetric and scaled.
       for (int a = 0; a < nen; ++a) {
-        for (int s = 0; s < 2; ++s) {
+        for (int s = 0; s < dofs; ++s) {
           const PetscInt ld = dofs * nodes[a] + s;
           if (!fixed_[ld]) continue;
-          const int i = 2 * a + s;
+          const int i = vel(a, s);
           const double gval = fixedValue_[ld];
           for (int r = 0; r < n; ++r) {
             if (r == i) continue;

@@ -1,0 +1,101 @@
+// The paper's Cosserat benchmark (section 6, Appendix D, Fig. 7): simple shear of an infinite
+// layered layer of height h, periodic x; bottom v = 0, phi3 = 0; top shear traction tau with
+// sigma_yy = 0 and phi3 = 0. Layered viscosity eta/eta_s, layer thickness t (bending stiffness
+// B = (eta - eta_s) t^2 / 3), penalty P on the relative spin. Diagnostic V_bar = V eta_s/(tau h),
+// V the top velocity, beside the closed form of benchmarks.md section 4.
+#include <cmath>
+
+#include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
+#include "lamina/scene.hpp"
+
+namespace lamina {
+namespace {
+
+class CosseratShearScene final : public Scene {
+public:
+  const char *name() const override { return "cosserat_shear"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override {
+    PetscFunctionBeginUser;
+    PetscOptionsBegin(comm, "cosserat_", "Cosserat simple shear options", NULL);
+    PetscCall(PetscOptionsReal("-shear_tau", "Shear traction on the top", NULL, tau_, &tau_, NULL));
+    PetscCall(PetscOptionsReal("-eta_ratio", "eta / eta_s", NULL, ratio_, &ratio_, NULL));
+    PetscCall(PetscOptionsReal("-thickness_ratio", "Layer thickness / height, t / h", NULL, thickness_, &thickness_, NULL));
+    PetscCall(PetscOptionsReal("-penalty_bar", "Penalty P / eta_s", NULL, penaltyBar_, &penaltyBar_, NULL));
+    PetscCall(PetscOptionsReal("-director_angle", "Initial director angle from the x axis [degrees]", NULL, angle_, &angle_, NULL));
+    PetscOptionsEnd();
+    PetscCall(requirePositive(comm, "-cosserat_shear_tau", tau_));
+    PetscCheck(!PetscIsInfOrNanReal(ratio_) && ratio_ >= 1, comm, kInputError, "option -cosserat_eta_ratio must be >= 1, got %g", (double)ratio_);
+    PetscCall(requirePositive(comm, "-cosserat_thickness_ratio", thickness_));
+    PetscCall(requirePositive(comm, "-cosserat_penalty_bar", penaltyBar_));
+    PetscCall(requireFinite(comm, "-cosserat_director_angle", angle_));
+    PetscFunctionReturn(0);
+  }
+  SceneDefaults defaults() const override {
+    SceneDefaults d;
+    d.periodicX = true;
+    d.particlesMin = 0;
+    return d;
+  }
+  bool usesParticles() const override { return true; }
+  bool cosserat() const override { return true; }
+  std::vector<ParticleField> particleFields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
+  PetscErrorCode initialiseParticles(Particles &particles) const override {
+    PetscFunctionBeginUser;
+    double *n;
+    PetscCall(particles.get(Particles::kDirector, &n));
+    const double a = angle_ * M_PI / 180;
+    for (PetscInt k = 0; k < particles.localCount(); ++k) n[2 * k] = std::cos(a), n[2 * k + 1] = std::sin(a);
+    PetscCall(particles.restore(Particles::kDirector, &n));
+    PetscFunctionReturn(0);
+  }
+  BoundaryConditions boundaryConditions() const override {
+    BoundaryConditions bc;
+    bc.wall = {WallType::Open, WallType::Open, WallType::NoSlip, WallType::Open};  // sides periodic
+    const double tau = tau_;
+    bc.traction[kTop] = [tau](const double *, double t[2]) { t[0] = tau, t[1] = 0; };
+    bc.rotationFixed = {false, false, true, true};
+    return bc;
+  }
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    const double etaS = 1.0, eta = ratio_ * etaS, t = thickness_;  // h = 1
+    static const double x1[2] = {1, 0};
+    const double *n = p.director ? p.director : x1;
+    rheology::layeredViscous(eta, etaS, n, c.C);
+    c.eta = 0.5 * (eta + etaS);
+    c.penalty = penaltyBar_ * etaS;
+    c.bending = (eta - etaS) * t * t / 3;
+    c.n[0] = n[0], c.n[1] = n[1];
+  }
+  // benchmarks.md section 4.
+  double closedForm() const {
+    const double Bbar = (ratio_ - 1) * thickness_ * thickness_ / 3, P = penaltyBar_;
+    const double kh = std::sqrt(2 * P / ((1 + 2 * P) * Bbar));
+    return 1 - (2 * P / (1 + 2 * P)) * (2 / kh) * std::tanh(kh / 2);
+  }
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    PetscFunctionBeginUser;
+    // Mean top velocity over the owned top nodes.
+    const Mesh &m = state.mesh;
+    PetscInt xs, nx, ys, ny;
+    m.ownedNodes(&xs, &nx, &ys, &ny);
+    double local[2] = {0, 0}, global[2];
+    if (ys + ny == m.nodesY())
+      for (PetscInt i = xs; i < xs + nx; ++i) {
+        local[0] += PetscRealPart(state.velocityLocal[m.nodalDofs() * m.localNodeIndex(i, m.nodesY() - 1)]);
+        local[1] += 1;
+      }
+    PetscCall(MPIU_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, m.comm()));
+    const double V = global[0] / global[1];
+    out.set("V_bar", V * 1.0 / (tau_ * 1.0));
+    out.set("V_bar_closed_form", closedForm());
+    PetscFunctionReturn(0);
+  }
+
+private:
+  PetscReal tau_ = 1, ratio_ = 2, thickness_ = 0.2, penaltyBar_ = 1, angle_ = 0;
+};
+
+} // namespace
+LAMINA_REGISTER_SCENE(CosseratShearScene, "cosserat_shear", "Cosserat simple shear of a layered layer (paper Fig. 7)");
+} // namespace lamina

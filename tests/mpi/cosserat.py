@@ -1,0 +1,34 @@
+"""Cosserat simple shear (paper Fig. 7; benchmarks.md section 4), director frozen at n = (1,0),
+8 x 12 elements, 16 particles each, direct solve (input/solvers/mumps.opts):
+- eta/eta_s = 2, t/h = 0.2: for P_bar = 1e-2 ... 1e6 (one per decade) the one-point V_bar is within
+  1e-3 of the closed form; full integration departs from it and tends to 0 (locking);
+- eta/eta_s = 100: one-point within 2e-3 of the closed form (about 0.0587);
+- 1 and 2 ranks agree; without couple stresses the dof count is the plain Stokes one."""
+import os
+
+from lamina_test import run, check, finish, SOURCE
+
+mumps = os.path.join(SOURCE, "input", "solvers", "mumps.opts")
+# The LU residual floor grows with P (conditioning ~ P): rtol 1e-6 is what a direct solve reaches at P_bar = 1e6.
+base = ["-scene", "cosserat_shear", "-mx", 8, "-my", 12, "-director_fixed", "-options_file", mumps, "-stokes_ksp_rtol", "1e-6"]
+full_values = []
+for e in range(-2, 7):
+    P = 10.0 ** e
+    one = run(base + ["-cosserat_penalty_bar", P, "-cosserat_penalty_quadrature", "one_point"])["diagnostics"]
+    full = run(base + ["-cosserat_penalty_bar", P, "-cosserat_penalty_quadrature", "full"])["diagnostics"]
+    full_values.append(full["V_bar"])
+    print(f"P_bar 1e{e:+d}: closed {one['V_bar_closed_form']:.6f}  one-point {one['V_bar']:.6f}  full {full['V_bar']:.6f}")
+    check(abs(one["V_bar"] - one["V_bar_closed_form"]) < 1e-3, f"P_bar 1e{e}: one-point within 1e-3 ({abs(one['V_bar'] - one['V_bar_closed_form']):.1e})")
+check(all(b < a for a, b in zip(full_values[2:], full_values[3:])) and full_values[-1] < 1e-3,
+      f"full integration locks: V_bar falls to {full_values[-1]:.1e} as P_bar grows")
+check(full_values[4] < 0.5 * 0.7697, "full integration departs from the closed form at P_bar = 100")
+r = run(base + ["-cosserat_eta_ratio", 100, "-cosserat_penalty_bar", 1e4])["diagnostics"]
+print(f"eta/eta_s = 100: one-point {r['V_bar']:.6f}, closed {r['V_bar_closed_form']:.6f}")
+check(abs(r["V_bar"] - r["V_bar_closed_form"]) < 2e-3, f"eta/eta_s = 100: one-point within 2e-3 ({abs(r['V_bar'] - r['V_bar_closed_form']):.1e})")
+two = run(base + ["-cosserat_eta_ratio", 100, "-cosserat_penalty_bar", 1e4], ranks=2)["diagnostics"]
+check(abs(two["V_bar"] - r["V_bar"]) < 1e-8, f"1 vs 2 ranks agree ({abs(two['V_bar'] - r['V_bar']):.1e})")
+plain = run(["-scene", "aniso_shear", "-mx", 8, "-my", 12, "-director_fixed"])
+cos = run(base + ["-cosserat_penalty_bar", 1])
+check(plain["dofs"] == 8 * 13 * 2 + 8 * 12 and cos["dofs"] == 8 * 13 * 3 + 8 * 12,
+      f"dofs: {plain['dofs']} without couple stresses (plain Stokes), {cos['dofs']} with the rotation")
+finish()
