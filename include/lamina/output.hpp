@@ -27,7 +27,7 @@ private:
 
   // Velocity and coordinates go through a dof-2, non-periodic DMDA: a periodic mesh gets its
   // closing column (x = x1, a copy of x = x0) and a rotation dof is left out.
-  DM grid_ = nullptr;
+  DM grid_ = nullptr, scalarGrid_ = nullptr;  // scalar grid: the Cosserat rotation
   MPI_Comm comm_ = MPI_COMM_NULL;
   std::string directory_, scene_;
   std::vector<std::string> files_;  // h5 file names (relative to directory)

@@ -40,7 +40,10 @@ PetscErrorCode OutputWriter::setup(MPI_Comm comm, const std::string &directory, 
   PetscFunctionReturn(0);
 }
 
-OutputWriter::~OutputWriter() { DMDestroy(&grid_); }
+OutputWriter::~OutputWriter() {
+  DMDestroy(&grid_);
+  DMDestroy(&scalarGrid_);
+}
 
 PetscErrorCode OutputWriter::createOutputGrid(const Mesh &mesh) {
   PetscFunctionBeginUser;
@@ -54,6 +57,11 @@ PetscErrorCode OutputWriter::createOutputGrid(const Mesh &mesh) {
   PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra,
                          mesh.nodesY(), rx, ry, 2, 0, ox.data(), oy.data(), &grid_));
   PetscCall(DMSetUp(grid_));
+  if (mesh.nodalDofs() > 2) {
+    PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra,
+                           mesh.nodesY(), rx, ry, 1, 0, ox.data(), oy.data(), &scalarGrid_));
+    PetscCall(DMSetUp(scalarGrid_));
+  }
   PetscFunctionReturn(0);
 }
 
@@ -124,6 +132,8 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   PetscCall(DMGlobalToLocal(mesh.nodal(), u, INSERT_VALUES, uLocal));
   PetscCall(DMCreateGlobalVector(grid_, &coords));
   PetscCall(DMCreateGlobalVector(grid_, &velocity));
+  Vec rotation = nullptr;
+  if (scalarGrid_) PetscCall(DMCreateGlobalVector(scalarGrid_, &rotation));
   {
     const PetscScalar *ul;
     PetscScalar *c, *v;
@@ -132,6 +142,8 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
     PetscCall(VecGetArrayRead(uLocal, &ul));
     PetscCall(VecGetArray(coords, &c));
     PetscCall(VecGetArray(velocity, &v));
+    PetscScalar *r = nullptr;
+    if (rotation) PetscCall(VecGetArray(rotation, &r));
     const PetscInt dofs = mesh.nodalDofs();
     for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
       for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
@@ -140,7 +152,9 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
           c[2 * k + d] = mesh.nodeCoordinates(n)[d];
           v[2 * k + d] = ul[dofs * n + d];
         }
+        if (r) r[k] = ul[dofs * n + 2];
       }
+    if (r) PetscCall(VecRestoreArray(rotation, &r));
     PetscCall(VecRestoreArrayRead(uLocal, &ul));
     PetscCall(VecRestoreArray(coords, &c));
     PetscCall(VecRestoreArray(velocity, &v));
@@ -151,11 +165,13 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   PetscCall(PetscViewerHDF5PopGroup(viewer));
   PetscCall(PetscViewerHDF5PushGroup(viewer, "/fields"));
   PetscCall(viewNamed(viewer, velocity, "velocity"));
+  if (rotation) PetscCall(viewNamed(viewer, rotation, "rotation"));
   PetscCall(viewNamed(viewer, p, "pressure"));
   PetscCall(DMCompositeRestoreAccess(mesh.pack(), solution, &u, &p));
   PetscCall(PetscViewerHDF5PopGroup(viewer));
   PetscCall(VecDestroy(&coords));
   PetscCall(VecDestroy(&velocity));
+  PetscCall(VecDestroy(&rotation));
   PetscInt nParticles = 0;
   if (particles) {
     PetscCall(particles->globalCount(&nParticles));
@@ -216,6 +232,7 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
        << item(node + " 2", f, "/fields/velocity") << "</Attribute>\n"
        << "    <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Cell\">"
        << item(cell, f, "/fields/pressure") << "</Attribute>\n"
+       << (scalarGrid_ ? "    <Attribute Name=\"rotation\" AttributeType=\"Scalar\" Center=\"Node\">" + item(node, f, "/fields/rotation") + "</Attribute>\n" : std::string())
        << "   </Grid>\n";
     if (particleCounts_[s] > 0) {
       const std::string np = std::to_string(particleCounts_[s]);

@@ -67,28 +67,40 @@ public:
     c.bending = (eta - etaS) * t * t / 3;
     c.n[0] = n[0], c.n[1] = n[1];
   }
-  // benchmarks.md section 4.
-  double closedForm() const {
+  // benchmarks.md section 4: V_bar, and phi_bar = phi3(h/2) eta_s / tau.
+  double kh() const {
     const double Bbar = (ratio_ - 1) * thickness_ * thickness_ / 3, P = penaltyBar_;
-    const double kh = std::sqrt(2 * P / ((1 + 2 * P) * Bbar));
-    return 1 - (2 * P / (1 + 2 * P)) * (2 / kh) * std::tanh(kh / 2);
+    return std::sqrt(2 * P / ((1 + 2 * P) * Bbar));
   }
+  double closedForm() const {
+    const double P = penaltyBar_;
+    return 1 - (2 * P / (1 + 2 * P)) * (2 / kh()) * std::tanh(kh() / 2);
+  }
+  double closedFormPhi() const { return -(1 - 1 / std::cosh(kh() / 2)); }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     // Mean top velocity over the owned top nodes.
     const Mesh &m = state.mesh;
     PetscInt xs, nx, ys, ny;
     m.ownedNodes(&xs, &nx, &ys, &ny);
-    double local[2] = {0, 0}, global[2];
-    if (ys + ny == m.nodesY())
-      for (PetscInt i = xs; i < xs + nx; ++i) {
-        local[0] += PetscRealPart(state.velocityLocal[m.nodalDofs() * m.localNodeIndex(i, m.nodesY() - 1)]);
+    // Node rows: the top (velocity) and the middle (rotation; my even puts a row at h/2).
+    const PetscInt top = m.nodesY() - 1, mid = top / 2;
+    double local[4] = {0, 0, 0, 0}, global[4];
+    for (PetscInt i = xs; i < xs + nx; ++i) {
+      if (ys + ny == m.nodesY()) {
+        local[0] += PetscRealPart(state.velocityLocal[m.nodalDofs() * m.localNodeIndex(i, top)]);
         local[1] += 1;
       }
-    PetscCall(MPIU_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, m.comm()));
-    const double V = global[0] / global[1];
-    out.set("V_bar", V * 1.0 / (tau_ * 1.0));
+      if (mid >= ys && mid < ys + ny) {
+        local[2] += PetscRealPart(state.velocityLocal[m.nodalDofs() * m.localNodeIndex(i, mid) + 2]);
+        local[3] += 1;
+      }
+    }
+    PetscCall(MPIU_Allreduce(local, global, 4, MPI_DOUBLE, MPI_SUM, m.comm()));
+    out.set("V_bar", global[0] / global[1] / tau_);  // eta_s = h = 1
     out.set("V_bar_closed_form", closedForm());
+    out.set("phi_bar", global[2] / global[3] / tau_);
+    out.set("phi_bar_closed_form", closedFormPhi());
     PetscFunctionReturn(0);
   }
 

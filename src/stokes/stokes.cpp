@@ -259,14 +259,15 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
           }
       }
       if (cosserat) {
-        // Penalty on the relative spin and layer bending (doc/theory.md §9): at each point (full)
-        // or once at the centre with the element-average coefficients (one point).
-        auto cosseratPoint = [&](const double xi[2], double w, double P, double B, const double nd[2]) {
+        // Penalty on the relative spin (doc/theory.md §9), at each point (full) or once at the
+        // centre with the element-average coefficients (one point, paper Fig. 7); the bending
+        // law always with the full rule (at one point it leaves phi3 checkerboards free).
+        auto penaltyPoint = [&](const double xi[2], double w, double P, const double nd[2]) {
           ElementGeometry g;
           mapPoint(el, X, xi, g);
           w *= g.detJ;
           double r[kMaxDofs] = {0};  // relative spin W^n_12 + phi3 as a row over the element dofs
-          const double n1 = nd[0], n2 = nd[1], t[2] = {-n2, n1};
+          const double n1 = nd[0], n2 = nd[1];
           for (int a = 0; a < nen; ++a) {
             r[vel(a, 0)] = -n1 * n2 * g.dNdx[a][0] + n1 * n1 * g.dNdx[a][1];
             r[vel(a, 1)] = -n2 * n2 * g.dNdx[a][0] + n1 * n2 * g.dNdx[a][1];
@@ -274,27 +275,31 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
           }
           for (int i = 0; i < nu; ++i)
             for (int j = 0; j < nu; ++j) E[i * n + j] += 2 * P * w * r[i] * r[j];
+        };
+        auto unit = [](const double v[2], double out[2]) {
+          const double len = std::hypot(v[0], v[1]);
+          out[0] = len > 0 ? v[0] / len : 0, out[1] = len > 0 ? v[1] / len : 1;
+        };
+        double P = 0, nsum[2] = {0, 0}, total = 0;
+        for (const QuadraturePoint &q : qps) {
+          double nd[2];
+          unit(q.c.n, nd);
+          ElementGeometry g;
+          mapPoint(el, X, q.xi, g);
+          const double w = q.weight * g.detJ, t[2] = {-nd[1], nd[0]};  // layer tangent
           for (int a = 0; a < nen; ++a)
             for (int b2 = 0; b2 < nen; ++b2)
-              E[vel(a, 2) * n + vel(b2, 2)] += B * w * (t[0] * g.dNdx[a][0] + t[1] * g.dNdx[a][1]) *
+              E[vel(a, 2) * n + vel(b2, 2)] += q.c.bending * w * (t[0] * g.dNdx[a][0] + t[1] * g.dNdx[a][1]) *
                                                (t[0] * g.dNdx[b2][0] + t[1] * g.dNdx[b2][1]);
-        };
-        if (penaltyQuadrature_ == PenaltyQuadrature::Full) {
-          for (const QuadraturePoint &q : qps) {
-            const double len = std::hypot(q.c.n[0], q.c.n[1]);
-            const double nd[2] = {q.c.n[0] / len, q.c.n[1] / len};
-            cosseratPoint(q.xi, q.weight, q.c.penalty, q.c.bending, nd);
-          }
-        } else {
-          double P = 0, B = 0, nd[2] = {0, 0}, total = 0;
-          for (const QuadraturePoint &q : qps) {
-            P += q.weight * q.c.penalty, B += q.weight * q.c.bending, total += q.weight;
-            nd[0] += q.weight * q.c.n[0], nd[1] += q.weight * q.c.n[1];
-          }
-          const double len = std::hypot(nd[0], nd[1]), centre[2] = {0, 0};
-          if (len > 0) nd[0] /= len, nd[1] /= len;
-          else nd[1] = 1;
-          cosseratPoint(centre, total, P / total, B / total, nd);
+          if (penaltyQuadrature_ == PenaltyQuadrature::Full) penaltyPoint(q.xi, q.weight, q.c.penalty, nd);
+          P += q.weight * q.c.penalty, total += q.weight;
+          nsum[0] += q.weight * q.c.n[0], nsum[1] += q.weight * q.c.n[1];
+        }
+        if (penaltyQuadrature_ == PenaltyQuadrature::OnePoint) {
+          double nd[2];
+          unit(nsum, nd);
+          const double centre[2] = {0, 0};
+          penaltyPoint(centre, total, P / total, nd);
         }
       }
       // Traction on a wall's free components (natural condition), 2-point Gauss on the edge.

@@ -19,6 +19,9 @@ for e in range(-2, 7):
     full_values.append(full["V_bar"])
     print(f"P_bar 1e{e:+d}: closed {one['V_bar_closed_form']:.6f}  one-point {one['V_bar']:.6f}  full {full['V_bar']:.6f}")
     check(abs(one["V_bar"] - one["V_bar_closed_form"]) < 1e-3, f"P_bar 1e{e}: one-point within 1e-3 ({abs(one['V_bar'] - one['V_bar_closed_form']):.1e})")
+    # The rotation at the layer centre (a 12-element discretisation of a boundary layer).
+    check(abs(one["phi_bar"] - one["phi_bar_closed_form"]) < 0.02 * max(abs(one["phi_bar_closed_form"]), 0.01),
+          f"P_bar 1e{e}: one-point phi_bar {one['phi_bar']:.5f} vs {one['phi_bar_closed_form']:.5f}")
 check(all(b < a for a, b in zip(full_values[2:], full_values[3:])) and full_values[-1] < 1e-3,
       f"full integration locks: V_bar falls to {full_values[-1]:.1e} as P_bar grows")
 check(full_values[4] < 0.5 * 0.7697, "full integration departs from the closed form at P_bar = 100")
