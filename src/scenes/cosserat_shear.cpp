@@ -77,9 +77,62 @@ public:
     return 1 - (2 * P / (1 + 2 * P)) * (2 / kh()) * std::tanh(kh() / 2);
   }
   double closedFormPhi() const { return -(1 - 1 / std::cosh(kh() / 2)); }
+  // Uniform-director approximation (benchmarks.md section 4, eq. D.5) at director angle phi.
+  double uniformVbar(double phi) const {
+    const double etaS = 1, eta = ratio_, t = thickness_, n1 = std::cos(phi), n2 = std::sin(phi);
+    const double e = etaS + (eta - etaS) * 4 * n1 * n1 * n2 * n2;
+    const double k = std::sqrt(3 * e / ((eta - etaS) * t * t * std::pow(n1, 6)));
+    return etaS / e * (1 - 2 / k * std::tanh(k / 2));
+  }
+  PetscErrorCode observe(const SceneState &state) override {
+    PetscFunctionBeginUser;
+    double V, phi;
+    PetscCall(measure(state, &V, &phi));
+    // Director angle at the layer centre: mean over the particles within half an element of h/2.
+    const Particles &particles = *state.particles;
+    double *pos, *n, local[3] = {0, 0, 0}, global[3];
+    PetscCall(particles.get(Particles::kPosition, &pos));
+    PetscCall(particles.get(Particles::kDirector, &n));
+    const double band = 0.5 * state.mesh.elementHeight(state.mesh.my() / 2);
+    for (PetscInt k = 0; k < particles.localCount(); ++k)
+      if (std::fabs(pos[2 * k + 1] - 0.5) < band) local[0] += n[2 * k], local[1] += n[2 * k + 1], local[2] += 1;
+    PetscCall(particles.restore(Particles::kPosition, &pos));
+    PetscCall(particles.restore(Particles::kDirector, &n));
+    PetscCall(MPIU_Allreduce(local, global, 3, MPI_DOUBLE, MPI_SUM, state.mesh.comm()));
+    const double angle = std::atan2(global[1], global[0]);
+    if (!times_.empty()) strain_ += (state.time - times_.back()) * lastV_;  // shear strain of the layer, V / h
+    lastV_ = V;
+    times_.push_back(state.time);
+    strains_.push_back(strain_);
+    vbar_.push_back(V / tau_);
+    phibar_.push_back(phi / tau_);
+    sinPhi0_.push_back(std::sin(angle));
+    uniform_.push_back(uniformVbar(angle));
+    PetscFunctionReturn(0);
+  }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
-    // Mean top velocity over the owned top nodes.
+    double V, phi;
+    PetscCall(measure(state, &V, &phi));
+    out.set("V_bar", V / tau_);  // eta_s = h = 1
+    out.set("V_bar_closed_form", closedForm());
+    out.set("phi_bar", phi / tau_);
+    out.set("phi_bar_closed_form", closedFormPhi());
+    if (times_.size() > 1) {
+      out.set("time", times_);
+      out.set("strain", strains_);
+      out.set("V_bar_series", vbar_);
+      out.set("phi_bar_series", phibar_);
+      out.set("sin_phi0", sinPhi0_);
+      out.set("V_bar_uniform_director", uniform_);
+    }
+    PetscFunctionReturn(0);
+  }
+
+private:
+  // Mean top velocity and the rotation at mid-height.
+  PetscErrorCode measure(const SceneState &state, double *V, double *phi) const {
+    PetscFunctionBeginUser;
     const Mesh &m = state.mesh;
     PetscInt xs, nx, ys, ny;
     m.ownedNodes(&xs, &nx, &ys, &ny);
@@ -97,14 +150,13 @@ public:
       }
     }
     PetscCall(MPIU_Allreduce(local, global, 4, MPI_DOUBLE, MPI_SUM, m.comm()));
-    out.set("V_bar", global[0] / global[1] / tau_);  // eta_s = h = 1
-    out.set("V_bar_closed_form", closedForm());
-    out.set("phi_bar", global[2] / global[3] / tau_);
-    out.set("phi_bar_closed_form", closedFormPhi());
+    *V = global[0] / global[1];
+    *phi = global[2] / global[3];
     PetscFunctionReturn(0);
   }
 
-private:
+  std::vector<double> times_, strains_, vbar_, phibar_, sinPhi0_, uniform_;
+  double strain_ = 0, lastV_ = 0;
   PetscReal tau_ = 1, ratio_ = 2, thickness_ = 0.2, penaltyBar_ = 1, angle_ = 0;
 };
 

@@ -34,4 +34,14 @@ plain = run(["-scene", "aniso_shear", "-mx", 8, "-my", 12, "-director_fixed"])
 cos = run(base + ["-cosserat_penalty_bar", 1])
 check(plain["dofs"] == 8 * 13 * 2 + 8 * 12 and cos["dofs"] == 8 * 13 * 3 + 8 * 12,
       f"dofs: {plain['dofs']} without couple stresses (plain Stokes), {cos['dofs']} with the rotation")
+# Rotating director (Figs 8, 9): the layers rotate with the shear, the layer stiffens and V_bar
+# falls; at the start and at large strain the uniform-director approximation (D.5) holds.
+evolving = [a for a in base if a != "-director_fixed"]
+d = run(evolving + ["-cosserat_eta_ratio", 100, "-cosserat_penalty_bar", 1e3, "-max_steps", 100000, "-max_time", 40,
+                "-dt_max", 1] + ["-stokes_ksp_rtol", "1e-8"], ranks=2)["diagnostics"]
+sp, vb, un = d["sin_phi0"], d["V_bar_series"], d["V_bar_uniform_director"]
+check(all(b < a for a, b in zip(sp, sp[1:])) and sp[-1] < -0.5, f"director rotates: sin(phi0) 0 -> {sp[-1]:.3f}")
+check(all(b <= a + 1e-12 for a, b in zip(vb, vb[1:])), f"V_bar falls as the layers rotate: {vb[0]:.4f} -> {vb[-1]:.4f}")
+check(abs(vb[0] - un[0]) / un[0] < 0.01 and abs(vb[-1] - un[-1]) / un[-1] < 0.05,
+      f"uniform-director approximation at the start ({vb[0]:.5f} vs {un[0]:.5f}) and the end ({vb[-1]:.5f} vs {un[-1]:.5f})")
 finish()
