@@ -5,19 +5,13 @@
 // dLambda/dphi (doc/theory.md §7). Diagnostics u_L2, p_L2.
 #include <cmath>
 
+#include "lamina/donea_huerta.hpp"
 #include "lamina/options.hpp"
 #include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 
 namespace lamina {
 namespace {
-
-void polynomial(double s, double F[4]) {
-  F[0] = s * s * (1 - s) * (1 - s);
-  F[1] = 2 * s - 6 * s * s + 4 * s * s * s;
-  F[2] = 2 - 12 * s + 12 * s * s;
-  F[3] = -12 + 24 * s;
-}
 
 class AnisoMmsScene final : public Scene {
 public:
@@ -39,14 +33,7 @@ public:
     };
     return bc;
   }
-  static void exact(const double x[2], double u[2], double *p) {
-    double Fx[4], Fy[4];
-    polynomial(x[0], Fx);
-    polynomial(x[1], Fy);
-    u[0] = Fx[0] * Fy[1];
-    u[1] = -Fx[1] * Fy[0];
-    *p = x[0] * (1 - x[0]) - 1.0 / 6.0;
-  }
+  static void exact(const double x[2], double u[2], double *p) { doneaHuertaExact(x, u, p); }
   // Director angle from the y axis and its gradient.
   static void angle(const double x[2], double *phi, double grad[2]) {
     const double sx = std::sin(M_PI * x[0]), sy = std::sin(M_PI * x[1]);
@@ -64,8 +51,8 @@ public:
     c.invKappa = 0;
     // Strain rates (Voigt) and their x and y derivatives.
     double Fx[4], Fy[4];
-    polynomial(x[0], Fx);
-    polynomial(x[1], Fy);
+    doneaHuertaPolynomial(x[0], Fx);
+    doneaHuertaPolynomial(x[1], Fy);
     const double Dv[3] = {Fx[1] * Fy[1], -Fx[1] * Fy[1], Fx[0] * Fy[2] - Fx[2] * Fy[0]};
     const double dDx[3] = {Fx[2] * Fy[1], -Fx[2] * Fy[1], Fx[1] * Fy[2] - Fx[3] * Fy[0]};
     const double dDy[3] = {Fx[1] * Fy[2], -Fx[1] * Fy[2], Fx[0] * Fy[3] - Fx[2] * Fy[1]};

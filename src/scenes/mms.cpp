@@ -2,20 +2,13 @@
 // Dirichlet velocity on all walls; diagnostics u_L2, p_L2.
 #include <cmath>
 
+#include "lamina/donea_huerta.hpp"
 #include "lamina/options.hpp"
 #include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 
 namespace lamina {
 namespace {
-
-// F(s) = s^2 (1 - s)^2 and its derivatives: u = F(x) F'(y), v = -F'(x) F(y).
-void polynomial(double s, double F[4]) {
-  F[0] = s * s * (1 - s) * (1 - s);
-  F[1] = 2 * s - 6 * s * s + 4 * s * s * s;
-  F[2] = 2 - 12 * s + 12 * s * s;
-  F[3] = -12 + 24 * s;
-}
 
 class MmsScene final : public Scene {
 public:
@@ -38,21 +31,14 @@ public:
     };
     return bc;
   }
-  static void exact(const double x[2], double u[2], double *p) {
-    double Fx[4], Fy[4];
-    polynomial(x[0], Fx);
-    polynomial(x[1], Fy);
-    u[0] = Fx[0] * Fy[1];
-    u[1] = -Fx[1] * Fy[0];
-    *p = x[0] * (1 - x[0]) - 1.0 / 6.0;
-  }
+  static void exact(const double x[2], double u[2], double *p) { doneaHuertaExact(x, u, p); }
   double viscosity(const double x[2]) const { return std::exp(beta_ * (x[0] + x[1])); }
   // f = -div(2 eta D(u)) + grad p, with div(2 eta D) = 2 D grad(eta) + eta lap(u) as div u = 0.
   void coefficient(const MaterialPoint &p, Coefficient &c) const override {
     const double *x = p.x;
     double Fx[4], Fy[4];
-    polynomial(x[0], Fx);
-    polynomial(x[1], Fy);
+    doneaHuertaPolynomial(x[0], Fx);
+    doneaHuertaPolynomial(x[1], Fy);
     const double eta = viscosity(x), ex = beta_ * eta, ey = beta_ * eta;
     const double D11 = Fx[1] * Fy[1], D22 = -Fx[1] * Fy[1];
     const double D12 = 0.5 * (Fx[0] * Fy[2] - Fx[2] * Fy[0]);
