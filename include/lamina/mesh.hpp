@@ -35,7 +35,10 @@ public:
   // nodalDofs: 2 (velocity) or 3 (velocity + rotation). periodicX wraps the mesh in x.
   PetscErrorCode create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
                         const Box &box, PetscInt nodalDofs, bool periodicX = false,
-                        const Grading &grading = Grading{});
+                        const Grading &grading = Grading{}, PetscInt multipliers = 0);
+  // Dofs per element in the cell DMDA: the element's pressure dofs, then `multipliers` more
+  // (the Cosserat penalty multiplier of the mixed form).
+  PetscInt cellDofs() const { return cellDofs_; }
 
   const ElementType &element() const { return *element_; }
   MPI_Comm comm() const { return comm_; }
@@ -119,6 +122,7 @@ private:
   const ElementType *element_ = nullptr;
   PetscInt mx_ = 0, my_ = 0, nodalDofs_ = 2;
   bool periodicX_ = false;
+  PetscInt cellDofs_ = 1;
   PetscInt ranksX_ = 1;
   std::vector<PetscInt> cellRankX_, cellRankY_;  // owning process column / row of each element
   std::vector<double> xLines_, yLines_;            // element boundaries (mx + 1, my + 1)

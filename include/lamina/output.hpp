@@ -28,6 +28,7 @@ private:
   // Velocity and coordinates go through a dof-2, non-periodic DMDA: a periodic mesh gets its
   // closing column (x = x1, a copy of x = x0) and a rotation dof is left out.
   DM grid_ = nullptr, scalarGrid_ = nullptr;  // scalar grid: the Cosserat rotation
+  DM pressureGrid_ = nullptr;  // the pressure dofs alone, when the cells carry a multiplier too
   MPI_Comm comm_ = MPI_COMM_NULL;
   std::string directory_, scene_;
   std::vector<std::string> files_;  // h5 file names (relative to directory)

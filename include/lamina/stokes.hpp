@@ -57,6 +57,9 @@ struct BoundaryConditions {
 // How the Cosserat penalty terms are integrated (paper Fig. 7): at the element centre with the
 // element-average coefficients, or with the assembly's own points.
 enum class PenaltyQuadrature { OnePoint, Full };
+// The one-point penalty as a stiffness 2P r r^T, or in mixed form with a multiplier per element
+// (the mesh then carries one more cell dof; doc/theory.md §9).
+enum class PenaltyForm { Mixed, Penalty };
 
 struct SolveReport {
   PetscInt iterations = 0;

@@ -59,6 +59,7 @@ struct RunOptions {
   PetscReal picardRtol = 1e-8;
   PetscInt picardMaxIt = 10;
   PenaltyQuadrature penaltyQuadrature = PenaltyQuadrature::OnePoint;
+  PenaltyForm penaltyForm = PenaltyForm::Mixed;
 };
 
 PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scene> *scene) {
@@ -109,6 +110,11 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(PetscOptionsEList("-cosserat_penalty_quadrature", "Cosserat penalty terms: element centre or full rule", NULL, penaltyRules, 2,
                               penaltyRules[penaltyRule], &penaltyRule, NULL));
   o->penaltyQuadrature = penaltyRule == 1 ? PenaltyQuadrature::Full : PenaltyQuadrature::OnePoint;
+  const char *forms[] = {"mixed", "penalty"};
+  PetscInt form = 0;
+  PetscCall(PetscOptionsEList("-cosserat_penalty_form", "One-point penalty: mixed (a multiplier per element) or a plain penalty stiffness", NULL,
+                              forms, 2, forms[form], &form, NULL));
+  o->penaltyForm = form == 1 ? PenaltyForm::Penalty : PenaltyForm::Mixed;
   PetscCall(PetscOptionsBool("-director_fixed", "Freeze the particles' directors (no evolution, paper eq. 1)", NULL, o->directorFixed, &o->directorFixed, NULL));
   PetscCall(PetscOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, o->courant, &o->courant, NULL));
   PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, o->run.dtMax, &o->run.dtMax, NULL));
@@ -214,7 +220,8 @@ PetscErrorCode run(MPI_Comm comm) {
   PetscCheck(element, comm, kInputError, "option -element: unknown element type '%s' (available: q1p0)", o.element);
   Mesh mesh;
   // The rotation dof exists only when the scene has couple stresses.
-  PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, scene->cosserat() ? 3 : 2, o.periodicX, o.grading));
+  const bool multiplier = scene->cosserat() && o.penaltyQuadrature == PenaltyQuadrature::OnePoint && o.penaltyForm == PenaltyForm::Mixed;
+  PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, scene->cosserat() ? 3 : 2, o.periodicX, o.grading, multiplier ? 1 : 0));
   StokesSystem stokes;
   const bool solves = scene->solvesStokes();
   if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions(), scene->compressible()));

@@ -43,6 +43,7 @@ PetscErrorCode OutputWriter::setup(MPI_Comm comm, const std::string &directory, 
 OutputWriter::~OutputWriter() {
   DMDestroy(&grid_);
   DMDestroy(&scalarGrid_);
+  DMDestroy(&pressureGrid_);
 }
 
 PetscErrorCode OutputWriter::createOutputGrid(const Mesh &mesh) {
@@ -57,6 +58,13 @@ PetscErrorCode OutputWriter::createOutputGrid(const Mesh &mesh) {
   PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra,
                          mesh.nodesY(), rx, ry, 2, 0, ox.data(), oy.data(), &grid_));
   PetscCall(DMSetUp(grid_));
+  if (mesh.cellDofs() > mesh.element().pressureDofsPerElement()) {
+    const PetscInt *cx, *cy;
+    PetscCall(DMDAGetOwnershipRanges(mesh.cells(), &cx, &cy, NULL));
+    PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.mx(), mesh.my(), rx, ry,
+                           mesh.element().pressureDofsPerElement(), 0, cx, cy, &pressureGrid_));
+    PetscCall(DMSetUp(pressureGrid_));
+  }
   if (mesh.nodalDofs() > 2) {
     PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra,
                            mesh.nodesY(), rx, ry, 1, 0, ox.data(), oy.data(), &scalarGrid_));
@@ -166,7 +174,15 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   PetscCall(PetscViewerHDF5PushGroup(viewer, "/fields"));
   PetscCall(viewNamed(viewer, velocity, "velocity"));
   if (rotation) PetscCall(viewNamed(viewer, rotation, "rotation"));
-  PetscCall(viewNamed(viewer, p, "pressure"));
+  if (pressureGrid_) {  // leave the multiplier out: one P0 pressure per element
+    Vec pOnly;
+    PetscCall(DMCreateGlobalVector(pressureGrid_, &pOnly));
+    PetscCall(VecStrideGather(p, 0, pOnly, INSERT_VALUES));
+    PetscCall(viewNamed(viewer, pOnly, "pressure"));
+    PetscCall(VecDestroy(&pOnly));
+  } else {
+    PetscCall(viewNamed(viewer, p, "pressure"));
+  }
   PetscCall(DMCompositeRestoreAccess(mesh.pack(), solution, &u, &p));
   PetscCall(PetscViewerHDF5PopGroup(viewer));
   PetscCall(VecDestroy(&coords));

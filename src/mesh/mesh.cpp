@@ -55,7 +55,8 @@ std::vector<double> gradedLines(double a, double b, PetscInt m, double ratio) {
 }
 
 PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
-                            const Box &box, PetscInt nodalDofs, bool periodicX, const Grading &grading) {
+                            const Box &box, PetscInt nodalDofs, bool periodicX, const Grading &grading,
+                            PetscInt multipliers) {
   PetscFunctionBeginUser;
   comm_ = comm;
   element_ = &element;
@@ -64,6 +65,7 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   box_ = box;
   nodalDofs_ = nodalDofs;
   periodicX_ = periodicX;
+  cellDofs_ = element.pressureDofsPerElement() + multipliers;
   const PetscInt p = element.order();
   PetscCheck(!periodicX || mx >= 3, comm, kInputError, "option -mx must be >= 3 with -periodic_x, got %" PetscInt_FMT, mx);
   xLines_ = gradedLines(box.x0, box.x1, mx, grading.ratioX);
@@ -89,7 +91,7 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   PetscCall(cellOwnership(comm, rx, lx, p, mx, periodicX, &cx, &cellRankX_));
   PetscCall(cellOwnership(comm, ry, ly, p, my, false, &cy, &cellRankY_));
   PetscCall(DMDACreate2d(comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mx, my, rx, ry,
-                         element.pressureDofsPerElement(), 0, cx.data(), cy.data(), &cells_));
+                         cellDofs_, 0, cx.data(), cy.data(), &cells_));
   PetscCall(DMSetOptionsPrefix(cells_, "cells_"));
   PetscCall(DMSetUp(cells_));
   PetscCall(DMDASetFieldName(cells_, 0, "pressure"));
@@ -199,7 +201,7 @@ AxisCoupling couple(PetscInt i, PetscInt p, PetscInt m, PetscInt n0, PetscInt n1
 } // namespace
 
 void Mesh::preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *offdiag) const {
-  const PetscInt p = element_->order(), np = element_->pressureDofsPerElement(), dofs = nodalDofs_;
+  const PetscInt p = element_->order(), np = cellDofs_, dofs = nodalDofs_;
   diag->clear();
   offdiag->clear();
   for (PetscInt j = ys_; j < ys_ + nyOwned_; ++j)
@@ -282,7 +284,7 @@ void Mesh::nodeGridIndex(PetscInt localNode, PetscInt *i, PetscInt *j) const {
 }
 
 PetscInt Mesh::pressureGlobalIndex(PetscInt ei, PetscInt ej, PetscInt k) const {
-  return cellGlobal_[cellLocalIndex(ei, ej) * element_->pressureDofsPerElement() + k];
+  return cellGlobal_[cellLocalIndex(ei, ej) * cellDofs_ + k];
 }
 
 } // namespace lamina

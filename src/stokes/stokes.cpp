@@ -90,7 +90,7 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   // Schur-complement preconditioner: minus the viscosity-scaled pressure mass matrix.
   PetscInt npLocal;
   PetscCall(ISGetLocalSize(mesh.pressureIS(), &npLocal));
-  const PetscInt np = mesh.element().pressureDofsPerElement();
+  const PetscInt np = mesh.cellDofs();
   PetscCall(MatCreateAIJ(mesh.comm(), npLocal, npLocal, PETSC_DETERMINE, PETSC_DETERMINE, np, NULL,
                          0, NULL, &Sp_));
   PetscCall(MatSetOption(Sp_, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
@@ -188,17 +188,18 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
   const ElementType &el = m.element();
   const int nen = el.nodesPerElement(), np = el.pressureDofsPerElement();
   const PetscInt dofs = m.nodalDofs();
-  const int nu = (int)dofs * nen, n = nu + np;  // element dofs: per node (vx, vy[, phi3]), then pressure
+  const int nc = (int)m.cellDofs();  // pressure dofs, then the penalty multiplier if any
+  const int nu = (int)dofs * nen, n = nu + nc;  // element dofs: per node (vx, vy[, phi3]), then the cell
   const bool cosserat = dofs > 2;
   auto vel = [dofs](int a, int s) { return (int)dofs * a + s; };
   PetscInt spStart;
   PetscCall(MatGetOwnershipRange(Sp, &spStart, NULL));
 
-  constexpr int kMaxDofs = 3 * kMaxElementNodes + kMaxPressureDofs;
+  constexpr int kMaxCell = kMaxPressureDofs + 1, kMaxDofs = 3 * kMaxElementNodes + kMaxCell;
   PetscInt nodes[kMaxElementNodes], idx[kMaxDofs];
   double X[kMaxElementNodes][2];
   double E[kMaxDofs * kMaxDofs];
-  double F[kMaxDofs], S[kMaxPressureDofs * kMaxPressureDofs];
+  double F[kMaxDofs], S[kMaxCell * kMaxCell];
   double Np[kMaxPressureDofs];
   std::vector<QuadraturePoint> qps;
 
@@ -211,10 +212,10 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
         X[a][1] = c[1];
         for (int c = 0; c < dofs; ++c) idx[vel(a, c)] = m.nodalGlobalIndex(nodes[a], c);
       }
-      for (int k = 0; k < np; ++k) idx[nu + k] = m.pressureGlobalIndex(ei, ej, k);
+      for (int k = 0; k < nc; ++k) idx[nu + k] = m.pressureGlobalIndex(ei, ej, k);
       std::memset(E, 0, sizeof(double) * n * n);
       std::memset(F, 0, sizeof(double) * n);
-      std::memset(S, 0, sizeof(double) * np * np);
+      std::memset(S, 0, sizeof(double) * nc * nc);
       quadrature.points(ei, ej, qps);
       for (const QuadraturePoint &q : qps) {
         ElementGeometry g;
@@ -255,13 +256,17 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
           for (int l = 0; l < np; ++l) {
             const double m = w * Np[k] * Np[l];
             E[(nu + k) * n + nu + l] -= m * c.invKappa;
-            S[k * np + l] -= m * (1.0 / c.eta + c.invKappa);
+            S[k * nc + l] -= m * (1.0 / c.eta + c.invKappa);
           }
       }
       if (cosserat) {
         // Penalty on the relative spin (doc/theory.md §9), at each point (full) or once at the
         // centre with the element-average coefficients (one point, paper Fig. 7); the bending
         // law always with the full rule (at one point it leaves phi3 checkerboards free).
+        const bool mixed = nc > np;  // one-point penalty in mixed form (a multiplier per element)
+        double etaElement = 0, wsum = 0;
+        for (const QuadraturePoint &q : qps) etaElement += q.weight * q.c.eta, wsum += q.weight;
+        etaElement /= wsum;
         auto penaltyPoint = [&](const double xi[2], double w, double P, const double nd[2]) {
           ElementGeometry g;
           mapPoint(el, X, xi, g);
@@ -273,8 +278,20 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
             r[vel(a, 1)] = -n2 * n2 * g.dNdx[a][0] + n1 * n2 * g.dNdx[a][1];
             r[vel(a, 2)] = g.N[a];
           }
-          for (int i = 0; i < nu; ++i)
-            for (int j = 0; j < nu; ++j) E[i * n + j] += 2 * P * w * r[i] * r[j];
+          if (mixed && P <= 0) {  // no penalty here: the multiplier is simply zero
+            E[(nu + np) * n + nu + np] -= w;
+            S[np * nc + np] -= w;
+          } else if (mixed) {
+            // Mixed form: multiplier lambda = 2P r on its own row, -w/(2P) on the diagonal;
+            // eliminating lambda gives back 2P w r r^T, but the (u, phi3) block stays P-free.
+            const int l = nu + np;
+            for (int i = 0; i < nu; ++i) E[l * n + i] += w * r[i], E[i * n + l] += w * r[i];
+            E[l * n + l] -= w / (2 * P);
+            S[np * nc + np] -= w * (1 / (2 * P) + 1 / etaElement);
+          } else {
+            for (int i = 0; i < nu; ++i)
+              for (int j = 0; j < nu; ++j) E[i * n + j] += 2 * P * w * r[i] * r[j];
+          }
         };
         auto unit = [](const double v[2], double out[2]) {
           const double len = std::hypot(v[0], v[1]);
@@ -340,9 +357,9 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
       }
       PetscCall(MatSetValues(A, n, idx, n, idx, E, ADD_VALUES));
       PetscCall(VecSetValues(b, n, idx, F, ADD_VALUES));
-      PetscInt rows[kMaxPressureDofs];
-      for (int k = 0; k < np; ++k) rows[k] = spStart + m.cellLocalIndex(ei, ej) * np + k;
-      PetscCall(MatSetValues(Sp, np, rows, np, rows, S, ADD_VALUES));
+      PetscInt rows[kMaxCell];
+      for (int k = 0; k < nc; ++k) rows[k] = spStart + m.cellLocalIndex(ei, ej) * nc + k;
+      PetscCall(MatSetValues(Sp, nc, rows, nc, rows, S, ADD_VALUES));
     }
   }
   PetscFunctionReturn(0);
@@ -470,7 +487,7 @@ PetscErrorCode StokesSystem::removePressureMean(Vec x) const {
   PetscScalar *pa;
   PetscCall(VecGetArray(p, &pa));
   const ElementType &el = m.element();
-  const int np = el.pressureDofsPerElement();
+  const int np = el.pressureDofsPerElement(), nc = (int)m.cellDofs();
   double local[2] = {0, 0}, global[2];
   PetscInt nodes[kMaxElementNodes];
   double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
@@ -484,7 +501,7 @@ PetscErrorCode StokesSystem::removePressureMean(Vec x) const {
         mapPoint(el, X, q.xi, g);
         el.pressureBasis(q.xi, Np);
         double ph = 0;
-        for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[m.cellLocalIndex(ei, ej) * np + k]);
+        for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[m.cellLocalIndex(ei, ej) * nc + k]);
         local[0] += q.weight * g.detJ * ph;
         local[1] += q.weight * g.detJ;
       }
@@ -492,7 +509,7 @@ PetscErrorCode StokesSystem::removePressureMean(Vec x) const {
   PetscCall(MPIU_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, m.comm()));
   // Constant pressure: shift the coefficient of the constant basis function only.
   const double mean = global[0] / global[1];
-  for (PetscInt e = 0; e < m.ownedElements(); ++e) pa[e * np] -= mean;
+  for (PetscInt e = 0; e < m.ownedElements(); ++e) pa[e * nc] -= mean;
   PetscCall(VecRestoreArray(p, &pa));
   PetscCall(DMCompositeRestoreAccess(m.pack(), x, &u, &p));
   PetscFunctionReturn(0);
@@ -518,9 +535,9 @@ void StokesSystem::evaluate(const PetscScalar *localVelocity, const PetscScalar 
   for (int a = 0; a < el.nodesPerElement(); ++a)
     for (int d = 0; d < 2; ++d) u[d] += g.N[a] * PetscRealPart(localVelocity[dofs * nodes[a] + d]);
   el.pressureBasis(xi, Np);
-  const int np = el.pressureDofsPerElement();
+  const int np = el.pressureDofsPerElement(), nc = (int)m.cellDofs();
   *p = 0;
-  for (int k = 0; k < np; ++k) *p += Np[k] * PetscRealPart(cellPressure[m.cellLocalIndex(ei, ej) * np + k]);
+  for (int k = 0; k < np; ++k) *p += Np[k] * PetscRealPart(cellPressure[m.cellLocalIndex(ei, ej) * nc + k]);
 }
 
 PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std::vector<double> *pressure,
@@ -541,7 +558,7 @@ PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std
   PetscInt nodes[kMaxElementNodes];
   double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
   const PetscInt dofs = m.nodalDofs();
-  const int np = el.pressureDofsPerElement();
+  const int np = el.pressureDofsPerElement(), nc = (int)m.cellDofs();
   for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
     for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
       const PetscInt e = m.cellLocalIndex(ei, ej);
@@ -556,7 +573,7 @@ PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std
         double div = 0, ph = 0;
         for (int a = 0; a < el.nodesPerElement(); ++a)
           div += g.dNdx[a][0] * PetscRealPart(ua[dofs * nodes[a]]) + g.dNdx[a][1] * PetscRealPart(ua[dofs * nodes[a] + 1]);
-        for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[e * np + k]);
+        for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[e * nc + k]);
         (*divergence)[e] += w * div;
         (*pressure)[e] += w * ph;
         (*area)[e] += w;

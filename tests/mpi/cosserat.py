@@ -32,8 +32,11 @@ two = run(base + ["-cosserat_eta_ratio", 100, "-cosserat_penalty_bar", 1e4], ran
 check(abs(two["V_bar"] - r["V_bar"]) < 1e-8, f"1 vs 2 ranks agree ({abs(two['V_bar'] - r['V_bar']):.1e})")
 plain = run(["-scene", "aniso_shear", "-mx", 8, "-my", 12, "-director_fixed"])
 cos = run(base + ["-cosserat_penalty_bar", 1])
-check(plain["dofs"] == 8 * 13 * 2 + 8 * 12 and cos["dofs"] == 8 * 13 * 3 + 8 * 12,
-      f"dofs: {plain['dofs']} without couple stresses (plain Stokes), {cos['dofs']} with the rotation")
+pen = run(base + ["-cosserat_penalty_bar", 1, "-cosserat_penalty_form", "penalty"])
+check(plain["dofs"] == 8 * 13 * 2 + 8 * 12, f"dofs without couple stresses: {plain['dofs']} (plain Stokes)")
+check(pen["dofs"] == 8 * 13 * 3 + 8 * 12 and cos["dofs"] == 8 * 13 * 3 + 8 * 12 * 2,
+      f"dofs with the rotation: {pen['dofs']} (penalty form), {cos['dofs']} (mixed: + one multiplier per element)")
+check(abs(pen["diagnostics"]["V_bar"] - cos["diagnostics"]["V_bar"]) < 1e-9, "penalty and mixed forms give the same V_bar")
 # Rotating director (Figs 8, 9): the layers rotate with the shear, the layer stiffens and V_bar
 # falls; at the start and at large strain the uniform-director approximation (D.5) holds.
 evolving = [a for a in base if a != "-director_fixed"]
@@ -44,4 +47,14 @@ check(all(b < a for a, b in zip(sp, sp[1:])) and sp[-1] < -0.5, f"director rotat
 check(all(b <= a + 1e-12 for a, b in zip(vb, vb[1:])), f"V_bar falls as the layers rotate: {vb[0]:.4f} -> {vb[-1]:.4f}")
 check(abs(vb[0] - un[0]) / un[0] < 0.01 and abs(vb[-1] - un[-1]) / un[-1] < 0.05,
       f"uniform-director approximation at the start ({vb[0]:.5f} vs {un[0]:.5f}) and the end ({vb[-1]:.5f} vs {un[-1]:.5f})")
+# The default AMG solver with the one-point penalty in mixed form converges for any penalty.
+for ranks in (1, 2):
+    its = {}
+    for e in (0, 2, 4, 6, 8):
+        r = run(["-scene", "cosserat_shear", "-mx", 8, "-my", 12, "-director_fixed", "-cosserat_penalty_bar", 10.0 ** e,
+                 "-stokes_ksp_rtol", "1e-8"], ranks=ranks)
+        its[e] = r["stokes_iterations"][0]
+        check(abs(r["diagnostics"]["V_bar"] - r["diagnostics"]["V_bar_closed_form"]) < 1e-3,
+              f"[{ranks}] AMG, P_bar 1e{e}: V_bar {r['diagnostics']['V_bar']:.6f} in {its[e]} iterations")
+    check(max(its.values()) <= 100, f"[{ranks}] AMG iterations bounded over P_bar 1 ... 1e8: {its}")
 finish()
