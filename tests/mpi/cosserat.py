@@ -57,4 +57,9 @@ for ranks in (1, 2):
         check(abs(r["diagnostics"]["V_bar"] - r["diagnostics"]["V_bar_closed_form"]) < 1e-3,
               f"[{ranks}] AMG, P_bar 1e{e}: V_bar {r['diagnostics']['V_bar']:.6f} in {its[e]} iterations")
     check(max(its.values()) <= 100, f"[{ranks}] AMG iterations bounded over P_bar 1 ... 1e8: {its}")
+# The nested (velocity | rotation) BoomerAMG preset at the largest penalty.
+nested = os.path.join(SOURCE, "input", "solvers", "cosserat_fieldsplit.opts")
+r = run(["-scene", "cosserat_shear", "-mx", 8, "-my", 12, "-director_fixed", "-cosserat_penalty_bar", 1e8, "-options_file", nested], ranks=2)
+check(abs(r["diagnostics"]["V_bar"] - r["diagnostics"]["V_bar_closed_form"]) < 1e-3 and r["stokes_iterations"][0] <= 100,
+      f"nested AMG preset, P_bar 1e8: {r['stokes_iterations'][0]} iterations")
 finish()
