@@ -2,6 +2,7 @@
 // mms and aniso_mms scenes: u = F(x) F'(y), v = -F'(x) F(y), F(s) = s^2 (1 - s)^2,
 // p = x (1 - x) - 1/6.
 #pragma once
+#include "lamina/stokes.hpp"
 
 namespace lamina {
 
@@ -20,6 +21,17 @@ inline void doneaHuertaExact(const double x[2], double u[2], double *p) {
   u[0] = Fx[0] * Fy[1];
   u[1] = -Fx[1] * Fy[0];
   *p = x[0] * (1 - x[0]) - 1.0 / 6.0;
+}
+
+// Both velocity components prescribed on every wall from the exact solution (zero there).
+inline BoundaryConditions doneaHuertaWalls() {
+  BoundaryConditions bc;
+  bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
+  bc.velocity = [](const double x[2], double v[2]) {
+    double p;
+    doneaHuertaExact(x, v, &p);
+  };
+  return bc;
 }
 
 } // namespace lamina

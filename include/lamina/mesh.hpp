@@ -67,6 +67,12 @@ public:
   // Ghosted-local node indices of element (ei, ej), in the element type's node order. With
   // periodic x, ei may lie one period outside [0, mx) to name the copy in this rank's halo.
   void elementNodes(PetscInt ei, PetscInt ej, PetscInt nodes[]) const;
+  // The nodes of element (ei, ej) and their coordinates X[a] (what every element kernel reads).
+  void elementGeometry(PetscInt ei, PetscInt ej, PetscInt nodes[], double X[][2]) const {
+    elementNodes(ei, ej, nodes);
+    for (int a = 0; a < element_->nodesPerElement(); ++a)
+      for (int d = 0; d < 2; ++d) X[a][d] = coords_[2 * nodes[a] + d];
+  }
   // True when every node of element (ei, ej) (unwrapped index) is in the ghosted local range:
   // values there can be interpolated on this rank.
   bool elementInHalo(PetscInt ei, PetscInt ej) const;

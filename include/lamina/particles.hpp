@@ -59,6 +59,8 @@ public:
   // Refills elements with fewer than `minimum` points (copies of the nearest point) and thins
   // those with more than `maximum` (0 disables either); then re-sorts and re-weights.
   PetscErrorCode controlPopulation(PetscInt minimum, PetscInt maximum, PetscInt step);
+  // Sets every point's material from its position (scenes assign materials by geometry).
+  PetscErrorCode assignMaterial(const std::function<PetscInt(const double x[2])> &materialAt);
   // Deletes the points at which drop(x) holds (deliberately: counted as removed), re-sorts.
   PetscErrorCode removeWhere(const std::function<bool(const double x[2])> &drop, PetscInt step);
   // Moves every point through a frozen nodal velocity field (ghosted local array, `dofs` per

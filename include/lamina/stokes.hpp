@@ -104,6 +104,7 @@ private:
   PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature);
   PetscErrorCode configureSolver();
   PetscErrorCode removePressureMean(Vec x) const;
+  PetscErrorCode withSolution(const std::function<PetscErrorCode(const PetscScalar *, const PetscScalar *)> &body) const;
 
   const Mesh *mesh_ = nullptr;
   BoundaryConditions bc_;

@@ -9,19 +9,40 @@ namespace lamina {
 
 namespace {
 const double kUp[2] = {0, 1};
-}
+
+// The particle fields the Maxwell update reads and writes, held for one pass.
+struct ElasticFields {
+  const Particles &particles;
+  double *pos = nullptr, *stress = nullptr, *history = nullptr, *director = nullptr;
+  PetscInt *material = nullptr;
+  PetscErrorCode get() {
+    PetscFunctionBeginUser;
+    PetscCall(particles.get(Particles::kPosition, &pos));
+    PetscCall(particles.get(Particles::kStress, &stress));
+    PetscCall(particles.get(Particles::kHistory, &history));
+    PetscCall(particles.get(Particles::kMaterial, &material));
+    if (particles.hasField(Particles::kDirector)) PetscCall(particles.get(Particles::kDirector, &director));
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode restore() {
+    PetscFunctionBeginUser;
+    PetscCall(particles.restore(Particles::kPosition, &pos));
+    PetscCall(particles.restore(Particles::kStress, &stress));
+    PetscCall(particles.restore(Particles::kHistory, &history));
+    PetscCall(particles.restore(Particles::kMaterial, &material));
+    if (director) PetscCall(particles.restore(Particles::kDirector, &director));
+    PetscFunctionReturn(0);
+  }
+};
+} // namespace
 
 PetscErrorCode prepareHistory(const Scene &scene, Particles &particles, const PetscScalar *velocityLocal,
                               StressRate rate, PetscReal dtElastic) {
   PetscFunctionBeginUser;
-  double *pos, *stress, *history, *director = nullptr;
-  PetscInt *material;
-  const bool hasDirector = particles.hasField(Particles::kDirector);
-  PetscCall(particles.get(Particles::kPosition, &pos));
-  PetscCall(particles.get(Particles::kStress, &stress));
-  PetscCall(particles.get(Particles::kHistory, &history));
-  PetscCall(particles.get(Particles::kMaterial, &material));
-  if (hasDirector) PetscCall(particles.get(Particles::kDirector, &director));
+  ElasticFields f{particles};
+  PetscCall(f.get());
+  double *pos = f.pos, *stress = f.stress, *history = f.history, *director = f.director;
+  const PetscInt *material = f.material;
   for (PetscInt k = 0; k < particles.localCount(); ++k) {
     const Material &m = scene.material(material[k]);
     const MaxwellModes mm = maxwellModes(m, dtElastic);
@@ -37,24 +58,17 @@ PetscErrorCode prepareHistory(const Scene &scene, Particles &particles, const Pe
     rheology::corotate(&stress[3 * k], w, dtElastic, sHat);
     rheology::historyStress(sHat, n, mm.chiN, mm.chiS, &history[3 * k]);
   }
-  PetscCall(particles.restore(Particles::kPosition, &pos));
-  PetscCall(particles.restore(Particles::kStress, &stress));
-  PetscCall(particles.restore(Particles::kHistory, &history));
-  PetscCall(particles.restore(Particles::kMaterial, &material));
-  if (director) PetscCall(particles.restore(Particles::kDirector, &director));
+  PetscCall(f.restore());
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode updateStress(const Scene &scene, Particles &particles, const PetscScalar *velocityLocal,
                             PetscReal dt, PetscReal dtElastic) {
   PetscFunctionBeginUser;
-  double *pos, *stress, *history, *director = nullptr;
-  PetscInt *material;
-  PetscCall(particles.get(Particles::kPosition, &pos));
-  PetscCall(particles.get(Particles::kStress, &stress));
-  PetscCall(particles.get(Particles::kHistory, &history));
-  PetscCall(particles.get(Particles::kMaterial, &material));
-  if (particles.hasField(Particles::kDirector)) PetscCall(particles.get(Particles::kDirector, &director));
+  ElasticFields f{particles};
+  PetscCall(f.get());
+  double *pos = f.pos, *stress = f.stress, *history = f.history, *director = f.director;
+  const PetscInt *material = f.material;
   const double blend = std::min(1.0, (double)(dt / dtElastic));
   for (PetscInt k = 0; k < particles.localCount(); ++k) {
     const Material &m = scene.material(material[k]);
@@ -71,11 +85,7 @@ PetscErrorCode updateStress(const Scene &scene, Particles &particles, const Pets
       stress[3 * k + i] += blend * (fresh - stress[3 * k + i]);
     }
   }
-  PetscCall(particles.restore(Particles::kPosition, &pos));
-  PetscCall(particles.restore(Particles::kStress, &stress));
-  PetscCall(particles.restore(Particles::kHistory, &history));
-  PetscCall(particles.restore(Particles::kMaterial, &material));
-  if (director) PetscCall(particles.restore(Particles::kDirector, &director));
+  PetscCall(f.restore());
   PetscFunctionReturn(0);
 }
 

@@ -333,6 +333,18 @@ PetscErrorCode Particles::advect(const PetscScalar *localVelocity, PetscReal dt,
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode Particles::assignMaterial(const std::function<PetscInt(const double x[2])> &materialAt) {
+  PetscFunctionBeginUser;
+  double *pos;
+  PetscInt *material;
+  PetscCall(get(kPosition, &pos));
+  PetscCall(get(kMaterial, &material));
+  for (PetscInt k = 0; k < localCount(); ++k) material[k] = materialAt(&pos[2 * k]);
+  PetscCall(restore(kPosition, &pos));
+  PetscCall(restore(kMaterial, &material));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Particles::removeWhere(const std::function<bool(const double x[2])> &drop, PetscInt step) {
   PetscFunctionBeginUser;
   double *pos;

@@ -24,15 +24,7 @@ public:
     PetscCheck(!PetscIsInfOrNanReal(ratio_) && ratio_ >= 1, comm, kInputError, "option -aniso_mms_ratio must be >= 1, got %g", (double)ratio_);
     PetscFunctionReturn(0);
   }
-  BoundaryConditions boundaryConditions() const override {
-    BoundaryConditions bc;
-    bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
-    bc.velocity = [](const double x[2], double v[2]) {
-      double p;
-      exact(x, v, &p);
-    };
-    return bc;
-  }
+  BoundaryConditions boundaryConditions() const override { return doneaHuertaWalls(); }
   static void exact(const double x[2], double u[2], double *p) { doneaHuertaExact(x, u, p); }
   // Director angle from the y axis and its gradient.
   static void angle(const double x[2], double *phi, double grad[2]) {

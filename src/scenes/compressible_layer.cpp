@@ -34,16 +34,9 @@ public:
   bool usesParticles() const override { return true; }
   bool compressible() const override { return materials_.compressible(); }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
-    PetscFunctionBeginUser;
-    double *pos;
-    PetscInt *material;
-    PetscCall(particles.get(Particles::kPosition, &pos));
-    PetscCall(particles.get(Particles::kMaterial, &material));
-    const PetscInt last = materials_.size() - 1;
-    for (PetscInt k = 0; k < particles.localCount(); ++k) material[k] = pos[2 * k + 1] < interface_ ? 0 : std::min<PetscInt>(1, last);
-    PetscCall(particles.restore(Particles::kPosition, &pos));
-    PetscCall(particles.restore(Particles::kMaterial, &material));
-    PetscFunctionReturn(0);
+    const PetscInt upper = std::min<PetscInt>(1, materials_.size() - 1);
+    const double y = interface_;
+    return particles.assignMaterial([y, upper](const double x[2]) { return x[1] < y ? PetscInt(0) : upper; });
   }
   BoundaryConditions boundaryConditions() const override {
     BoundaryConditions bc;  // free slip everywhere; the left wall moves in

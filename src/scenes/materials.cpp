@@ -34,7 +34,8 @@ PetscErrorCode MaterialTable::setFromOptions(MPI_Comm comm, const std::vector<Ma
     PetscOptionsEnd();
     m.name = name;
     // An isotropic default follows eta unless eta_s is given.
-    m.etaS = (etaSSet || defaults.size() > (size_t)k && defaults[k].etaS != defaults[k].eta) ? etaS : m.eta;
+    const bool defaultIsotropic = (size_t)k >= defaults.size() || defaults[k].etaS == defaults[k].eta;
+    m.etaS = (etaSSet || !defaultIsotropic) ? etaS : m.eta;
     char opt[64];
     PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_eta", k));
     PetscCall(requirePositive(comm, opt, m.eta));

@@ -22,15 +22,7 @@ public:
     beta_ = 0.5 * std::log(ratio_);
     PetscFunctionReturn(0);
   }
-  BoundaryConditions boundaryConditions() const override {
-    BoundaryConditions bc;
-    bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
-    bc.velocity = [](const double x[2], double v[2]) {
-      double p;
-      exact(x, v, &p);
-    };
-    return bc;
-  }
+  BoundaryConditions boundaryConditions() const override { return doneaHuertaWalls(); }
   static void exact(const double x[2], double u[2], double *p) { doneaHuertaExact(x, u, p); }
   double viscosity(const double x[2]) const { return std::exp(beta_ * (x[0] + x[1])); }
   // f = -div(2 eta D(u)) + grad p, with div(2 eta D) = 2 D grad(eta) + eta lap(u) as div u = 0.

@@ -38,16 +38,10 @@ public:
   }
   bool usesParticles() const override { return true; }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
-    PetscFunctionBeginUser;
-    double *pos;
-    PetscInt *material;
-    PetscCall(particles.get(Particles::kPosition, &pos));
-    PetscCall(particles.get(Particles::kMaterial, &material));
-    for (PetscInt k = 0; k < particles.localCount(); ++k)
-      material[k] = pos[2 * k + 1] > 0.2 + amplitude_ * std::cos(M_PI * pos[2 * k] / kWidth) ? 1 : 0;
-    PetscCall(particles.restore(Particles::kPosition, &pos));
-    PetscCall(particles.restore(Particles::kMaterial, &material));
-    PetscFunctionReturn(0);
+    const double A = amplitude_;
+    return particles.assignMaterial([A](const double x[2]) {
+      return x[1] > 0.2 + A * std::cos(M_PI * x[0] / kWidth) ? PetscInt(1) : PetscInt(0);
+    });
   }
   BoundaryConditions boundaryConditions() const override {
     BoundaryConditions bc;

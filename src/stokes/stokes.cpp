@@ -121,15 +121,12 @@ PetscErrorCode StokesSystem::createPressureNullSpace() {
     PetscCall(VecDuplicate(x_, &modes[k]));
     PetscCall(VecZeroEntries(modes[k]));
   }
-  PetscInt nodes[kMaxElementNodes];
   for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
     for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
       const PetscInt row = m.pressureGlobalIndex(ei, ej, 0);
       PetscCall(VecSetValue(modes[0], row, 1.0, INSERT_VALUES));
       if (!checkerboard) continue;
-      m.elementNodes(ei, ej, nodes);
-      const double *lo = m.nodeCoordinates(nodes[0]), *hi = m.nodeCoordinates(nodes[3]);
-      const double area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+      const double area = m.elementWidth(ei) * m.elementHeight(ej);
       PetscCall(VecSetValue(modes[1], row, ((ei + ej) % 2 ? -1.0 : 1.0) / area, INSERT_VALUES));
     }
   for (PetscInt k = 0; k < nmodes; ++k) {
@@ -205,11 +202,8 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
 
   for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej) {
     for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
-      m.elementNodes(ei, ej, nodes);
+      m.elementGeometry(ei, ej, nodes, X);
       for (int a = 0; a < nen; ++a) {
-        const double *c = m.nodeCoordinates(nodes[a]);
-        X[a][0] = c[0];
-        X[a][1] = c[1];
         for (int c = 0; c < dofs; ++c) idx[vel(a, c)] = m.nodalGlobalIndex(nodes[a], c);
       }
       for (int k = 0; k < nc; ++k) idx[nu + k] = m.pressureGlobalIndex(ei, ej, k);
@@ -493,9 +487,7 @@ PetscErrorCode StokesSystem::removePressureMean(Vec x) const {
   double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
   for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
     for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
-      m.elementNodes(ei, ej, nodes);
-      for (int a = 0; a < el.nodesPerElement(); ++a)
-        for (int d = 0; d < 2; ++d) X[a][d] = m.nodeCoordinates(nodes[a])[d];
+      m.elementGeometry(ei, ej, nodes, X);
       for (const ReferencePoint &q : el.errorRule()) {
         ElementGeometry g;
         mapPoint(el, X, q.xi, g);
@@ -522,9 +514,7 @@ void StokesSystem::evaluate(const PetscScalar *localVelocity, const PetscScalar 
   const ElementType &el = m.element();
   PetscInt nodes[kMaxElementNodes];
   double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
-  m.elementNodes(ei, ej, nodes);
-  for (int a = 0; a < el.nodesPerElement(); ++a)
-    for (int d = 0; d < 2; ++d) X[a][d] = m.nodeCoordinates(nodes[a])[d];
+  m.elementGeometry(ei, ej, nodes, X);
   ElementGeometry g;
   mapPoint(el, X, xi, g);
   x[0] = g.x[0];
@@ -540,11 +530,10 @@ void StokesSystem::evaluate(const PetscScalar *localVelocity, const PetscScalar 
   for (int k = 0; k < np; ++k) *p += Np[k] * PetscRealPart(cellPressure[m.cellLocalIndex(ei, ej) * nc + k]);
 }
 
-PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std::vector<double> *pressure,
-                                           std::vector<double> *area) const {
+// Runs body(ghosted local velocity, owned cell values) on the current solution.
+PetscErrorCode StokesSystem::withSolution(const std::function<PetscErrorCode(const PetscScalar *, const PetscScalar *)> &body) const {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
-  const ElementType &el = m.element();
   Vec u, p, uLocal;
   PetscCall(DMCompositeGetAccess(m.pack(), x_, &u, &p));
   PetscCall(DMGetLocalVector(m.nodal(), &uLocal));
@@ -552,33 +541,7 @@ PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std
   const PetscScalar *ua, *pa;
   PetscCall(VecGetArrayRead(uLocal, &ua));
   PetscCall(VecGetArrayRead(p, &pa));
-  divergence->assign(m.ownedElements(), 0.0);
-  pressure->assign(m.ownedElements(), 0.0);
-  area->assign(m.ownedElements(), 0.0);
-  PetscInt nodes[kMaxElementNodes];
-  double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
-  const PetscInt dofs = m.nodalDofs();
-  const int np = el.pressureDofsPerElement(), nc = (int)m.cellDofs();
-  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
-    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
-      const PetscInt e = m.cellLocalIndex(ei, ej);
-      m.elementNodes(ei, ej, nodes);
-      for (int a = 0; a < el.nodesPerElement(); ++a)
-        for (int d = 0; d < 2; ++d) X[a][d] = m.nodeCoordinates(nodes[a])[d];
-      for (const ReferencePoint &q : el.errorRule()) {
-        ElementGeometry g;
-        mapPoint(el, X, q.xi, g);
-        el.pressureBasis(q.xi, Np);
-        const double w = q.weight * g.detJ;
-        double div = 0, ph = 0;
-        for (int a = 0; a < el.nodesPerElement(); ++a)
-          div += g.dNdx[a][0] * PetscRealPart(ua[dofs * nodes[a]]) + g.dNdx[a][1] * PetscRealPart(ua[dofs * nodes[a] + 1]);
-        for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[e * nc + k]);
-        (*divergence)[e] += w * div;
-        (*pressure)[e] += w * ph;
-        (*area)[e] += w;
-      }
-    }
+  PetscCall(body(ua, pa));
   PetscCall(VecRestoreArrayRead(uLocal, &ua));
   PetscCall(VecRestoreArrayRead(p, &pa));
   PetscCall(DMRestoreLocalVector(m.nodal(), &uLocal));
@@ -586,46 +549,79 @@ PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std::vector<double> *pressure,
+                                           std::vector<double> *area) const {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  const ElementType &el = m.element();
+  PetscCall(withSolution([&](const PetscScalar *ua, const PetscScalar *pa) -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    divergence->assign(m.ownedElements(), 0.0);
+    pressure->assign(m.ownedElements(), 0.0);
+    area->assign(m.ownedElements(), 0.0);
+    PetscInt nodes[kMaxElementNodes];
+    double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
+    const PetscInt dofs = m.nodalDofs();
+    const int np = el.pressureDofsPerElement(), nc = (int)m.cellDofs();
+    for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
+      for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
+        const PetscInt e = m.cellLocalIndex(ei, ej);
+        m.elementGeometry(ei, ej, nodes, X);
+        for (const ReferencePoint &q : el.errorRule()) {
+          ElementGeometry g;
+          mapPoint(el, X, q.xi, g);
+          el.pressureBasis(q.xi, Np);
+          const double w = q.weight * g.detJ;
+          double div = 0, ph = 0;
+          for (int a = 0; a < el.nodesPerElement(); ++a)
+            div += g.dNdx[a][0] * PetscRealPart(ua[dofs * nodes[a]]) + g.dNdx[a][1] * PetscRealPart(ua[dofs * nodes[a] + 1]);
+          for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[e * nc + k]);
+          (*divergence)[e] += w * div;
+          (*pressure)[e] += w * ph;
+          (*area)[e] += w;
+        }
+      }
+    PetscFunctionReturn(0);
+  }));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode StokesSystem::errorNorms(const ExactFn &exact, PetscReal *uL2, PetscReal *pL2) const {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
   PetscCall(PetscLogEventBegin(logEvents().errorNorms, 0, 0, 0, 0));
-  Vec u, p, uLocal;
-  PetscCall(DMCompositeGetAccess(m.pack(), x_, &u, &p));
-  PetscCall(DMGetLocalVector(m.nodal(), &uLocal));
-  PetscCall(DMGlobalToLocal(m.nodal(), u, INSERT_VALUES, uLocal));
-  const PetscScalar *ua, *pa;
-  PetscCall(VecGetArrayRead(uLocal, &ua));
-  PetscCall(VecGetArrayRead(p, &pa));
-  // Visits every error-rule point of the owned elements with (weight, u_h, p_h, u, p).
-  auto integrate = [&](auto &&accumulate) {
-    for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
-      for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei)
-        for (const ReferencePoint &q : m.element().errorRule()) {
-          double x[2], uh[2], ph, ue[2], pe, detJ;
-          evaluate(ua, pa, ei, ej, q.xi, x, uh, &ph, &detJ);
-          exact(x, ue, &pe);
-          accumulate(q.weight * detJ, uh, ph, ue, pe);
-        }
-  };
-  // One pass: with d = p_h - p, the error with both means removed (closed box) is
-  // int d^2 - (int d)^2 / area.
-  double sums[4] = {0, 0, 0, 0}, g[4];  // u error^2, d, d^2, area
-  integrate([&](double w, const double *uh, double ph, const double *ue, double pe) {
-    const double d = ph - pe;
-    sums[0] += w * ((uh[0] - ue[0]) * (uh[0] - ue[0]) + (uh[1] - ue[1]) * (uh[1] - ue[1]));
-    sums[1] += w * d;
-    sums[2] += w * d * d;
-    sums[3] += w;
-  });
-  PetscCall(MPIU_Allreduce(sums, g, 4, MPI_DOUBLE, MPI_SUM, m.comm()));
-  const double gerr[2] = {g[0], closed_ ? std::max(g[2] - g[1] * g[1] / g[3], 0.0) : g[2]};
-  *uL2 = std::sqrt(gerr[0]);
-  *pL2 = std::sqrt(gerr[1]);
-  PetscCall(VecRestoreArrayRead(uLocal, &ua));
-  PetscCall(VecRestoreArrayRead(p, &pa));
-  PetscCall(DMRestoreLocalVector(m.nodal(), &uLocal));
-  PetscCall(DMCompositeRestoreAccess(m.pack(), x_, &u, &p));
+  PetscReal norms[2];
+  PetscCall(withSolution([&](const PetscScalar *ua, const PetscScalar *pa) -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    // Visits every error-rule point of the owned elements with (weight, u_h, p_h, u, p).
+    auto integrate = [&](auto &&accumulate) {
+      for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
+        for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei)
+          for (const ReferencePoint &q : m.element().errorRule()) {
+            double x[2], uh[2], ph, ue[2], pe, detJ;
+            evaluate(ua, pa, ei, ej, q.xi, x, uh, &ph, &detJ);
+            exact(x, ue, &pe);
+            accumulate(q.weight * detJ, uh, ph, ue, pe);
+          }
+    };
+    // One pass: with d = p_h - p, the error with both means removed (closed box) is
+    // int d^2 - (int d)^2 / area.
+    double sums[4] = {0, 0, 0, 0}, g[4];  // u error^2, d, d^2, area
+    integrate([&](double w, const double *uh, double ph, const double *ue, double pe) {
+      const double d = ph - pe;
+      sums[0] += w * ((uh[0] - ue[0]) * (uh[0] - ue[0]) + (uh[1] - ue[1]) * (uh[1] - ue[1]));
+      sums[1] += w * d;
+      sums[2] += w * d * d;
+      sums[3] += w;
+    });
+    PetscCall(MPIU_Allreduce(sums, g, 4, MPI_DOUBLE, MPI_SUM, m.comm()));
+    const double gerr[2] = {g[0], closed_ ? std::max(g[2] - g[1] * g[1] / g[3], 0.0) : g[2]};
+    norms[0] = std::sqrt(gerr[0]);
+    norms[1] = std::sqrt(gerr[1]);
+    PetscFunctionReturn(0);
+  }));
+  *uL2 = norms[0];
+  *pL2 = norms[1];
   PetscCall(PetscLogEventEnd(logEvents().errorNorms, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
