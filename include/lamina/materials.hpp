@@ -16,6 +16,8 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm, const std::vector<Material> &defaults);
   PetscInt size() const { return (PetscInt)materials_.size(); }
   const Material &operator[](PetscInt k) const { return materials_[k]; }
+  // Sets material k's shear modulus (a scene's Deborah-number option); mu_s follows eta_s/eta.
+  void setModulus(PetscInt k, double mu) { materials_[k].mu = mu, materials_[k].muS = 0; }
   bool compressible() const;
   bool layered() const;
 

@@ -4,6 +4,7 @@
 #include <petscdmcomposite.h>
 #include <petscdmda.h>
 
+#include <functional>
 #include <vector>
 
 #include "lamina/element.hpp"
@@ -77,8 +78,18 @@ public:
   // values there can be interpolated on this rank.
   bool elementInHalo(PetscInt ei, PetscInt ej) const;
 
+  // Moves the side walls to [x0, x1], keeping each element's share of the length (the shortening
+  // box remaps its mesh to the walls every step). Element ownership does not change.
+  PetscErrorCode remapX(double x0, double x1);
+  // Displaces every node by d(x) evaluated at its current position (a conforming interface
+  // perturbation). The same function runs on every rank, so ghost copies agree. The mesh is then
+  // no longer tensor-product: locate() refuses and particles cannot be used on it.
+  PetscErrorCode displaceNodes(const std::function<void(const double x[2], double d[2])> &d);
+  bool deformed() const { return deformed_; }
+
   // Point location on the tensor-product grid (binary search, any spacing). Returns false for a
-  // point outside the box in a non-periodic direction. x is wrapped into [x0, x1) when periodic.
+  // point outside the box in a non-periodic direction, and on a deformed mesh. x is wrapped into
+  // [x0, x1) when periodic.
   bool locate(double x[2], PetscInt *ei, PetscInt *ej, double xi[2]) const;
   // The element index (possibly one period shifted) under which element ei is in this rank's
   // halo, or the index itself when it is not.
@@ -128,6 +139,7 @@ private:
   const ElementType *element_ = nullptr;
   PetscInt mx_ = 0, my_ = 0, nodalDofs_ = 2;
   bool periodicX_ = false;
+  bool deformed_ = false;
   PetscInt cellDofs_ = 1;
   PetscInt ranksX_ = 1;
   std::vector<PetscInt> cellRankX_, cellRankY_;  // owning process column / row of each element

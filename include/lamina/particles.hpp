@@ -41,6 +41,12 @@ struct WeightReport {
   PetscInt minPerElement = 0, maxPerElement = 0;
 };
 
+// Velocity (and, if L is given, its gradient L_ij = dv_i/dx_j) of a ghosted-local nodal field
+// (`nodalDofs` per node, velocity first) at a point, clamped into the box; false when the point's
+// element is outside this rank's halo. Tensor-product meshes only.
+bool interpolateVelocity(const Mesh &mesh, const PetscScalar *localVelocity, const double x[2], double v[2],
+                         double (*L)[2] = nullptr);
+
 class Particles {
 public:
   Particles() = default;
@@ -66,6 +72,9 @@ public:
   // Moves every point through a frozen nodal velocity field (ghosted local array, `dofs` per
   // node, velocity in the first two), then relocates.
   PetscErrorCode advect(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step);
+  // The first half of advect(): positions (and directors) only. A moving mesh is remapped
+  // between move() and relocate().
+  PetscErrorCode move(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step);
 
   // Velocity (and, if L is given, its gradient L_ij = dv_i/dx_j) interpolated at a point on
   // this rank (false when the point is outside the halo).

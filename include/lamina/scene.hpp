@@ -33,6 +33,10 @@ struct SceneDefaults {
   PetscReal dtMax = PETSC_MAX_REAL;
   PetscInt particlesMin = 4;       // population control: refill elements below this
   PetscReal dtElastic = 0;         // visco-elastic scenes: the elastic time step
+  // Shortening box: the side walls close at this total velocity (half on each side; 0: fixed
+  // walls) and the mesh follows them; the run ends at maxShortening = 1 - L / L0.
+  PetscReal closingVelocity = 0;
+  PetscReal maxShortening = 0;
 };
 
 // Everything a scene may look at when it observes a step or reports.
@@ -43,6 +47,7 @@ struct SceneState {
   PetscInt step;
   PetscReal time;
   const PetscScalar *velocityLocal = nullptr;  // ghosted nodal velocity of this step
+  PetscReal shortening = 0;                    // 1 - L / L0 of a shortening box
 };
 
 class Scene {
@@ -71,11 +76,17 @@ public:
   virtual std::vector<ParticleField> particleFields() const { return {}; }
   // Assigns materials (and scene fields) to freshly created particles; may delete some.
   virtual PetscErrorCode initialiseParticles(Particles &particles) const { return 0; }
+  // Moves the freshly created mesh's nodes (conforming interface perturbations; scenes without
+  // particles only, the mesh is then no longer tensor-product).
+  virtual PetscErrorCode shapeMesh(Mesh &mesh) const { return 0; }
   virtual BoundaryConditions boundaryConditions() const { return BoundaryConditions{}; }
   virtual void coefficient(const MaterialPoint &p, Coefficient &c) const = 0;
   virtual void prescribedVelocity(const double x[2], PetscReal t, double v[2]) const { v[0] = v[1] = 0; }
   // Called after every solve (or velocity update); scenes keep their time series here.
   virtual PetscErrorCode observe(const SceneState &state) { return 0; }
+  // Called before the particles move by dt through the state's velocity (and before a moving
+  // mesh is remapped): scenes advect their own passive tracers here.
+  virtual PetscErrorCode advance(const SceneState &state, PetscReal dt, AdvectionScheme scheme) { return 0; }
   // Scene results for the summary's "diagnostics" object.
   virtual PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const = 0;
 

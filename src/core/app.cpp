@@ -118,6 +118,8 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(PetscOptionsBool("-director_fixed", "Freeze the particles' directors (no evolution, paper eq. 1)", NULL, o->directorFixed, &o->directorFixed, NULL));
   PetscCall(PetscOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, o->courant, &o->courant, NULL));
   PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, o->run.dtMax, &o->run.dtMax, NULL));
+  if (o->run.closingVelocity > 0)
+    PetscCall(PetscOptionsReal("-max_shortening", "Shortening box: end the run at this shortening 1 - L/L0", NULL, o->run.maxShortening, &o->run.maxShortening, NULL));
   PetscCall(PetscOptionsEList("-advection", "Particle advection scheme", NULL, schemes, 2, schemes[scheme], &scheme, NULL));
   PetscCall(PetscOptionsEList("-quadrature", "Assembly quadrature: Gauss points or the particles", NULL, quadratures, 2, quadratures[quadrature], &quadrature, NULL));
   PetscCall(PetscOptionsEList("-gauss_property", "With -quadrature gauss and particles: element average or nearest particle", NULL, properties, 2, properties[property], &property, NULL));
@@ -153,6 +155,9 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(requirePositive(comm, "-grid_ratio_x", o->grading.ratioX));
   PetscCall(requirePositive(comm, "-grid_ratio_y", o->grading.ratioY));
   PetscCall(requirePositive(comm, "-dt_max", o->run.dtMax));
+  if (o->run.closingVelocity > 0)
+    PetscCheck(o->run.maxShortening > 0 && o->run.maxShortening < 0.9, comm, kInputError,
+               "option -max_shortening must lie in (0, 0.9), got %g", (double)o->run.maxShortening);
   for (const auto &[name, v] : {std::pair{"-x0", box.x0}, {"-x1", box.x1}, {"-y0", box.y0}, {"-y1", box.y1}})
     PetscCall(requireFinite(comm, name, v));
   PetscCheck(box.x1 > box.x0, comm, kInputError, "options -x0/-x1: need x1 > x0, got %g, %g", (double)box.x0, (double)box.x1);
@@ -222,6 +227,10 @@ PetscErrorCode run(MPI_Comm comm) {
   // The rotation dof exists only when the scene has couple stresses.
   const bool multiplier = scene->cosserat() && o.penaltyQuadrature == PenaltyQuadrature::OnePoint && o.penaltyForm == PenaltyForm::Mixed;
   PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, scene->cosserat() ? 3 : 2, o.periodicX, o.grading, multiplier ? 1 : 0));
+  PetscCall(scene->shapeMesh(mesh));
+  const bool shorteningBox = o.run.closingVelocity > 0;
+  PetscCheck(!shorteningBox || !o.periodicX, comm, kInputError, "option -periodic_x: a shortening box needs side walls");
+  const double length0 = o.run.box.x1 - o.run.box.x0;
   StokesSystem stokes;
   const bool solves = scene->solvesStokes();
   if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions(), scene->compressible()));
@@ -254,7 +263,7 @@ PetscErrorCode run(MPI_Comm comm) {
   std::vector<double> residuals, times;
   PetscInt step = 0, lastOutput = -1;
   PetscReal time = 0;
-  const PetscReal shortening = 0;
+  PetscReal shortening = 0;
   Vec velocityLocal;
   PetscCall(DMGetLocalVector(mesh.nodal(), &velocityLocal));
   for (;;) {
@@ -330,12 +339,13 @@ PetscErrorCode run(MPI_Comm comm) {
     {
       const PetscScalar *vl;
       PetscCall(VecGetArrayRead(velocityLocal, &vl));
-      PetscCall(scene->observe(SceneState{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time, vl}));
+      PetscCall(scene->observe(SceneState{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time, vl, shortening}));
       PetscCall(VecRestoreArrayRead(velocityLocal, &vl));
     }
     diagnosticsTimer.end();
 
-    const bool last = step >= o.run.maxSteps || time >= o.run.maxTime * (1 - 1e-12);
+    const bool last = step >= o.run.maxSteps || time >= o.run.maxTime * (1 - 1e-12) ||
+                      (shorteningBox && shortening >= o.run.maxShortening * (1 - 1e-12));
     if (o.outputEvery > 0 && (step % o.outputEvery == 0 || last)) {
       outputTimer.begin();
       PetscCall(PetscLogStagePush(stageOutput));
@@ -345,6 +355,7 @@ PetscErrorCode run(MPI_Comm comm) {
       lastOutput = step;
     }
     // The time step that follows this solve.
+    const PetscReal solveShortening = shortening;
     PetscReal dt = 0;
     if (!last) {
       const PetscScalar *vl;
@@ -353,12 +364,23 @@ PetscErrorCode run(MPI_Comm comm) {
       else PetscCall(courantStep(mesh, vl, o.courant, &dt));
       dt = std::min({dt, o.run.dtMax, o.run.maxTime - time});
       if (elastic) dt = std::min(dt, o.run.dtElastic);  // the advection step never exceeds dt_e
+      // Land on the final shortening exactly.
+      if (shorteningBox) dt = std::min(dt, (o.run.maxShortening - shortening) * length0 / o.run.closingVelocity);
       PetscCheck(dt > 0 && dt < PETSC_MAX_REAL, comm, kInputError,
                  "step %" PetscInt_FMT ": no time step (zero velocity and no -dt or -dt_max)", step);
       particleTimer.begin();
       PetscCall(PetscLogStagePush(stageParticles));
+      PetscCall(scene->advance(SceneState{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time, vl, shortening},
+                               dt, o.advection));
+      if (o.particles) PetscCall(particles.move(vl, dt, o.advection, step + 1));
+      if (shorteningBox) {  // the walls move by V/2 dt each; the mesh follows (same element shares)
+        const Box &b = mesh.box();
+        const double half = 0.5 * o.run.closingVelocity * dt;
+        PetscCall(mesh.remapX(b.x0 + half, b.x1 - half));
+        shortening = 1 - (mesh.box().x1 - mesh.box().x0) / length0;
+      }
       if (o.particles) {
-        PetscCall(particles.advect(vl, dt, o.advection, step + 1));
+        PetscCall(particles.relocate(step + 1));
         PetscCall(particles.controlPopulation(o.particlesMin, o.particlesMax, step + 1));
       }
       PetscCall(PetscLogStagePop());
@@ -371,7 +393,7 @@ PetscErrorCode run(MPI_Comm comm) {
     if (elastic) PetscCall(PetscSNPrintf(corrector, sizeof corrector, "  picard %ld", picardIterations.back()));
     PetscCall(PetscPrintf(comm, "step %4" PetscInt_FMT "  time %.6e  shortening %.4f  dt %.3e  its %3" PetscInt_FMT
                                 "  residual %.3e  particles %" PetscInt_FMT "%s  wall %.2f s\n",
-                          step, (double)time, (double)shortening, (double)dt, its, (double)residual, nParticles, corrector,
+                          step, (double)time, (double)solveShortening, (double)dt, its, (double)residual, nParticles, corrector,
                           MPI_Wtime() - wallStart));
     if (last) break;
     previousDt = dt;
@@ -385,7 +407,7 @@ PetscErrorCode run(MPI_Comm comm) {
   {
     const PetscScalar *vl;
     PetscCall(VecGetArrayRead(velocityLocal, &vl));
-    const SceneState final{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time, vl};
+    const SceneState final{mesh, solves ? &stokes : nullptr, o.particles ? &particles : nullptr, step, time, vl, shortening};
     PetscCall(scene->diagnostics(final, diagnostics));
     PetscCall(VecRestoreArrayRead(velocityLocal, &vl));
   }
@@ -408,6 +430,7 @@ PetscErrorCode run(MPI_Comm comm) {
     s.set("dofs", (long)(solves ? mesh.globalSize() : 0));
     s.set("steps", (long)step);
     s.set("time", (double)time);
+    s.set("shortening", (double)shortening);
     s.set("times", times);
     s.set("particles_initial", (long)pc.initial);
     s.set("particles_final", (long)nFinal);

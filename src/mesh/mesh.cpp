@@ -168,6 +168,29 @@ PetscErrorCode Mesh::refreshCoordinates() {
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode Mesh::remapX(double x0, double x1) {
+  PetscFunctionBeginUser;
+  PetscCheck(!deformed_ && !periodicX_, comm_, PETSC_ERR_ARG_WRONGSTATE, "remapX needs a bounded, undeformed mesh");
+  PetscCheck(x1 > x0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "remapX: the walls have met (x0 %g >= x1 %g)", x0, x1);
+  const double s = (x1 - x0) / (box_.x1 - box_.x0), a = box_.x0;
+  for (double &x : xLines_) x = x0 + (x - a) * s;
+  xLines_.front() = x0, xLines_.back() = x1;
+  box_.x0 = x0, box_.x1 = x1;
+  PetscCall(refreshCoordinates());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Mesh::displaceNodes(const std::function<void(const double x[2], double d[2])> &d) {
+  PetscFunctionBeginUser;
+  for (PetscInt n = 0; n < gnx_ * gny_; ++n) {
+    double dn[2] = {0, 0};
+    d(&coords_[2 * n], dn);
+    coords_[2 * n] += dn[0], coords_[2 * n + 1] += dn[1];
+  }
+  deformed_ = true;
+  PetscFunctionReturn(0);
+}
+
 namespace {
 
 // The dofs coupled to node i along one axis: the nodes of the elements around it, and how many
@@ -264,6 +287,7 @@ bool Mesh::locate(double x[2], PetscInt *ei, PetscInt *ej, double xi[2]) const {
     if (x[0] < box_.x0) x[0] += period;
     if (x[0] >= box_.x1) x[0] = box_.x0;  // fmod round-off at the seam
   }
+  if (deformed_) return false;
   if (!(x[0] >= box_.x0 && x[0] <= box_.x1 && x[1] >= box_.y0 && x[1] <= box_.y1)) return false;
   auto find = [](const std::vector<double> &lines, double v) {
     const PetscInt m = (PetscInt)lines.size() - 1;

@@ -15,6 +15,7 @@ Particles::~Particles() { DMDestroy(&swarm_); }
 
 PetscErrorCode Particles::create(const Mesh &mesh, const std::vector<ParticleField> &extra) {
   PetscFunctionBeginUser;
+  PetscCheck(!mesh.deformed(), mesh.comm(), PETSC_ERR_ARG_WRONGSTATE, "particles need a tensor-product mesh (this one is deformed)");
   mesh_ = &mesh;
   PetscCall(DMCreate(mesh.comm(), &swarm_));
   PetscCall(DMSetType(swarm_, DMSWARM));
@@ -247,7 +248,10 @@ PetscErrorCode Particles::computeWeights() {
 }
 
 bool Particles::interpolate(const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2]) const {
-  const Mesh &m = *mesh_;
+  return interpolateVelocity(*mesh_, localVelocity, x, v, L);
+}
+
+bool interpolateVelocity(const Mesh &m, const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2]) {
   const Box &box = m.box();
   double p[2] = {x[0], x[1]}, xi[2];
   if (!m.periodicX()) p[0] = std::min(std::max(p[0], box.x0), box.x1);
@@ -282,6 +286,13 @@ bool Particles::interpolate(const PetscScalar *localVelocity, const double x[2],
 // One explicit Runge-Kutta step of positions and (optionally) material normals through a frozen
 // velocity field. Stages: RK2 = midpoint, RK4 = classical.
 PetscErrorCode Particles::advect(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step) {
+  PetscFunctionBeginUser;
+  PetscCall(move(localVelocity, dt, scheme, step));
+  PetscCall(relocate(step));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Particles::move(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(logEvents().advect, 0, 0, 0, 0));
   const PetscInt n = localCount();
@@ -329,7 +340,6 @@ PetscErrorCode Particles::advect(const PetscScalar *localVelocity, PetscReal dt,
   PetscCheck(!anyFailed, mesh_->comm(), kInputError,
              "step %" PetscInt_FMT ": a particle moved more than one element in one time step; lower -courant or -dt", step);
   PetscCall(PetscLogEventEnd(logEvents().advect, 0, 0, 0, 0));
-  PetscCall(relocate(step));
   PetscFunctionReturn(0);
 }
 

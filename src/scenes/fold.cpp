@@ -1,0 +1,255 @@
+// The paper's folding experiment (section 5, Fig. 1): a shortening box [0, L] x [0, height]
+// whose side walls close at total velocity -fold_V (free slip, top and bottom fixed free slip),
+// holding, from the middle out, the anisotropic layer (material 2, thickness h), incompressible
+// isotropic matrix (material 1, -fold_matrix_thickness per side) and compressible matrix
+// (material 0, bulk viscosity) that absorbs the lost area. The interfaces and/or the internal
+// layering carry the perturbation delta y = A cos(q x); tracer lines follow the layer's two
+// interfaces and its mid-line. Choices the paper leaves open are in doc/paper-comparison.md.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "lamina/materials.hpp"
+#include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
+#include "lamina/scene.hpp"
+#include "lamina/tracers.hpp"
+
+namespace lamina {
+namespace {
+
+enum Perturb { kInterfaces = 0, kDirector = 1, kBoth = 2 };
+
+class FoldScene final : public Scene {
+public:
+  const char *name() const override { return "fold"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override {
+    PetscFunctionBeginUser;
+    const char *perturbNames[] = {"interfaces", "director", "both"};
+    PetscInt perturb = perturb_;
+    PetscReal De = 0;
+    char csv[PETSC_MAX_PATH_LEN] = "";
+    PetscOptionsBegin(comm, "fold_", "Folding experiment options (paper Fig. 1)", NULL);
+    PetscCall(PetscOptionsReal("-V", "Total closing velocity of the side walls (half on each side)", NULL, V_, &V_, NULL));
+    PetscCall(PetscOptionsReal("-length", "Initial box length L", NULL, length_, &length_, NULL));
+    PetscCall(PetscOptionsReal("-height", "Box height", NULL, height_, &height_, NULL));
+    PetscCall(PetscOptionsReal("-h", "Thickness of the anisotropic layer (material 2)", NULL, h_, &h_, NULL));
+    PetscCall(PetscOptionsReal("-matrix_thickness", "Incompressible matrix (material 1) on each side of the layer", NULL, matrix_, &matrix_, NULL));
+    PetscCall(PetscOptionsReal("-q", "Perturbation wavenumber in units of pi", NULL, qOverPi_, &qOverPi_, NULL));
+    PetscCall(PetscOptionsReal("-amplitude", "Perturbation amplitude in units of h", NULL, amplitude_, &amplitude_, NULL));
+    PetscCall(PetscOptionsEList("-perturb", "What carries the perturbation", NULL, perturbNames, 3, perturbNames[perturb], &perturb, NULL));
+    PetscCall(PetscOptionsReal("-De", "Deborah number eta V / (mu L) of the layer: sets -mat_2_mu (0: keep it)", NULL, De, &De, NULL));
+    PetscCall(PetscOptionsReal("-penalty", "Couple stresses: penalty P / eta_s on the relative spin in the layer", NULL, penalty_, &penalty_, NULL));
+    PetscCall(PetscOptionsInt("-tracer_points", "Points per tracer line", NULL, tracerPoints_, &tracerPoints_, NULL));
+    PetscCall(PetscOptionsInt("-modes", "Cosine modes of the mid-line spectrum", NULL, modes_, &modes_, NULL));
+    PetscCall(PetscOptionsString("-csv", "Series CSV (default: <output_dir>/fold_series.csv)", NULL, csv, csv, sizeof csv, NULL));
+    PetscOptionsEnd();
+    perturb_ = (Perturb)perturb;
+    for (const auto &[opt, v] : {std::pair{"-fold_V", V_}, {"-fold_length", length_}, {"-fold_height", height_}, {"-fold_h", h_},
+                                 {"-fold_matrix_thickness", matrix_}, {"-fold_q", qOverPi_}, {"-fold_penalty", penalty_}})
+      PetscCall(requirePositive(comm, opt, v));
+    PetscCheck(amplitude_ >= 0 && amplitude_ < 1, comm, kInputError, "option -fold_amplitude must lie in [0, 1), got %g", (double)amplitude_);
+    PetscCheck(!PetscIsInfOrNanReal(De) && De >= 0, comm, kInputError, "option -fold_De must be >= 0 and finite, got %g", (double)De);
+    PetscCheck(h_ + 2 * matrix_ < height_, comm, kInputError, "options -fold_h/-fold_matrix_thickness: the layers (%g) do not fit in -fold_height %g",
+               (double)(h_ + 2 * matrix_), (double)height_);
+    PetscCall(requireAtLeast(comm, "-fold_tracer_points", tracerPoints_, 3));
+    PetscCall(requireAtLeast(comm, "-fold_modes", modes_, 1));
+    if (csv[0]) csv_ = csv;
+    else {
+      char dir[PETSC_MAX_PATH_LEN] = "output";
+      PetscCall(PetscOptionsGetString(NULL, NULL, "-output_dir", dir, sizeof dir, NULL));
+      csv_ = std::string(dir) + "/fold_series.csv";
+    }
+    // Defaults: case 1 of the paper (eta/eta_M = 10, eta/eta_s = 10, viscous).
+    Material outer, matrix, layer;
+    outer.name = "compressible_matrix";
+    outer.bulkViscosity = 1;
+    matrix.name = "matrix";
+    layer.name = "layer";
+    layer.eta = 10;
+    layer.etaS = 1;
+    PetscCall(materials_.setFromOptions(comm, {outer, matrix, layer}));
+    PetscCheck(materials_.size() == 3, comm, kInputError, "option -materials: the fold scene has exactly 3 materials, got %" PetscInt_FMT, materials_.size());
+    if (De > 0) materials_.setModulus(2, materials_[2].eta * V_ / (De * length_));
+    PetscFunctionReturn(0);
+  }
+  SceneDefaults defaults() const override {
+    SceneDefaults d;
+    d.box = Box{0, length_, 0, height_};
+    d.maxSteps = 100000;
+    d.closingVelocity = V_;
+    d.maxShortening = 0.4;
+    d.dtMax = 0.002 * length_ / V_;  // 0.2 % shortening per step
+    d.dtElastic = d.dtMax;
+    d.particlesMin = 4;
+    return d;
+  }
+  bool usesParticles() const override { return true; }
+  bool compressible() const override { return materials_.compressible(); }
+  bool elastic() const override {
+    for (PetscInt k = 0; k < materials_.size(); ++k)
+      if (materials_[k].elastic()) return true;
+    return false;
+  }
+  bool cosserat() const override { return materials_[2].thickness > 0; }
+  const Material &material(PetscInt id) const override { return materials_[id]; }
+  std::vector<ParticleField> particleFields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
+
+  double centre() const { return 0.5 * height_; }
+  double q() const { return qOverPi_ * M_PI; }
+  double seedAmplitude() const { return amplitude_ * h_; }
+  double interfaceShift(double x) const { return perturb_ == kDirector ? 0.0 : seedAmplitude() * std::cos(q() * x); }
+
+  PetscErrorCode initialiseParticles(Particles &particles) const override {
+    PetscFunctionBeginUser;
+    const double yc = centre(), half = 0.5 * h_, m = matrix_;
+    PetscCall(particles.assignMaterial([&](const double x[2]) {
+      const double d = std::fabs(x[1] - yc - interfaceShift(x[0]));
+      return PetscInt(d < half ? 2 : d < half + m ? 1 : 0);
+    }));
+    // The internal layering: normals of y = y0 + A cos(q x) when the director is perturbed.
+    double *pos, *n;
+    PetscCall(particles.get(Particles::kPosition, &pos));
+    PetscCall(particles.get(Particles::kDirector, &n));
+    const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude();
+    for (PetscInt k = 0; k < particles.localCount(); ++k) rheology::perturbedLayerNormal(pos[2 * k], A, q(), &n[2 * k]);
+    PetscCall(particles.restore(Particles::kPosition, &pos));
+    PetscCall(particles.restore(Particles::kDirector, &n));
+    auto line = [this, yc](double offset) { return [this, yc, offset](double x) { return yc + offset + interfaceShift(x); }; };
+    tracers_.add("bottom", 0, length_, tracerPoints_, line(-half));
+    tracers_.add("mid", 0, length_, tracerPoints_, line(0));
+    tracers_.add("top", 0, length_, tracerPoints_, line(half));
+    PetscFunctionReturn(0);
+  }
+  BoundaryConditions boundaryConditions() const override {
+    BoundaryConditions bc;  // free slip everywhere; the side walls move in at V/2 each
+    const double V = V_, xc = 0.5 * length_;
+    bc.velocity = [V, xc](const double x[2], double v[2]) {
+      v[0] = x[0] < xc ? 0.5 * V : -0.5 * V;
+      v[1] = 0;
+    };
+    return bc;
+  }
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    const Material &m = materials_[p.material];
+    materialCoefficient(m, p.director, 0.0, c, elasticStep(), p.history);
+    if (!cosserat()) return;
+    // Couple stresses in the layer (doc/theory.md §9); elsewhere no penalty, so the rotation is
+    // a passive extension of the layer's, smoothed by the layer's bending stiffness.
+    const Material &layer = materials_[2];
+    const double t = layer.thickness;
+    c.bending = (layer.eta - layer.etaS) * t * t / 3;
+    c.penalty = p.material == 2 ? penalty_ * layer.etaS : 0.0;
+    static const double up[2] = {0, 1};
+    const double *n = p.director ? p.director : up;
+    c.n[0] = n[0], c.n[1] = n[1];
+  }
+  PetscErrorCode advance(const SceneState &state, PetscReal dt, AdvectionScheme scheme) override {
+    PetscFunctionBeginUser;
+    const Box &b = state.mesh.box();
+    const double half = 0.5 * V_ * dt;
+    PetscCall(tracers_.advect(state.mesh, state.velocityLocal, dt, scheme, Box{b.x0 + half, b.x1 - half, b.y0, b.y1}));
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode observe(const SceneState &state) override {
+    PetscFunctionBeginUser;
+    const Box &b = state.mesh.box();
+    const double L = b.x1 - b.x0;
+    shortening_.push_back(state.shortening);
+    times_.push_back(state.time);
+    for (size_t l = 0; l < 3; ++l) amplitude_series_[l].push_back(lineAmplitude(tracers_.lines()[l]));
+    const TracerLine &mid = tracers_.lines()[1];
+    std::vector<double> a = cosineSpectrum(mid, b.x0, b.x1, (int)modes_);
+    spectrum_.push_back(a);
+    const int seeded = seededMode();
+    // Growth rate of the seeded mode now: the mid-line's vertical velocity projected onto its
+    // cosine, over the mode amplitude and the shortening rate V / L.
+    std::vector<double> pts, v;
+    for (size_t i = 0; i < mid.x.size(); ++i) pts.push_back(mid.x[i]), pts.push_back(mid.y[i]);
+    PetscCall(tracers_.velocity(state.mesh, state.velocityLocal, pts, &v));
+    TracerLine rate{"vy", mid.x, {}};
+    for (size_t i = 0; i < mid.x.size(); ++i) rate.y.push_back(v[2 * i + 1]);
+    const std::vector<double> va = cosineSpectrum(rate, b.x0, b.x1, seeded);
+    const double am = a[seeded - 1];
+    growth_.push_back(std::fabs(am) > 0 ? va[seeded - 1] / (am * V_ / L) : 0.0);
+    PetscFunctionReturn(0);
+  }
+  int seededMode() const { return std::max(1, std::min((int)modes_, (int)std::lround(qOverPi_ * length_))); }
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    PetscFunctionBeginUser;
+    const char *names[3] = {"bottom", "mid", "top"};
+    JsonObject amplitude, spectrum;
+    for (int l = 0; l < 3; ++l) amplitude.set(names[l], amplitude_series_[l]);
+    std::vector<double> dominant;
+    for (const auto &a : spectrum_) {
+      int best = 0;
+      for (int m = 1; m < (int)a.size(); ++m)
+        if (std::fabs(a[m]) > std::fabs(a[best])) best = m;
+      dominant.push_back(best + 1);
+    }
+    // Dominant wavenumbers: the five largest modes of the final mid-line, their whole series.
+    std::vector<int> order(modes_);
+    for (int m = 0; m < modes_; ++m) order[m] = m;
+    const auto &last = spectrum_.back();
+    std::sort(order.begin(), order.end(), [&](int i, int j) { return std::fabs(last[i]) > std::fabs(last[j]); });
+    std::vector<double> top;
+    for (int r = 0; r < std::min(5, (int)modes_); ++r) top.push_back(order[r] + 1);
+    for (double m : top) {
+      std::vector<double> series;
+      for (const auto &a : spectrum_) series.push_back(a[(int)m - 1]);
+      spectrum.set("mode_" + std::to_string((int)m), series);
+    }
+    out.set("shortening", shortening_);
+    out.set("time", times_);
+    out.set("amplitude", amplitude);
+    out.set("seed_amplitude", seedAmplitude());
+    out.set("seeded_mode", (long)seededMode());
+    out.set("dominant_mode", dominant);
+    out.set("dominant_modes_final", top);
+    out.set("spectrum", spectrum);
+    out.set("growth_rate", growth_);
+    out.set("csv", csv_);
+    PetscCall(writeCsv(state.mesh.comm()));
+    PetscFunctionReturn(0);
+  }
+
+private:
+  // One row per observed step; the spectrum's mode m has wavenumber m pi / L(t) (q L0 / pi = m).
+  PetscErrorCode writeCsv(MPI_Comm comm) const {
+    PetscFunctionBeginUser;
+    std::string text = "step,time,shortening,amplitude_bottom,amplitude_mid,amplitude_top,growth_rate,dominant_mode";
+    for (int m = 1; m <= modes_; ++m) text += ",a" + std::to_string(m);
+    text += "\n";
+    char buf[64];
+    for (size_t s = 0; s < times_.size(); ++s) {
+      const auto &a = spectrum_[s];
+      int best = 0;
+      for (int m = 1; m < (int)a.size(); ++m)
+        if (std::fabs(a[m]) > std::fabs(a[best])) best = m;
+      std::snprintf(buf, sizeof buf, "%zu,%.9e,%.9e", s, times_[s], shortening_[s]);
+      text += buf;
+      for (int l = 0; l < 3; ++l) std::snprintf(buf, sizeof buf, ",%.9e", amplitude_series_[l][s]), text += buf;
+      std::snprintf(buf, sizeof buf, ",%.9e,%d", growth_[s], best + 1);
+      text += buf;
+      for (double v : a) std::snprintf(buf, sizeof buf, ",%.9e", v), text += buf;
+      text += "\n";
+    }
+    PetscCall(writeFileAtomically(comm, csv_.c_str(), text));
+    PetscFunctionReturn(0);
+  }
+
+  PetscReal V_ = 10, length_ = 2, height_ = 1.2, h_ = 0.12, matrix_ = 0.18, qOverPi_ = 2, amplitude_ = 0.05;
+  PetscReal penalty_ = 1000;
+  Perturb perturb_ = kBoth;
+  PetscInt tracerPoints_ = 801, modes_ = 40;
+  std::string csv_;
+  MaterialTable materials_;
+  mutable TracerLines tracers_;  // seeded with the particles, then advanced step by step
+  std::vector<double> shortening_, times_, growth_;
+  std::vector<double> amplitude_series_[3];
+  std::vector<std::vector<double>> spectrum_;
+};
+
+} // namespace
+LAMINA_REGISTER_SCENE(FoldScene, "fold", "Folding of a layered beam in a shortening box (paper Figs 1-6)");
+} // namespace lamina
