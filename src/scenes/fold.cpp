@@ -42,7 +42,7 @@ public:
     PetscCall(PetscOptionsReal("-penalty", "Couple stresses: penalty P / eta_s on the relative spin in the layer", NULL, penalty_, &penalty_, NULL));
     PetscCall(PetscOptionsInt("-tracer_points", "Points per tracer line", NULL, tracerPoints_, &tracerPoints_, NULL));
     PetscCall(PetscOptionsInt("-modes", "Cosine modes of the mid-line spectrum", NULL, modes_, &modes_, NULL));
-    PetscCall(PetscOptionsString("-csv", "Series CSV (default: <output_dir>/fold_series.csv)", NULL, csv, csv, sizeof csv, NULL));
+    PetscCall(PetscOptionsString("-csv", "Series CSV (default: <output_dir>/fold_series.csv when output is on)", NULL, csv, csv, sizeof csv, NULL));
     PetscOptionsEnd();
     perturb_ = (Perturb)perturb;
     for (const auto &[opt, v] : {std::pair{"-fold_V", V_}, {"-fold_length", length_}, {"-fold_height", height_}, {"-fold_h", h_},
@@ -54,8 +54,10 @@ public:
                (double)(h_ + 2 * matrix_), (double)height_);
     PetscCall(requireAtLeast(comm, "-fold_tracer_points", tracerPoints_, 3));
     PetscCall(requireAtLeast(comm, "-fold_modes", modes_, 1));
+    PetscInt outputEvery = 1;  // the app's option: the CSV joins the HDF5 output by default
+    PetscCall(PetscOptionsGetInt(NULL, NULL, "-output_every", &outputEvery, NULL));
     if (csv[0]) csv_ = csv;
-    else {
+    else if (outputEvery > 0) {
       char dir[PETSC_MAX_PATH_LEN] = "output";
       PetscCall(PetscOptionsGetString(NULL, NULL, "-output_dir", dir, sizeof dir, NULL));
       csv_ = std::string(dir) + "/fold_series.csv";
@@ -209,7 +211,7 @@ public:
     out.set("spectrum", spectrum);
     out.set("growth_rate", growth_);
     out.set("csv", csv_);
-    PetscCall(writeCsv(state.mesh.comm()));
+    if (!csv_.empty()) PetscCall(writeCsv(state.mesh.comm()));
     PetscFunctionReturn(0);
   }
 

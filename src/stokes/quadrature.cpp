@@ -5,8 +5,13 @@
 namespace lamina {
 
 void referenceToPhysical(const Mesh &mesh, PetscInt ei, PetscInt ej, const double xi[2], double x[2]) {
-  x[0] = mesh.lineX(ei) + 0.5 * (1 + xi[0]) * mesh.elementWidth(ei);
-  x[1] = mesh.lineY(ej) + 0.5 * (1 + xi[1]) * mesh.elementHeight(ej);
+  // Through the element's nodes and shape functions, so deformed meshes map correctly too.
+  PetscInt nodes[kMaxElementNodes];
+  double X[kMaxElementNodes][2], N[kMaxElementNodes], dN[kMaxElementNodes][2];
+  mesh.elementGeometry(ei, ej, nodes, X);
+  mesh.element().shape(xi, N, dN);
+  x[0] = x[1] = 0;
+  for (int a = 0; a < mesh.element().nodesPerElement(); ++a) x[0] += N[a] * X[a][0], x[1] += N[a] * X[a][1];
 }
 
 void FunctionQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {

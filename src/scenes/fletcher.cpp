@@ -1,0 +1,137 @@
+// Growth rate of a viscous single-layer fold (Fletcher 1977 thick plate; benchmarks.md §5): an
+// isotropic layer of thickness H = 1 and viscosity R in matrix of viscosity 1, one solve in
+// pure shear (shortening rate 1 along x, free-slip walls moving with the background flow) on
+// [0, lambda/2] x [-D, D]. The mesh conforms to the perturbed interfaces y = ±H/2 + A cos(k x)
+// (A = 1e-3 H): uniform in x, -fletcher_layer_elements across the layer and geometric growth
+// outwards, the perturbation fading linearly to the flat top and bottom walls. Diagnostic q:
+// the interface vertical velocity with the background removed, projected onto cos(k x) (like
+// LaMEM), over A and the shortening rate; averaged over both interfaces.
+#include <cmath>
+
+#include "lamina/materials.hpp"
+#include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
+#include "lamina/scene.hpp"
+
+namespace lamina {
+
+// Thick-plate growth rate of benchmarks.md §5, R = eta_L / eta_M, k = 2 pi H / lambda.
+double fletcherGrowthRate(double R, double lambdaOverH) {
+  const double k = 2 * M_PI / lambdaOverH;
+  return 4 * k * R * (1 - R) / (2 * k * (R * R - 1) - (R + 1) * (R + 1) * std::exp(k) + (R - 1) * (R - 1) * std::exp(-k));
+}
+
+namespace {
+
+class FletcherScene final : public Scene {
+public:
+  const char *name() const override { return "fletcher"; }
+  PetscErrorCode setFromOptions(MPI_Comm comm) override {
+    PetscFunctionBeginUser;
+    PetscOptionsBegin(comm, "fletcher_", "Fletcher single-layer growth rate options", NULL);
+    PetscCall(PetscOptionsReal("-R", "Layer / matrix viscosity", NULL, R_, &R_, NULL));
+    PetscCall(PetscOptionsReal("-lambda", "Wavelength in units of the layer thickness H", NULL, lambda_, &lambda_, NULL));
+    PetscCall(PetscOptionsReal("-amplitude", "Interface perturbation in units of H", NULL, amplitude_, &amplitude_, NULL));
+    PetscCall(PetscOptionsReal("-depth", "Matrix above and below the layer centre, in wavelengths", NULL, depth_, &depth_, NULL));
+    PetscCall(PetscOptionsInt("-layer_elements", "Elements across the layer (-my minus these is split evenly outside)", NULL, layerElements_, &layerElements_, NULL));
+    PetscOptionsEnd();
+    for (const auto &[opt, v] : {std::pair{"-fletcher_R", R_}, {"-fletcher_lambda", lambda_}, {"-fletcher_amplitude", amplitude_}, {"-fletcher_depth", depth_}})
+      PetscCall(requirePositive(comm, opt, v));
+    PetscCall(requireAtLeast(comm, "-fletcher_layer_elements", layerElements_, 1));
+    PetscCheck(halfDepth() > 0.5 + amplitude_, comm, kInputError, "option -fletcher_depth: the walls must lie outside the layer");
+    PetscFunctionReturn(0);
+  }
+  double halfDepth() const { return depth_ * lambda_; }
+  double k() const { return 2 * M_PI / lambda_; }
+  SceneDefaults defaults() const override {
+    SceneDefaults d;
+    d.box = Box{0, 0.5 * lambda_, -halfDepth(), halfDepth()};
+    return d;
+  }
+  PetscErrorCode shapeMesh(Mesh &mesh) const override {
+    PetscFunctionBeginUser;
+    const PetscInt my = mesh.my(), nL = layerElements_, outside = (my - nL) / 2;
+    PetscCheck(outside >= 1 && my - nL == 2 * outside, mesh.comm(), kInputError,
+               "options -my/-fletcher_layer_elements: -my minus the layer elements must be even and positive (got %" PetscInt_FMT ", %" PetscInt_FMT ")", my, nL);
+    // Geometric spacing outside: first element H/nL, n = outside elements filling D - H/2.
+    const double D = halfDepth(), first = 1.0 / nL, span = D - 0.5;
+    auto covered = [&](double r) { return std::fabs(r - 1) < 1e-12 ? first * outside : first * (std::pow(r, outside) - 1) / (r - 1); };
+    double lo = 1e-3, hi = 1e3;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = std::sqrt(lo * hi);
+      (covered(mid) < span ? lo : hi) = mid;
+    }
+    const double r = std::sqrt(lo * hi);
+    // Distance of flat line jt + kk (or jb - kk) beyond the interface; the last one is the wall.
+    auto beyond = [&](PetscInt kk) { return kk == outside ? span : (std::fabs(r - 1) < 1e-12 ? first * kk : first * (std::pow(r, kk) - 1) / (r - 1)); };
+    const PetscInt jb = outside, jt = outside + nL;
+    auto line = [&](PetscInt j) {
+      if (j >= jb && j <= jt) return -0.5 + (double)(j - jb) / nL;
+      return j > jt ? 0.5 + beyond(j - jt) : -0.5 - beyond(jb - j);
+    };
+    const double A = amplitude_, kx = k();
+    PetscCall(mesh.displaceNodes([&](const double x[2], double d[2]) {
+      const PetscInt j = (PetscInt)std::lround((x[1] + D) / (2 * D) * my);
+      const double y = line(j), w = std::fabs(y) <= 0.5 ? 1.0 : (D - std::fabs(y)) / (D - 0.5);
+      d[0] = 0;
+      d[1] = y - x[1] + A * std::cos(kx * x[0]) * w;
+    }));
+    PetscFunctionReturn(0);
+  }
+  BoundaryConditions boundaryConditions() const override {
+    BoundaryConditions bc;  // free slip, each wall moving with the pure-shear background
+    const double xc = 0.25 * lambda_;
+    bc.velocity = [xc](const double x[2], double v[2]) {
+      v[0] = -(x[0] - xc);
+      v[1] = x[1];
+    };
+    return bc;
+  }
+  bool inLayer(const double x[2]) const { return std::fabs(x[1] - amplitude_ * std::cos(k() * x[0])) < 0.5; }
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    Material m;
+    m.eta = m.etaS = inLayer(p.x) ? R_ : 1.0;
+    materialCoefficient(m, nullptr, 0.0, c);
+  }
+  PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
+    PetscFunctionBeginUser;
+    const Mesh &m = state.mesh;
+    const PetscInt nx = m.nodesX(), jb = (m.my() - layerElements_) / 2, rows[2] = {jb, jb + layerElements_};
+    // Per interface row: x and v_y - y (background removed) at every node, gathered by a sum.
+    std::vector<double> local(4 * nx, 0.0), global(4 * nx);
+    PetscInt xs, nxo, ys, nyo;
+    m.ownedNodes(&xs, &nxo, &ys, &nyo);
+    for (int r = 0; r < 2; ++r) {
+      if (rows[r] < ys || rows[r] >= ys + nyo) continue;
+      for (PetscInt i = xs; i < xs + nxo; ++i) {
+        const PetscInt n = m.localNodeIndex(i, rows[r]);
+        const double *X = m.nodeCoordinates(n);
+        local[2 * (r * nx + i)] = X[0];
+        local[2 * (r * nx + i) + 1] = PetscRealPart(state.velocityLocal[m.nodalDofs() * n + 1]) - X[1];
+      }
+    }
+    PetscCall(MPIU_Allreduce(local.data(), global.data(), (PetscMPIInt)local.size(), MPI_DOUBLE, MPI_SUM, m.comm()));
+    double qSum = 0;
+    for (int r = 0; r < 2; ++r) {
+      double integral = 0;
+      for (PetscInt i = 1; i < nx; ++i) {
+        const double *a = &global[2 * (r * nx + i - 1)], *b = &global[2 * (r * nx + i)];
+        integral += 0.5 * (a[1] * std::cos(k() * a[0]) + b[1] * std::cos(k() * b[0])) * (b[0] - a[0]);
+      }
+      qSum += (4 / lambda_) * integral / amplitude_;  // shortening rate 1
+    }
+    const double q = 0.5 * qSum, exact = fletcherGrowthRate(R_, lambda_);
+    out.set("q", q);
+    out.set("q_thick_plate", exact);
+    out.set("q_relative_error", (q - exact) / exact);
+    PetscFunctionReturn(0);
+  }
+
+private:
+  PetscReal R_ = 100, lambda_ = 20, amplitude_ = 1e-3, depth_ = 1;
+  PetscInt layerElements_ = 8;
+};
+
+} // namespace
+LAMINA_REGISTER_SCENE(FletcherScene, "fletcher", "Single-layer fold growth rate vs Fletcher's thick-plate formula");
+} // namespace lamina
