@@ -494,7 +494,9 @@ int runApplication(int argc, char **argv) {
     return 1;
   }
   if (PetscInitialize(&argc, &argv, NULL, kHelp)) {
-    MPI_Finalize();
+    // Rank 0 reads options files and may fail alone (a malformed file) while the others wait
+    // for its broadcast: abort them all rather than hang.
+    MPI_Abort(MPI_COMM_WORLD, 1);
     return 1;
   }
   PetscPushErrorHandler(errorHandler, NULL);

@@ -1,0 +1,56 @@
+#!/usr/bin/python3
+"""The fold studies of doc/paper-comparison.md, after scripts/paper_runs.py:
+
+  scripts/fold_studies.py mesh        # case 2 (q = 2, 10 pi) and Fig. 6a/b at 64 x 32 and 128 x 64
+                                      # (256 x 128 comes from paper_runs.py), plot per run
+  scripts/fold_studies.py sensitivity # case 1 q = 2 pi at 128 x 64: bulk viscosity, matrix thickness, box height
+  scripts/fold_studies.py director    # small seed (0.005 h), case 2 q = 10 pi, 128 x 64, to 4%:
+                                      # director evolving vs -director_fixed
+
+Runs go to output/paper (paper_runs.py naming: <case>_<mx>x<my>[_tag].json); plots to doc/img."""
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+OUT = os.path.join(ROOT, "output", "paper")
+RUNS = ["/usr/bin/python3", os.path.join(ROOT, "scripts", "paper_runs.py"), "--out", OUT]
+PLOT = ["/usr/bin/python3", os.path.join(ROOT, "scripts", "plot_fold.py")]
+IMG = os.path.join(ROOT, "doc", "img")
+
+
+def runs(cases, mx, my, extra=(), tag=""):
+    cmd = RUNS + ["--mx", str(mx), "--my", str(my), "--output-every", "0"] + list(cases)
+    if tag:
+        cmd += ["--tag", tag]
+    if extra:
+        cmd += ["--"] + list(extra)
+    subprocess.run(cmd, check=True)
+
+
+def mesh():
+    for mx, my in [(64, 32), (128, 64)]:
+        runs(["case2_q2", "case2_q10", "fig6a", "fig6b"], mx, my)
+    for case in ["case2_q2", "case2_q10", "fig6a", "fig6b"]:
+        files = [os.path.join(OUT, f"{case}_{r}.json") for r in ["64x32", "128x64", "256x128"]]
+        subprocess.run(PLOT + files + ["-o", os.path.join(IMG, f"mesh_{case}.png"), "--title", f"{case}: mesh dependence"], check=True)
+
+
+def sensitivity():
+    variants = {"base": [], "kappa0.3": ["-mat_0_bulk_viscosity", "0.3"], "kappa3": ["-mat_0_bulk_viscosity", "3"],
+                "matrix0.12": ["-fold_matrix_thickness", "0.12"], "height1.6": ["-fold_height", "1.6", "-my", "86"]}
+    for tag, extra in variants.items():
+        runs(["case1_q2"], 128, 64, extra, tag)
+    files = [os.path.join(OUT, f"case1_q2_128x64_{t}.json") for t in variants]
+    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "fold_sensitivity.png"), "--title", "case 1, q = 2 pi: box choices"], check=True)
+
+
+def director():
+    small = ["-fold_amplitude", "0.005", "-max_shortening", "0.04"]
+    runs(["case2_q10"], 128, 64, small, "evolving")
+    runs(["case2_q10"], 128, 64, small + ["-director_fixed"], "frozen")
+
+
+if __name__ == "__main__":
+    {"mesh": mesh, "sensitivity": sensitivity, "director": director}[sys.argv[1]]()
