@@ -130,6 +130,10 @@ public:
       v[0] = x[0] < xc ? 0.5 * V : -0.5 * V;
       v[1] = 0;
     };
+    // The fold is mirror-symmetric about each free-slip side wall and the rotation is odd under
+    // the mirror: phi3 = 0 there. This also fixes the constant phi3 of each matrix row, where
+    // the bending term only couples along the layering and there is no penalty.
+    bc.rotationFixed = {true, true, false, false};
     return bc;
   }
   void coefficient(const MaterialPoint &p, Coefficient &c) const override {
