@@ -118,8 +118,7 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(PetscOptionsBool("-director_fixed", "Freeze the particles' directors (no evolution, paper eq. 1)", NULL, o->directorFixed, &o->directorFixed, NULL));
   PetscCall(PetscOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, o->courant, &o->courant, NULL));
   PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, o->run.dtMax, &o->run.dtMax, NULL));
-  if (o->run.closingVelocity > 0)
-    PetscCall(PetscOptionsReal("-max_shortening", "Shortening box: end the run at this shortening 1 - L/L0", NULL, o->run.maxShortening, &o->run.maxShortening, NULL));
+  PetscCall(PetscOptionsReal("-max_shortening", "Shortening box: end the run at this shortening 1 - L/L0", NULL, o->run.maxShortening, &o->run.maxShortening, NULL));
   PetscCall(PetscOptionsEList("-advection", "Particle advection scheme", NULL, schemes, 2, schemes[scheme], &scheme, NULL));
   PetscCall(PetscOptionsEList("-quadrature", "Assembly quadrature: Gauss points or the particles", NULL, quadratures, 2, quadratures[quadrature], &quadrature, NULL));
   PetscCall(PetscOptionsEList("-gauss_property", "With -quadrature gauss and particles: element average or nearest particle", NULL, properties, 2, properties[property], &property, NULL));
@@ -228,6 +227,8 @@ PetscErrorCode run(MPI_Comm comm) {
   const bool multiplier = scene->cosserat() && o.penaltyQuadrature == PenaltyQuadrature::OnePoint && o.penaltyForm == PenaltyForm::Mixed;
   PetscCall(mesh.create(comm, *element, o.mx, o.my, o.run.box, scene->cosserat() ? 3 : 2, o.periodicX, o.grading, multiplier ? 1 : 0));
   PetscCall(scene->shapeMesh(mesh));
+  PetscCheck(!(o.particles && mesh.deformed()), comm, kInputError,
+             "option -quadrature particles: scene %s deforms its mesh, and particles need a tensor-product mesh", scene->name());
   const bool shorteningBox = o.run.closingVelocity > 0;
   PetscCheck(!shorteningBox || !o.periodicX, comm, kInputError, "option -periodic_x: a shortening box needs side walls");
   const double length0 = o.run.box.x1 - o.run.box.x0;

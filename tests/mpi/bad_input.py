@@ -33,6 +33,12 @@ cases = [
     (["-scene", "compressible_layer", "-mat_0_eta", "-1"], "-mat_0_eta"),
     (["-scene", "compressible_layer", "-mat_0_bulk_viscosity", "nan"], "-mat_0_bulk_viscosity"),
     (["-scene", "aniso_shear", "-aniso_shear_eta_s", "20"], "-aniso_shear_eta_s"),
+    (["-scene", "fold", "-fold_q", "-1"], "-fold_q"),
+    (["-scene", "fold", "-fold_height", "0.3"], "-fold_height"),
+    (["-scene", "fold", "-max_shortening", "1.5"], "-max_shortening"),
+    (["-scene", "fold", "-fold_De", "nan"], "-fold_De"),
+    (["-scene", "fletcher", "-my", "33"], "-fletcher_layer_elements"),
+    (["-scene", "fletcher", "-quadrature", "particles"], "-quadrature"),
 ]
 for ranks in (1, 2):
     for args, option in cases:
@@ -51,6 +57,7 @@ for ranks in (1, 2):
 # -help lists the options of every scene, the mesh and the solver, with defaults.
 proc = subprocess.run(command(["-help", "-output_every", "0", "-mx", "4", "-my", "4"], 1), env=ENV, capture_output=True, text=True)
 for opt in ("-scene", "-mx <now 4", "-output_dir", "-summary", "-mms_eta_ratio", "-solcx_eta1 <1e+06", "-sinker_eta1",
-            "-stokes_ksp_type", "-stokes_fieldsplit_u_pc_hypre_boomeramg"):
+            "-stokes_ksp_type", "-stokes_fieldsplit_u_pc_hypre_boomeramg", "-fold_V <10.", "-max_shortening",
+            "-fletcher_lambda <20."):
     check(opt in proc.stdout, f"-help lists {opt}")
 finish()

@@ -13,8 +13,14 @@ small = ["-scene", "mms", "-mx", 6, "-my", 5, "-output_dir", "mem_out", "-summar
 # A particle run too: time loop, migration, population control, particle output.
 particles = ["-scene", "rayleigh_taylor", "-mx", 8, "-my", 8, "-rt_end_time", 30, "-particles_max", 12,
              "-output_every", 2, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
+# The fold scene with every physics switched on (layered, Maxwell, couple stresses, shortening
+# box, tracers, CSV), and the deformed-mesh fletcher scene.
+fold = ["-scene", "fold", "-mx", 16, "-my", 10, "-max_steps", 2, "-fold_De", 1, "-mat_2_thickness", 0.024,
+        "-options_file", os.path.join(os.environ.get("LAMINA_SOURCE", "."), "input", "solvers", "cosserat_direct.opts"),
+        "-output_every", 1, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
+fletcher = ["-scene", "fletcher", "-mx", 8, "-my", 16, "-fletcher_layer_elements", 4, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
 for ranks in (1, 2):
-    for args in (small, particles):
+    for args in (small, particles, fold, fletcher):
         shutil.rmtree("mem_out", ignore_errors=True)
         proc = subprocess.run(command(args + ["-malloc_debug", "-malloc_dump"], ranks), env=ENV, capture_output=True,
                               text=True)
