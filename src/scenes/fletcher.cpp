@@ -8,6 +8,7 @@
 // LaMEM), over A and the shortening rate; averaged over both interfaces.
 #include <cmath>
 
+#include "lamina/fletcher.hpp"
 #include "lamina/materials.hpp"
 #include "lamina/options.hpp"
 #include "lamina/rheology.hpp"
