@@ -58,6 +58,7 @@ struct RunOptions {
   StressRate stressRate = StressRate::Director;
   PetscReal picardRtol = 1e-8;
   PetscInt picardMaxIt = 10;
+  PetscBool picardMonitor = PETSC_FALSE;
   PenaltyQuadrature penaltyQuadrature = PenaltyQuadrature::OnePoint;
   PenaltyForm penaltyForm = PenaltyForm::Mixed;
 };
@@ -103,7 +104,8 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(PetscOptionsReal("-dt_elastic", "Elastic time step of the Maxwell update (visco-elastic scenes)", NULL, o->run.dtElastic, &o->run.dtElastic, NULL));
   PetscCall(PetscOptionsEList("-stress_rate", "Corotational stress rate: director spin W^n or continuum spin W", NULL, rates, 2, rates[rate], &rate, NULL));
   PetscCall(PetscOptionsReal("-picard_rtol", "Corrector iterations stop when |du| / |u| falls below this", NULL, o->picardRtol, &o->picardRtol, NULL));
-  PetscCall(PetscOptionsInt("-picard_max_it", "Largest number of corrector iterations per step", NULL, o->picardMaxIt, &o->picardMaxIt, NULL));
+  PetscCall(PetscOptionsInt("-picard_max_it", "Largest number of corrector iterations per step (0: predictor only)", NULL, o->picardMaxIt, &o->picardMaxIt, NULL));
+  PetscCall(PetscOptionsBool("-picard_monitor", "Print |du| / |u| of every corrector iteration", NULL, o->picardMonitor, &o->picardMonitor, NULL));
   o->stressRate = rate == 1 ? StressRate::Jaumann : StressRate::Director;
   const char *penaltyRules[] = {"one_point", "full"};
   PetscInt penaltyRule = 0;
@@ -150,7 +152,7 @@ PetscErrorCode readRunOptions(MPI_Comm comm, RunOptions *o, std::unique_ptr<Scen
   PetscCall(requirePositive(comm, "-max_time", o->run.maxTime));
   if ((*scene)->elastic()) PetscCall(requirePositive(comm, "-dt_elastic", o->run.dtElastic));
   PetscCall(requirePositive(comm, "-picard_rtol", o->picardRtol));
-  PetscCall(requireAtLeast(comm, "-picard_max_it", o->picardMaxIt, 1));
+  PetscCall(requireAtLeast(comm, "-picard_max_it", o->picardMaxIt, 0));
   PetscCall(requirePositive(comm, "-grid_ratio_x", o->grading.ratioX));
   PetscCall(requirePositive(comm, "-grid_ratio_y", o->grading.ratioY));
   PetscCall(requirePositive(comm, "-dt_max", o->run.dtMax));
@@ -306,11 +308,13 @@ PetscErrorCode run(MPI_Comm comm) {
         PetscCall(DMCompositeGetAccess(mesh.pack(), stokes.solution(), &u, &p));
         PetscCall(DMGlobalToLocal(mesh.nodal(), u, INSERT_VALUES, velocityLocal));
         PetscCall(DMCompositeRestoreAccess(mesh.pack(), stokes.solution(), &u, &p));
+        if (o.picardMaxIt == 0) break;  // predictor only: the corotation uses the previous step's spin
         if (picard > 0) {
           PetscReal du, un;
           PetscCall(VecAXPY(previous, -1.0, stokes.solution()));
           PetscCall(VecNorm(previous, NORM_2, &du));
           PetscCall(VecNorm(stokes.solution(), NORM_2, &un));
+          if (o.picardMonitor) PetscCall(PetscPrintf(comm, "  corrector %" PetscInt_FMT "  |du|/|u| %.3e\n", picard, (double)(du / un)));
           if (du <= o.picardRtol * un) break;
           PetscCheck(picard < o.picardMaxIt, comm, PETSC_ERR_NOT_CONVERGED,
                      "step %" PetscInt_FMT ": visco-elastic corrector did not converge in %" PetscInt_FMT " iterations (|du|/|u| = %g)",

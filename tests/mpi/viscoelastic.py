@@ -43,6 +43,12 @@ print(f"jaumann: sigma_xy(1) = {at1:.7f} (closed form {exact(1):.7f}), max error
 check(err < 0.01, f"Jaumann sigma_xy(t) within 1% for t <= 1 ({err:.2%})")
 check(abs(d["sigma_xy"][-1] - 4.9875312) / 4.9875312 < 1e-3, f"late-time sigma_xy {d['sigma_xy'][-1]:.6f} near 4.9875")
 check(max(r["picard_iterations"]) <= 3, f"corrector iterations {max(r['picard_iterations'])}")
+# Predictor only (-picard_max_it 0, the corotation with the previous step's spin): here the
+# spin is steady, so the answer must equal the corrected one up to the solver tolerance.
+p0 = run(["-scene", "ve_shear", "-mx", 4, "-my", 4, "-stress_rate", "jaumann", "-max_time", 20, "-stokes_ksp_rtol", "1e-10",
+          "-picard_max_it", 0], ranks=2)
+diff = max(abs(a - b) for a, b in zip(p0["diagnostics"]["sigma_xy"], d["sigma_xy"])) / max(abs(b) for b in d["sigma_xy"])
+check(max(p0["picard_iterations"]) == 0 and diff < 1e-6, f"predictor only: same Jaumann series ({diff:.1e}), no correctors")
 
 # Director rate, n = (0, 1): no rotation; layered eta_s = 10, mu_s = 10.
 etaS, muS, g_rate = 10.0, 10.0, V / h
