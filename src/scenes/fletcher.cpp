@@ -34,11 +34,14 @@ public:
     PetscCall(PetscOptionsReal("-lambda", "Wavelength in units of the layer thickness H", NULL, lambda_, &lambda_, NULL));
     PetscCall(PetscOptionsReal("-amplitude", "Interface perturbation in units of H", NULL, amplitude_, &amplitude_, NULL));
     PetscCall(PetscOptionsReal("-depth", "Matrix above and below the layer centre, in wavelengths", NULL, depth_, &depth_, NULL));
+    PetscCall(PetscOptionsReal("-eta_s", "Layer-parallel shear viscosity of a layered layer (default R: isotropic); its layering follows the interfaces", NULL, etaS_, &etaS_, NULL));
     PetscCall(PetscOptionsInt("-layer_elements", "Elements across the layer (-my minus these is split evenly outside)", NULL, layerElements_, &layerElements_, NULL));
     PetscOptionsEnd();
     for (const auto &[opt, v] : {std::pair{"-fletcher_R", R_}, {"-fletcher_lambda", lambda_}, {"-fletcher_amplitude", amplitude_}, {"-fletcher_depth", depth_}})
       PetscCall(requirePositive(comm, opt, v));
     PetscCall(requireAtLeast(comm, "-fletcher_layer_elements", layerElements_, 1));
+    if (etaS_ <= 0) etaS_ = R_;
+    PetscCheck(!PetscIsInfOrNanReal(etaS_) && etaS_ <= R_, comm, kInputError, "option -fletcher_eta_s must lie in (0, R], got %g", (double)etaS_);
     PetscCheck(halfDepth() > 0.5 + amplitude_, comm, kInputError, "option -fletcher_depth: the walls must lie outside the layer");
     PetscFunctionReturn(0);
   }
@@ -91,8 +94,12 @@ public:
   bool inLayer(const double x[2]) const { return std::fabs(x[1] - amplitude_ * std::cos(k() * x[0])) < 0.5; }
   void coefficient(const MaterialPoint &p, Coefficient &c) const override {
     Material m;
-    m.eta = m.etaS = inLayer(p.x) ? R_ : 1.0;
-    materialCoefficient(m, nullptr, 0.0, c);
+    const bool layer = inLayer(p.x);
+    m.eta = layer ? R_ : 1.0;
+    m.etaS = layer ? etaS_ : 1.0;
+    double n[2];  // the layering parallel to the perturbed interfaces
+    rheology::perturbedLayerNormal(p.x[0], amplitude_, k(), n);
+    materialCoefficient(m, n, 0.0, c);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
@@ -124,12 +131,12 @@ public:
     const double q = 0.5 * qSum, exact = fletcherGrowthRate(R_, lambda_);
     out.set("q", q);
     out.set("q_thick_plate", exact);
-    out.set("q_relative_error", (q - exact) / exact);
+    out.set("q_relative_error", (q - exact) / exact);  // the formula is for an isotropic layer
     PetscFunctionReturn(0);
   }
 
 private:
-  PetscReal R_ = 100, lambda_ = 20, amplitude_ = 1e-3, depth_ = 1;
+  PetscReal R_ = 100, lambda_ = 20, amplitude_ = 1e-3, depth_ = 1, etaS_ = -1;
   PetscInt layerElements_ = 8;
 };
 

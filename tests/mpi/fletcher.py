@@ -7,7 +7,7 @@ solver (FGMRES + Schur + BoomerAMG) on 2 ranks:
 - 1 and 2 ranks agree to solver tolerance: q is a perturbation 1e-3 the size of the background
   flow, so the comparison tightens -stokes_ksp_rtol to 1e-11 (at the default 1e-8 they differ by
   ~6e-5 relative, the solver error magnified by the perturbation's smallness)."""
-from lamina_test import run, check, finish, slope
+from lamina_test import run, check, finish, slope, SOURCE
 
 sizes = [32, 64, 128]
 for lam in [10, 15, 20, 25]:
@@ -24,4 +24,15 @@ for lam in [10, 15, 20, 25]:
 tight = ["-scene", "fletcher", "-mx", 32, "-my", 64, "-fletcher_layer_elements", 8, "-stokes_ksp_rtol", 1e-11]
 one, two = run(tight, ranks=1)["diagnostics"], run(tight, ranks=2)["diagnostics"]
 check(abs(one["q"] - two["q"]) < 1e-7 * abs(one["q"]), f"1 vs 2 ranks: q {one['q']:.8f} / {two['q']:.8f}")
+# A layered layer (eta = 10, eta_s = 1 = matrix, layering parallel to the interfaces) has no
+# short-wavelength cutoff (doc/paper-comparison.md, mesh dependence): q keeps rising as the
+# wavelength shrinks, while the isotropic thick-plate rate for R = 10 falls to ~0.
+mumps = ["-options_file", SOURCE + "/input/solvers/mumps.opts"]
+qs = []
+for lam in [20, 5, 1, 0.5]:
+    d = run(["-scene", "fletcher", "-fletcher_R", 10, "-fletcher_eta_s", 1, "-fletcher_lambda", lam, "-fletcher_depth", max(1, 2 / lam),
+             "-mx", 64, "-my", 128, "-fletcher_layer_elements", 32] + mumps)["diagnostics"]
+    qs.append(d["q"])
+    print(f"layered eta/eta_s = 10, lambda/H {lam}: q {d['q']:.3f}  (isotropic R = 10 thick plate {d['q_thick_plate']:.3f})")
+check(all(b > a for a, b in zip(qs, qs[1:])) and qs[-1] > 20, f"layered layer: q rises as lambda shrinks ({', '.join(f'{q:.2f}' for q in qs)})")
 finish()
