@@ -26,6 +26,14 @@ struct ParticleLayout {
 
 enum class AdvectionScheme { RK2, RK4 };
 
+// Explicit Runge-Kutta tableau: stage s is evaluated at x + a[s] dt k_{s-1}, the step is
+// sum_s b[s] dt k_s (the midpoint rule for RK2, the classical rule for RK4).
+struct RungeKutta {
+  int stages;
+  const double *a, *b;
+};
+RungeKutta rungeKutta(AdvectionScheme scheme);
+
 // Global particle bookkeeping; a point is never lost silently.
 struct ParticleCounts {
   PetscInt initial = 0, added = 0, removed = 0, clamped = 0;

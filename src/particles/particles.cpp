@@ -285,6 +285,11 @@ bool interpolateVelocity(const Mesh &m, const PetscScalar *localVelocity, const 
 
 // One explicit Runge-Kutta step of positions and (optionally) material normals through a frozen
 // velocity field. Stages: RK2 = midpoint, RK4 = classical.
+RungeKutta rungeKutta(AdvectionScheme scheme) {
+  static const double a2[2] = {0, 0.5}, b2[2] = {0, 1}, a4[4] = {0, 0.5, 0.5, 1}, b4[4] = {1. / 6, 1. / 3, 1. / 3, 1. / 6};
+  return scheme == AdvectionScheme::RK2 ? RungeKutta{2, a2, b2} : RungeKutta{4, a4, b4};
+}
+
 PetscErrorCode Particles::advect(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step) {
   PetscFunctionBeginUser;
   PetscCall(move(localVelocity, dt, scheme, step));
@@ -300,10 +305,9 @@ PetscErrorCode Particles::move(const PetscScalar *localVelocity, PetscReal dt, A
   double *pos, *dir = nullptr;
   PetscCall(get(kPosition, &pos));
   if (director) PetscCall(get(kDirector, &dir));
-  const int stages = scheme == AdvectionScheme::RK2 ? 2 : 4;
-  // Stage offsets and final weights (Butcher tableaux of the midpoint rule and of RK4).
-  static const double a2[2] = {0, 0.5}, b2[2] = {0, 1}, a4[4] = {0, 0.5, 0.5, 1}, b4[4] = {1. / 6, 1. / 3, 1. / 3, 1. / 6};
-  const double *a = stages == 2 ? a2 : a4, *b = stages == 2 ? b2 : b4;
+  const RungeKutta rk = rungeKutta(scheme);
+  const int stages = rk.stages;
+  const double *a = rk.a, *b = rk.b;
   PetscInt failed = 0;
   for (PetscInt k = 0; k < n && !failed; ++k) {
     double *x = &pos[2 * k], *m = director ? &dir[2 * k] : nullptr;

@@ -42,10 +42,9 @@ PetscErrorCode TracerLines::advect(const Mesh &mesh, const PetscScalar *localVel
   std::vector<double> x0;
   for (const TracerLine &l : lines_)
     for (size_t i = 0; i < l.x.size(); ++i) x0.push_back(l.x[i]), x0.push_back(l.y[i]);
-  // The Butcher tableaux of Particles::move().
-  static const double a2[2] = {0, 0.5}, b2[2] = {0, 1}, a4[4] = {0, 0.5, 0.5, 1}, b4[4] = {1. / 6, 1. / 3, 1. / 3, 1. / 6};
-  const int stages = scheme == AdvectionScheme::RK2 ? 2 : 4;
-  const double *a = stages == 2 ? a2 : a4, *b = stages == 2 ? b2 : b4;
+  const RungeKutta rk = rungeKutta(scheme);  // the particles' scheme
+  const int stages = rk.stages;
+  const double *a = rk.a, *b = rk.b;
   std::vector<double> k(x0.size(), 0.0), stage(x0.size()), dx(x0.size(), 0.0);
   for (int s = 0; s < stages; ++s) {
     for (size_t i = 0; i < x0.size(); ++i) stage[i] = x0[i] + a[s] * dt * k[i];
