@@ -46,6 +46,12 @@ def centroid(s):
     return sum(m * a * a for m, a in sp.items()) / sum(a * a for a in sp.values())
 
 
+def read_csv(path):
+    with open(path) as f:
+        head = f.readline().strip().split(",")
+        return [dict(zip(head, map(float, line.split(",")))) for line in f if line.strip()]
+
+
 def verdict(ok):
     return "AGREES" if ok else "DISAGREES"
 
@@ -71,7 +77,13 @@ def main():
     r = runs
     # 1. Case 1: q = 2 pi more developed than q = 10 pi after 40% shortening.
     a2, a10 = amplification(r["case1_q2"]), amplification(r["case1_q10"])
-    print(f"1. Case 1, growth at q = 2 pi exceeds growth at q = 10 pi: amplification {a2:.2f} vs {a10:.2f} -> **{verdict(a2 > a10)}**")
+    g2, g10 = r["case1_q2"]["diagnostics"]["growth_rate"][0], r["case1_q10"]["diagnostics"]["growth_rate"][0]
+    print(f"1. Case 1, growth rate higher for the smaller wavenumber in the infinitesimal limit: first-solve growth rate "
+          f"(d a_m/dt)/(a_m V/L) {g2:.2f} at q = 2 pi vs {g10:.2f} at q = 10 pi -> **{verdict(g2 > g10)}**")
+    cross = next((x for x, p, q in zip(r["case1_q2"]["diagnostics"]["shortening"], r["case1_q2"]["diagnostics"]["amplitude"]["mid"],
+                                       r["case1_q10"]["diagnostics"]["amplitude"]["mid"]) if p > q and x > 0), None)
+    print(f"   Case 1, growth at q = 2 pi more developed after 40% shortening than at q = 10 pi: amplification {a2:.2f} vs {a10:.2f}"
+          f"{' (q = 2 pi ahead from %.0f%% shortening on)' % (100 * cross) if cross else ''} -> **{verdict(a2 > a10)}**")
     # 2. Case 2: low-wavenumber modes excited when seeded at q = 10 pi.
     s = r["case2_q10"]
     sp = spectrum_final(s)
@@ -83,17 +95,29 @@ def main():
     print(f"2. Case 2, low-wavenumber modes grow when seeded at q = 10 pi: largest mode <= 10 among the final five is "
           f"{'m = %d, |a| = %.2e' % (lm, lowmax) if lm else 'none'}, seeded m = 20 |a| = {seeded:.2e} "
           f"(criterion: > 10% of the seeded mode) -> **{verdict(ok)}**")
-    # 3. Case 3 (Fig. 4): a dominant q = 10 pi mode emerges between 25% and 35% shortening.
+    # 3. Case 3 (Fig. 4): a dominant q = 10 pi mode emerges between 25% and 35% shortening. The CSV holds
+    # every mode: the largest of m = 15..25 (q = 10 pi is m = 20) against the seeded mode, per shortening.
     for c in ["case3_q2", "case3_q10"]:
         s = r[c]
-        d = s["diagnostics"]
-        dom = d["dominant_mode"]
-        first = next((x for x, m in zip(d["shortening"], dom) if 15 <= m <= 25), None)
-        kept = all(15 <= m <= 25 for x, m in zip(d["shortening"], dom) if first is not None and x >= first)
-        ok = first is not None and 0.25 <= first <= 0.35 and kept
-        print(f"3. {c}: a dominant mode near q = 10 pi (m 15-25) first dominates at "
-              f"{'%.1f%%' % (100 * first) if first is not None else 'never'} shortening"
-              f"{' and stays' if first is not None and kept else ''} (paper: emerges between 25% and 35%) -> **{verdict(ok)}**")
+        rows = read_csv(os.path.join(a.out, f"{c}_{a.res}", "fold_series.csv"))
+        seeded = s["diagnostics"]["seeded_mode"]
+        marks = []
+        for target in [0.1, 0.2, 0.25, 0.3, 0.35, 0.4]:
+            row = next(x for x in rows if x["shortening"] >= target - 1e-9) if target < 0.4 else rows[-1]
+            band = {m: abs(row[f"a{m}"]) for m in range(15, 26) if m != seeded}
+            m = max(band, key=band.get)
+            marks.append((target, m, band[m] / abs(row[f"a{seeded}"]), int(row["dominant_mode"])))
+        if seeded == 20:  # seeded at q = 10 pi: does its growth burst between 25% and 35%?
+            d = s["diagnostics"]
+            gr = lambda lo, hi: max(g for x, g in zip(d["shortening"], d["growth_rate"]) if lo <= x <= hi)  # noqa: E731
+            g1, g2 = gr(0.15, 0.25), gr(0.25, 0.35)
+            print(f"3. {c}: seeded at q = 10 pi; largest growth rate of mode 20 over 15-25% shortening {g1:.2f}, over 25-35% {g2:.2f} "
+                  f"(a burst would raise the second) -> **{verdict(g2 > 2 * g1)}**")
+            continue
+        emerged = any(0.25 <= t <= 0.35 and ratio > 1 for t, m, ratio, dom in marks)
+        text = "; ".join(f"{100 * t:.0f}%: m = {m} at {ratio:.2f} of mode {seeded}, dominant {dom}" for t, m, ratio, dom in marks)
+        print(f"3. {c}: largest mode near q = 10 pi (m 15-25, other than the seed) — {text}. Paper: a second, dominant mode at "
+              f"q = 10 pi emerges between 25% and 35% -> **{verdict(emerged)}**")
     # 4. Amplification at 40% vs the homogeneous (kinematic) value.
     print(f"4. Homogeneous pure-shear thickening amplifies a passive perturbation by 1/(1 - 0.4) = {kinematic:.2f}; the paper quotes about 4.5. "
           "Amplification at 40%: " + ", ".join(f"{c} {amplification(r[c]):.2f}" for c in cases) + ".")

@@ -21,9 +21,8 @@ IMG = os.path.join(ROOT, "doc", "img")
 
 
 def runs(cases, mx, my, extra=(), tag=""):
-    cmd = RUNS + ["--mx", str(mx), "--my", str(my), "--output-every", "0"] + list(cases)
-    if tag:
-        cmd += ["--tag", tag]
+    # Options before the case names: paper_runs.py hands everything after them to lamina.
+    cmd = RUNS + ["--mx", str(mx), "--my", str(my), "--output-every", "0"] + (["--tag", tag] if tag else []) + list(cases)
     if extra:
         cmd += ["--"] + list(extra)
     subprocess.run(cmd, check=True)

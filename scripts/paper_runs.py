@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Runs the paper's folding cases (input/paper/*.opts) to 40% shortening.
 
-  scripts/paper_runs.py [--ranks 2] [--out output/paper] [--mx 256 --my 128] [case ...]
+  scripts/paper_runs.py [--ranks 2] [--out output/paper] [--mx 256 --my 128] [--tag T] [case ...] [-- lamina options]
 
 Each case writes OUT/<case>_<mx>x<my>/ (HDF5 + XDMF + fold_series.csv) and
 OUT/<case>_<mx>x<my>.json (the run summary); a case whose summary exists is skipped
@@ -29,10 +29,11 @@ def main():
     ap.add_argument("--force", action="store_true")
     ap.add_argument("--tag", default="", help="suffix of the run names (variants of a case)")
     ap.add_argument("--lamina", default=os.path.join(ROOT, "build", "lamina"))
-    ap.add_argument("extra", nargs=argparse.REMAINDER, help="after --: more lamina options")
-    a = ap.parse_args()
+    argv = sys.argv[1:]
+    cut = argv.index("--") if "--" in argv else len(argv)  # after "--": more lamina options
+    a = ap.parse_args(argv[:cut])
+    extra = argv[cut + 1:]
     cases = a.cases or sorted(os.path.basename(f)[:-5] for f in glob.glob(os.path.join(ROOT, "input", "paper", "*.opts")))
-    extra = a.extra[1:] if a.extra[:1] == ["--"] else a.extra
     os.makedirs(a.out, exist_ok=True)
     for case in cases:
         tag = f"{case}_{a.mx}x{a.my}" + (f"_{a.tag}" if a.tag else "")
