@@ -5,8 +5,8 @@ pTatin3d: -0.34% in 13.0 s / 7.2 s on 1 / 2 ranks).
 
   scripts/bench/fletcher.py [--repeats 5] [--ranks 1,2] [--sizes 32,48,64,96,128]
 
-For each resolution (mx = my/2, my/8 elements across the layer) and solver (default: FGMRES +
-Schur + BoomerAMG; mumps: input/solvers/mumps.opts) prints the unknowns, q, its error, the
+For each resolution (mx = my/2, my/8 elements across the layer) and solver (amg: the default
+FGMRES + Schur + BoomerAMG, rtol 1e-8; amg_rtol1e-10; mumps: input/solvers/mumps.opts) prints the unknowns, q, its error, the
 iterations and the median over the repeats of the process wall time (mpiexec start to exit,
 what a user waits for) and of Lamina's own total."""
 import argparse
@@ -36,8 +36,12 @@ def main():
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--ranks", default="1,2")
     ap.add_argument("--sizes", default="32,48,64,96,128")
+    ap.add_argument("--solvers", default="amg,amg_rtol1e-10,mumps")
     a = ap.parse_args()
-    solvers = {"amg": [], "mumps": ["-options_file", os.path.join(ROOT, "input", "solvers", "mumps.opts")]}
+    # q is a perturbation 1e-3 of the background flow: the default rtol 1e-8 leaves ~3e-4 of it.
+    solvers = {"amg": [], "amg_rtol1e-10": ["-stokes_ksp_rtol", "1e-10"],
+               "mumps": ["-options_file", os.path.join(ROOT, "input", "solvers", "mumps.opts")]}
+    solvers = {k: solvers[k] for k in a.solvers.split(",")}
     print("| ranks | solver | elements | unknowns | q | error | its | wall (process) [s] | wall (Lamina total) [s] |")
     print("|---|---|---|---|---|---|---|---|---|")
     for ranks in [int(r) for r in a.ranks.split(",")]:
