@@ -72,4 +72,19 @@ if lines:
           f"periodic mesh: {mesh.get('points')} points, {mesh.get('cells')} cells, x bounds {mesh.get('bounds', [])[:2]}")
     director = grids.get("vtkUnstructuredGrid", {}).get("point_arrays", {}).get("director", {})
     check(director.get("components") == 2, f"particle director: {director}")
+# Shortening box: the last step's mesh spans the shortened box (walls at 0.2 and 1.8 after 20%).
+out = "pv_fold"
+shutil.rmtree(out, ignore_errors=True)
+subprocess.run(command(["-scene", "fold", "-mx", 24, "-my", 14, "-max_shortening", 0.2, "-dt_max", 0.004, "-courant", 1,
+                        "-output_every", 10, "-output_dir", out], 2), env=ENV, check=True, capture_output=True)
+proc = subprocess.run(["pvbatch", os.path.join(SOURCE, "scripts", "paraview_check.py"), f"{out}/fold.xdmf"],
+                      capture_output=True, text=True, timeout=300)
+lines = [l for l in proc.stdout.splitlines() if l.startswith("PARAVIEW_REPORT ")]
+check(len(lines) == 1, "pvbatch read the fold run")
+if lines:
+    report = json.loads(lines[0][len("PARAVIEW_REPORT "):])
+    grids = {b["class"]: b for b in report["blocks"]}
+    mesh = grids.get("vtkStructuredGrid", {})
+    check(len(report["times"]) == 2 and np.allclose(mesh.get("bounds", [])[:4], [0.2, 1.8, 0, 1.2]),
+          f"fold: {len(report['times'])} steps, last mesh bounds {mesh.get('bounds', [])[:4]}")
 finish()
