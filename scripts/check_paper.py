@@ -135,14 +135,15 @@ def main():
         print("| run | " + " | ".join(res) + " | successive differences | converging |")
         print("|---|" + "---|" * len(res) + "---|---|")
         for c in ["case2_q2", "case2_q10", "fig6a", "fig6b"]:
-            try:
-                vals = [amplification(load(a.out, c, x)) for x in res]
-            except SystemExit:
+            have = [x for x in res if os.path.exists(os.path.join(a.out, f"{c}_{x}.json"))]
+            if not have:
                 continue
-            diffs = [abs(y - x) for x, y in zip(vals, vals[1:])]
+            vals = {x: amplification(load(a.out, c, x)) for x in have}
+            seq = [vals[x] for x in have]
+            diffs = [abs(y - x) for x, y in zip(seq, seq[1:])]
             conv = len(diffs) >= 2 and diffs[-1] < 0.5 * diffs[-2]
-            print(f"| {c} | " + " | ".join(f"{v:.3f}" for v in vals) + " | " + ", ".join(f"{x:.3f}" for x in diffs) +
-                  f" | {'yes' if conv else 'no'} |")
+            print(f"| {c} | " + " | ".join(f"{vals[x]:.3f}" if x in vals else "-" for x in res) + " | " +
+                  ", ".join(f"{x:.3f}" for x in diffs) + f" | {'yes' if conv else 'no'} |")
 
 
 if __name__ == "__main__":
