@@ -187,12 +187,7 @@ public:
     JsonObject amplitude, spectrum;
     for (int l = 0; l < 3; ++l) amplitude.set(names[l], amplitude_series_[l]);
     std::vector<double> dominant;
-    for (const auto &a : spectrum_) {
-      int best = 0;
-      for (int m = 1; m < (int)a.size(); ++m)
-        if (std::fabs(a[m]) > std::fabs(a[best])) best = m;
-      dominant.push_back(best + 1);
-    }
+    for (const auto &a : spectrum_) dominant.push_back(dominantMode(a));
     // Dominant wavenumbers: the five largest modes of the final mid-line, their whole series.
     std::vector<int> order(modes_);
     for (int m = 0; m < modes_; ++m) order[m] = m;
@@ -220,6 +215,10 @@ public:
   }
 
 private:
+  // Mode number (1-based) of the largest |a_m|.
+  static int dominantMode(const std::vector<double> &a) {
+    return (int)(std::max_element(a.begin(), a.end(), [](double x, double y) { return std::fabs(x) < std::fabs(y); }) - a.begin()) + 1;
+  }
   // One row per observed step; the spectrum's mode m has wavenumber m pi / L(t) (q L0 / pi = m).
   PetscErrorCode writeCsv(MPI_Comm comm) const {
     PetscFunctionBeginUser;
@@ -229,13 +228,10 @@ private:
     char buf[64];
     for (size_t s = 0; s < times_.size(); ++s) {
       const auto &a = spectrum_[s];
-      int best = 0;
-      for (int m = 1; m < (int)a.size(); ++m)
-        if (std::fabs(a[m]) > std::fabs(a[best])) best = m;
       std::snprintf(buf, sizeof buf, "%zu,%.9e,%.9e", s, times_[s], shortening_[s]);
       text += buf;
       for (int l = 0; l < 3; ++l) std::snprintf(buf, sizeof buf, ",%.9e", amplitude_series_[l][s]), text += buf;
-      std::snprintf(buf, sizeof buf, ",%.9e,%d", growth_[s], best + 1);
+      std::snprintf(buf, sizeof buf, ",%.9e,%d", growth_[s], dominantMode(a));
       text += buf;
       for (double v : a) std::snprintf(buf, sizeof buf, ",%.9e", v), text += buf;
       text += "\n";
