@@ -36,7 +36,16 @@ private:
   PetscInt *material_ = nullptr;
 };
 
-// Physical point of reference point xi in tensor-product element (ei, ej).
-void referenceToPhysical(const Mesh &mesh, PetscInt ei, PetscInt ej, const double xi[2], double x[2]);
+// The reference-to-physical map of one element, through its nodes and shape functions (so
+// deformed meshes map correctly too); the nodes are gathered once per element.
+class ElementMap {
+public:
+  ElementMap(const Mesh &mesh, PetscInt ei, PetscInt ej);
+  void operator()(const double xi[2], double x[2]) const;
+
+private:
+  const ElementType &element_;
+  double X_[kMaxElementNodes][2];
+};
 
 } // namespace lamina

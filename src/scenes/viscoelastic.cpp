@@ -29,20 +29,47 @@ PetscErrorCode meanStress(const Particles &particles, double mean[3]) {
   PetscFunctionReturn(0);
 }
 
-class VeBuildupScene final : public Scene {
+// What the Maxwell test scenes share: one material, its coefficients at every point, and the
+// particle-mean stress series.
+class MaxwellTestScene : public Scene {
 public:
+  bool usesParticles() const override { return true; }
+  bool elastic() const override { return true; }
+  const Material &material(PetscInt) const override { return m_; }
+  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+    materialCoefficient(m_, p.director, 0.0, c, elasticStep(), p.history);
+  }
+  PetscErrorCode observe(const SceneState &state) override {
+    double s[3];
+    PetscFunctionBeginUser;
+    PetscCall(meanStress(*state.particles, s));
+    times_.push_back(state.time);
+    sxx_.push_back(s[0]);
+    sxy_.push_back(s[2]);
+    PetscFunctionReturn(0);
+  }
+
+protected:
+  explicit MaxwellTestScene(const Material &m) : m_(m) {}
+  Material m_;
+  std::vector<double> times_, sxx_, sxy_;
+};
+
+class VeBuildupScene final : public MaxwellTestScene {
+public:
+  VeBuildupScene() : MaxwellTestScene(Material{"elastic", 1, 1, 0, 0, 1, 0, 0}) {}
   const char *name() const override { return "ve_buildup"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "ve_", "Visco-elastic stress build-up options", NULL);
     PetscCall(PetscOptionsReal("-rate", "Pure-shear rate D_xx = -D_yy", NULL, rate_, &rate_, NULL));
-    PetscCall(PetscOptionsReal("-eta", "Viscosity", NULL, material_.eta, &material_.eta, NULL));
-    PetscCall(PetscOptionsReal("-mu", "Shear modulus", NULL, material_.mu, &material_.mu, NULL));
+    PetscCall(PetscOptionsReal("-eta", "Viscosity", NULL, m_.eta, &m_.eta, NULL));
+    PetscCall(PetscOptionsReal("-mu", "Shear modulus", NULL, m_.mu, &m_.mu, NULL));
     PetscOptionsEnd();
     PetscCall(requirePositive(comm, "-ve_rate", rate_));
-    PetscCall(requirePositive(comm, "-ve_eta", material_.eta));
-    PetscCall(requirePositive(comm, "-ve_mu", material_.mu));
-    material_.etaS = material_.eta;
+    PetscCall(requirePositive(comm, "-ve_eta", m_.eta));
+    PetscCall(requirePositive(comm, "-ve_mu", m_.mu));
+    m_.etaS = m_.eta;
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {
@@ -52,9 +79,6 @@ public:
     d.particlesMin = 4;
     return d;
   }
-  bool usesParticles() const override { return true; }
-  bool elastic() const override { return true; }
-  const Material &material(PetscInt) const override { return material_; }
   BoundaryConditions boundaryConditions() const override {
     BoundaryConditions bc;
     bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
@@ -65,34 +89,22 @@ public:
     };
     return bc;
   }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
-    materialCoefficient(material_, p.director, 0.0, c, elasticStep(), p.history);
-  }
-  PetscErrorCode observe(const SceneState &state) override {
-    double s[3];
-    PetscFunctionBeginUser;
-    PetscCall(meanStress(*state.particles, s));
-    times_.push_back(state.time);
-    sxx_.push_back(s[0]);
-    PetscFunctionReturn(0);
-  }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     out.set("time", times_);
     out.set("sigma_xx", sxx_);
-    out.set("viscous_limit", 2 * material_.eta * rate_);
-    out.set("r", material_.eta / (material_.eta + material_.mu * elasticStep()));
+    out.set("viscous_limit", 2 * m_.eta * rate_);
+    out.set("r", m_.eta / (m_.eta + m_.mu * elasticStep()));
     PetscFunctionReturn(0);
   }
 
 private:
   PetscReal rate_ = 0.01;
-  Material material_{"elastic", 1, 1, 0, 0, 1, 0, 0};
-  std::vector<double> times_, sxx_;
 };
 
-class VeShearScene final : public Scene {
+class VeShearScene final : public MaxwellTestScene {
 public:
+  VeShearScene() : MaxwellTestScene(Material{"layer", 100, 100, 0, 0, 100, 100, 0}) {}
   const char *name() const override { return "ve_shear"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -128,9 +140,6 @@ public:
     d.particlesMin = 0;
     return d;
   }
-  bool usesParticles() const override { return true; }
-  bool elastic() const override { return true; }
-  const Material &material(PetscInt) const override { return m_; }
   std::vector<ParticleField> particleFields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     PetscFunctionBeginUser;
@@ -151,18 +160,6 @@ public:
     };
     return bc;
   }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
-    materialCoefficient(m_, p.director, 0.0, c, elasticStep(), p.history);
-  }
-  PetscErrorCode observe(const SceneState &state) override {
-    double s[3];
-    PetscFunctionBeginUser;
-    PetscCall(meanStress(*state.particles, s));
-    times_.push_back(state.time);
-    sxx_.push_back(s[0]);
-    sxy_.push_back(s[2]);
-    PetscFunctionReturn(0);
-  }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     out.set("time", times_);
@@ -173,8 +170,6 @@ public:
 
 private:
   PetscReal V_ = 0.05, h_ = 1, thetaDeg_ = 0;
-  Material m_{"layer", 100, 100, 0, 0, 100, 100, 0};
-  std::vector<double> times_, sxx_, sxy_;
 };
 
 } // namespace

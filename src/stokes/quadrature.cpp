@@ -4,22 +4,25 @@
 
 namespace lamina {
 
-void referenceToPhysical(const Mesh &mesh, PetscInt ei, PetscInt ej, const double xi[2], double x[2]) {
-  // Through the element's nodes and shape functions, so deformed meshes map correctly too.
+ElementMap::ElementMap(const Mesh &mesh, PetscInt ei, PetscInt ej) : element_(mesh.element()) {
   PetscInt nodes[kMaxElementNodes];
-  double X[kMaxElementNodes][2], N[kMaxElementNodes], dN[kMaxElementNodes][2];
-  mesh.elementGeometry(ei, ej, nodes, X);
-  mesh.element().shape(xi, N, dN);
+  mesh.elementGeometry(ei, ej, nodes, X_);
+}
+
+void ElementMap::operator()(const double xi[2], double x[2]) const {
+  double N[kMaxElementNodes], dN[kMaxElementNodes][2];
+  element_.shape(xi, N, dN);
   x[0] = x[1] = 0;
-  for (int a = 0; a < mesh.element().nodesPerElement(); ++a) x[0] += N[a] * X[a][0], x[1] += N[a] * X[a][1];
+  for (int a = 0; a < element_.nodesPerElement(); ++a) x[0] += N[a] * X_[a][0], x[1] += N[a] * X_[a][1];
 }
 
 void FunctionQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
   out.clear();
+  const ElementMap map(mesh_, ei, ej);
   for (const ReferencePoint &r : mesh_.element().assemblyRule()) {
     QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
     MaterialPoint mp{{0, 0}, 0};
-    referenceToPhysical(mesh_, ei, ej, r.xi, mp.x);
+    map(r.xi, mp.x);
     scene_.coefficient(mp, q.c);
     out.push_back(q);
   }
@@ -79,10 +82,11 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
   }
   // Gauss points carrying the particles' properties (material) at the Gauss point's position:
   // the weighted average over the element's particles, or the nearest particle's.
+  const ElementMap map(m, ei, ej);
   for (const ReferencePoint &r : m.element().assemblyRule()) {
     QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
     MaterialPoint mp{{0, 0}, 0};
-    referenceToPhysical(m, ei, ej, r.xi, mp.x);
+    map(r.xi, mp.x);
     if (property_ == GaussProperty::Nearest) {
       double best = PETSC_MAX_REAL;
       for (PetscInt t = 0; t < n; ++t) {
