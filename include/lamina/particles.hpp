@@ -75,6 +75,8 @@ public:
   PetscErrorCode controlPopulation(PetscInt minimum, PetscInt maximum, PetscInt step);
   // Sets every point's material from its position (scenes assign materials by geometry).
   PetscErrorCode assignMaterial(const std::function<PetscInt(const double x[2])> &materialAt);
+  // Sets every point's director from its position (the scene's initial layering).
+  PetscErrorCode assignDirector(const std::function<void(const double x[2], double n[2])> &directorAt);
   // Deletes the points at which drop(x) holds (deliberately: counted as removed), re-sorts.
   PetscErrorCode removeWhere(const std::function<bool(const double x[2])> &drop, PetscInt step);
   // Moves every point through a frozen nodal velocity field (ghosted local array, `dofs` per

@@ -359,6 +359,17 @@ PetscErrorCode Particles::assignMaterial(const std::function<PetscInt(const doub
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode Particles::assignDirector(const std::function<void(const double x[2], double n[2])> &directorAt) {
+  PetscFunctionBeginUser;
+  double *pos, *n;
+  PetscCall(get(kPosition, &pos));
+  PetscCall(get(kDirector, &n));
+  for (PetscInt k = 0; k < localCount(); ++k) directorAt(&pos[2 * k], &n[2 * k]);
+  PetscCall(restore(kPosition, &pos));
+  PetscCall(restore(kDirector, &n));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Particles::removeWhere(const std::function<bool(const double x[2])> &drop, PetscInt step) {
   PetscFunctionBeginUser;
   double *pos;

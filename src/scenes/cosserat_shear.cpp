@@ -41,13 +41,8 @@ public:
   bool cosserat() const override { return true; }
   std::vector<ParticleField> particleFields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
-    PetscFunctionBeginUser;
-    double *n;
-    PetscCall(particles.get(Particles::kDirector, &n));
     const double a = angle_ * M_PI / 180;
-    for (PetscInt k = 0; k < particles.localCount(); ++k) n[2 * k] = std::cos(a), n[2 * k + 1] = std::sin(a);
-    PetscCall(particles.restore(Particles::kDirector, &n));
-    PetscFunctionReturn(0);
+    return particles.assignDirector([a](const double *, double n[2]) { n[0] = std::cos(a), n[1] = std::sin(a); });
   }
   BoundaryConditions boundaryConditions() const override {
     BoundaryConditions bc;

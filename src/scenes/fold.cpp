@@ -110,13 +110,8 @@ public:
       return PetscInt(d < half ? 2 : d < half + m ? 1 : 0);
     }));
     // The internal layering: normals of y = y0 + A cos(q x) when the director is perturbed.
-    double *pos, *n;
-    PetscCall(particles.get(Particles::kPosition, &pos));
-    PetscCall(particles.get(Particles::kDirector, &n));
-    const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude();
-    for (PetscInt k = 0; k < particles.localCount(); ++k) rheology::perturbedLayerNormal(pos[2 * k], A, q(), &n[2 * k]);
-    PetscCall(particles.restore(Particles::kPosition, &pos));
-    PetscCall(particles.restore(Particles::kDirector, &n));
+    const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude(), wavenumber = q();
+    PetscCall(particles.assignDirector([A, wavenumber](const double x[2], double n[2]) { rheology::perturbedLayerNormal(x[0], A, wavenumber, n); }));
     auto line = [this, yc](double offset) { return [this, yc, offset](double x) { return yc + offset + interfaceShift(x); }; };
     tracers_.add("bottom", 0, length_, tracerPoints_, line(-half));
     tracers_.add("mid", 0, length_, tracerPoints_, line(0));

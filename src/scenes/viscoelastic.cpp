@@ -142,13 +142,8 @@ public:
   }
   std::vector<ParticleField> particleFields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
-    PetscFunctionBeginUser;
-    double *n;
-    PetscCall(particles.get(Particles::kDirector, &n));
     const double t = thetaDeg_ * M_PI / 180;
-    for (PetscInt k = 0; k < particles.localCount(); ++k) n[2 * k] = std::sin(t), n[2 * k + 1] = std::cos(t);
-    PetscCall(particles.restore(Particles::kDirector, &n));
-    PetscFunctionReturn(0);
+    return particles.assignDirector([t](const double *, double n[2]) { n[0] = std::sin(t), n[1] = std::cos(t); });
   }
   BoundaryConditions boundaryConditions() const override {
     BoundaryConditions bc;
