@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lamina/mesh.hpp"
+#include "lamina/rotation_schur.hpp"
 
 namespace lamina {
 
@@ -60,6 +61,11 @@ enum class PenaltyQuadrature { OnePoint, Full };
 // The one-point penalty as a stiffness 2P r r^T, or in mixed form with a multiplier per element
 // (the mesh then carries one more cell dof; doc/theory.md §9).
 enum class PenaltyForm { Mixed, Penalty };
+// Where the Cosserat rotation goes in the outer Schur fieldsplit (mixed form only): into the
+// Schur block with the pressure and the multiplier (splits "u" = velocity, "phi_p"; the
+// default, RotationSchurPC), or into the first block with the velocity ("u" = velocity and
+// rotation, "p" = pressure and multiplier; the earlier default).
+enum class RotationBlock { Schur, Velocity };
 
 struct SolveReport {
   PetscInt iterations = 0;
@@ -103,6 +109,9 @@ private:
   PetscErrorCode createPressureNullSpace();
   PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature);
   PetscErrorCode configureSolver();
+  PetscErrorCode createSplitISs();
+  bool rotationInSchur() const;
+  PetscErrorCode setUpRotationSchur();
   PetscErrorCode removePressureMean(Vec x) const;
   PetscErrorCode withSolution(const std::function<PetscErrorCode(const PetscScalar *, const PetscScalar *)> &body) const;
 
@@ -113,6 +122,10 @@ private:
   KSP ksp_ = nullptr;
   MatNullSpace nullspace_ = nullptr;
   bool solverConfigured_ = false;
+  RotationBlock rotationBlock_ = RotationBlock::Schur;
+  IS isVelocity_ = nullptr, isRotation_ = nullptr, isMultiplier_ = nullptr, isSchur_ = nullptr;
+  RotationSchurPC rotationSchur_;
+  bool rotationSchurStale_ = true;  // the matrices changed since its last update
   bool closed_ = false;  // pressure defined up to a constant
   PenaltyQuadrature penaltyQuadrature_ = PenaltyQuadrature::OnePoint;
   // Per ghosted-local nodal dof: prescribed (1) or free (0), and the prescribed value.

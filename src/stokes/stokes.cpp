@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <sstream>
+#include <string>
 
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
@@ -26,6 +28,10 @@ StokesSystem::~StokesSystem() {
   MatDestroy(&Sp_);
   VecDestroy(&x_);
   VecDestroy(&b_);
+  ISDestroy(&isVelocity_);
+  ISDestroy(&isRotation_);
+  ISDestroy(&isMultiplier_);
+  ISDestroy(&isSchur_);
 }
 
 PetscErrorCode StokesSystem::markDirichlet() {
@@ -67,6 +73,13 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   PetscFunctionBeginUser;
   mesh_ = &mesh;
   bc_ = bc;
+  const char *blocks[] = {"schur", "velocity"};
+  PetscInt block = (PetscInt)rotationBlock_;
+  PetscOptionsBegin(mesh.comm(), "stokes_", "Lamina Stokes solver layout", NULL);
+  PetscCall(PetscOptionsEList("-rotation_block", "Cosserat rotation in the outer fieldsplit: with the pressure and multiplier (schur) or with the velocity", NULL,
+                              blocks, 2, blocks[block], &block, NULL));
+  PetscOptionsEnd();
+  rotationBlock_ = (RotationBlock)block;
   PetscCall(markDirichlet());
   PetscCall(DMCreateGlobalVector(mesh.pack(), &x_));
   PetscCall(VecDuplicate(x_, &b_));
@@ -100,6 +113,9 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   closed_ = !compressible;
   for (int w = mesh.periodicX() ? 2 : 0; w < 4; ++w) closed_ = closed_ && bc_.wall[w] != WallType::Open;
   if (closed_) PetscCall(createPressureNullSpace());
+  // Now rather than at the first solve: a preset that does not fit the fields stops the run
+  // before any output exists.
+  PetscCall(configureSolver());
   PetscFunctionReturn(0);
 }
 
@@ -173,6 +189,18 @@ void mapPoint(const ElementType &el, const double X[][2], const double xi[2], El
     g.dNdx[a][0] = inv * (J[1][1] * dN[a][0] - J[1][0] * dN[a][1]);
     g.dNdx[a][1] = inv * (-J[0][1] * dN[a][0] + J[0][0] * dN[a][1]);
   }
+}
+
+// Viscosity of shear along the layering, t^T-n^T C (n t): eta_s for a layered material, eta
+// for an isotropic one (the Voigt strain of D = (n t^T + t n^T) / 2 has D:D = 1/2).
+double layerShearViscosity(const Coefficient &c) {
+  const double len = std::hypot(c.n[0], c.n[1]);
+  const double n[2] = {len > 0 ? c.n[0] / len : 0, len > 0 ? c.n[1] / len : 1}, t[2] = {-n[1], n[0]};
+  const double v[3] = {n[0] * t[0], n[1] * t[1], n[0] * t[1] + n[1] * t[0]};
+  double s = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) s += v[i] * c.C[i][j] * v[j];
+  return s;
 }
 
 } // namespace
@@ -258,9 +286,9 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
         // centre with the element-average coefficients (one point, paper Fig. 7); the bending
         // law always with the full rule (at one point it leaves phi3 checkerboards free).
         const bool mixed = nc > np;  // one-point penalty in mixed form (a multiplier per element)
-        double etaElement = 0, wsum = 0;
-        for (const QuadraturePoint &q : qps) etaElement += q.weight * q.c.eta, wsum += q.weight;
-        etaElement /= wsum;
+        double etaShear = 0, wsum = 0;
+        for (const QuadraturePoint &q : qps) etaShear += q.weight * layerShearViscosity(q.c), wsum += q.weight;
+        etaShear /= wsum;
         auto penaltyPoint = [&](const double xi[2], double w, double P, const double nd[2]) {
           ElementGeometry g;
           mapPoint(el, X, xi, g);
@@ -281,7 +309,9 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
             const int l = nu + np;
             for (int i = 0; i < nu; ++i) E[l * n + i] += w * r[i], E[i * n + l] += w * r[i];
             E[l * n + l] -= w / (2 * P);
-            S[np * nc + np] -= w * (1 / (2 * P) + 1 / etaElement);
+            // The multiplier's Schur complement -(M/(2P) + R_u K^-1 R_u^T): the spin of the
+            // director costs layer-parallel shear, so R_u K^-1 R_u^T ~ M / eta_shear.
+            S[np * nc + np] -= w * (1 / (2 * P) + 1 / etaShear);
           } else {
             for (int i = 0; i < nu; ++i)
               for (int j = 0; j < nu; ++j) E[i * n + j] += 2 * P * w * r[i] * r[j];
@@ -373,6 +403,7 @@ PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) {
   PetscCall(MatAssemblyEnd(Sp_, MAT_FINAL_ASSEMBLY));
   PetscCall(VecAssemblyEnd(b_));
   PetscCall(PetscLogEventEnd(logEvents().assemble, 0, 0, 0, 0));
+  rotationSchurStale_ = true;
   if (nullspace_) {
     PetscCall(MatNullSpaceRemove(nullspace_, b_));
     // -stokes_test_nullspace: verify A n = 0 for every pressure mode (used by the tests).
@@ -387,12 +418,6 @@ PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) {
   PetscFunctionReturn(0);
 }
 
-// Defaults of the split solvers, entered only where the user gave nothing (so every piece stays
-// overridable) and only once the outer PC is known to be a fieldsplit, so that a user who picks
-// another PC is not warned about unused options. The BoomerAMG settings (HMIS coarsening,
-// ext+i interpolation, P_max 4, one level of aggressive coarsening with 2 paths, strong
-// threshold 0.35) halve the
-// solve time against PETSc's defaults on solcx and sinker (doc/performance.md).
 static PetscErrorCode setIfUnset(const char *name, const char *value) {
   PetscBool set;
   PetscFunctionBeginUser;
@@ -401,12 +426,23 @@ static PetscErrorCode setIfUnset(const char *name, const char *value) {
   PetscFunctionReturn(0);
 }
 
-static PetscErrorCode insertSplitDefaults() {
+// Defaults of the split solvers, entered only where the user gave nothing (so every piece stays
+// overridable) and only once the outer PC is known to be a fieldsplit, so that a user who picks
+// another PC is not warned about unused options. BoomerAMG on the velocity: HMIS coarsening,
+// ext+i interpolation, P_max 4, no aggressive coarsening, strong threshold 0.7, two smoothing
+// sweeps: the layered anisotropy (eta/eta_s = 1000, director off the grid axes) and 1e6
+// contrasts need the stronger hierarchy; aggressive coarsening with threshold 0.35 (the earlier
+// default, input/solvers/legacy.opts) is 20% faster on isotropic solcx but needs 2-5x the
+// iterations there (doc/performance.md).
+// On the Schur block: Jacobi on Sp ("p") or the rotation Schur preconditioner ("phi_p", a PCSHELL).
+static PetscErrorCode insertSplitDefaults(const char *schurSplit) {
   PetscFunctionBeginUser;
+  const bool rotation = std::strcmp(schurSplit, "phi_p") == 0;
   PetscCall(setIfUnset("-stokes_fieldsplit_u_ksp_type", "preonly"));
   PetscCall(setIfUnset("-stokes_fieldsplit_u_pc_type", "hypre"));
-  PetscCall(setIfUnset("-stokes_fieldsplit_p_ksp_type", "preonly"));
-  PetscCall(setIfUnset("-stokes_fieldsplit_p_pc_type", "jacobi"));
+  const std::string schur = std::string("-stokes_fieldsplit_") + schurSplit;
+  PetscCall(setIfUnset((schur + "_ksp_type").c_str(), "preonly"));
+  PetscCall(setIfUnset((schur + "_pc_type").c_str(), rotation ? "shell" : "jacobi"));
   char pcType[64] = "", hypreType[64] = "boomeramg";
   PetscCall(PetscOptionsGetString(NULL, NULL, "-stokes_fieldsplit_u_pc_type", pcType, sizeof pcType, NULL));
   PetscCall(PetscOptionsGetString(NULL, NULL, "-stokes_fieldsplit_u_pc_hypre_type", hypreType, sizeof hypreType, NULL));
@@ -415,12 +451,69 @@ static PetscErrorCode insertSplitDefaults() {
         {"-stokes_fieldsplit_u_pc_hypre_boomeramg_coarsen_type", "HMIS"},
         {"-stokes_fieldsplit_u_pc_hypre_boomeramg_interp_type", "ext+i"},
         {"-stokes_fieldsplit_u_pc_hypre_boomeramg_P_max", "4"},
-        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_nl", "1"},
-        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_num_paths", "2"},
-        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_strong_threshold", "0.35"},
+        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_nl", "0"},
+        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_strong_threshold", "0.7"},
+        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_grid_sweeps_all", "2"},
     };
     for (const auto &d : amg) PetscCall(setIfUnset(d[0], d[1]));
   }
+  PetscFunctionReturn(0);
+}
+
+// A preset written for another field layout names splits this system does not have, and PETSc
+// would ignore those options silently: one line naming the first such option instead.
+static PetscErrorCode checkSplitNames(MPI_Comm comm, const char *schurSplit) {
+  PetscFunctionBeginUser;
+  char *all;
+  PetscCall(PetscOptionsGetAll(NULL, &all));
+  std::istringstream in(all);
+  PetscCall(PetscFree(all));
+  const std::string prefix = "-stokes_fieldsplit_", names[2] = {"u_", std::string(schurSplit) + "_"};
+  for (std::string token; in >> token;) {
+    if (token.rfind(prefix, 0) != 0) continue;
+    const std::string rest = token.substr(prefix.size());
+    PetscCheck(rest.rfind(names[0], 0) == 0 || rest.rfind(names[1], 0) == 0, comm, kInputError,
+               "option %s: this system's fieldsplit blocks are \"u\" and \"%s\"%s", token.c_str(), schurSplit,
+               std::strcmp(schurSplit, "phi_p") == 0 ? " (the Cosserat rotation is in the Schur block: -stokes_rotation_block velocity restores \"u\", \"p\")"
+                                                      : "");
+  }
+  PetscFunctionReturn(0);
+}
+
+bool StokesSystem::rotationInSchur() const {
+  const Mesh &m = *mesh_;
+  return m.nodalDofs() > 2 && m.cellDofs() > m.element().pressureDofsPerElement() && rotationBlock_ == RotationBlock::Schur;
+}
+
+// Split index sets of the Cosserat layout with the rotation in the Schur block: the velocity
+// (vx, vy of every owned node, block size 2 for BoomerAMG), the rotation, the multipliers, and
+// the Schur block (rotation, then every cell dof).
+PetscErrorCode StokesSystem::createSplitISs() {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  const MPI_Comm comm = m.comm();
+  const PetscInt dofs = m.nodalDofs(), nc = m.cellDofs();
+  PetscInt nNodal, first, nCell, cellFirst;
+  PetscCall(ISGetLocalSize(m.velocityIS(), &nNodal));
+  PetscCall(ISGetMinMax(m.velocityIS(), &first, NULL));
+  PetscCall(ISGetLocalSize(m.pressureIS(), &nCell));
+  PetscCall(ISGetMinMax(m.pressureIS(), &cellFirst, NULL));
+  const PetscInt nodes = nNodal / dofs;
+  std::vector<PetscInt> vel, schur;
+  vel.reserve(2 * nodes);
+  schur.reserve(nodes + nCell);
+  for (PetscInt k = 0; k < nodes; ++k) {
+    vel.push_back(first + dofs * k);
+    vel.push_back(first + dofs * k + 1);
+    schur.push_back(first + dofs * k + 2);
+  }
+  for (PetscInt k = 0; k < nCell; ++k) schur.push_back(cellFirst + k);
+  PetscCall(ISCreateGeneral(comm, (PetscInt)vel.size(), vel.data(), PETSC_COPY_VALUES, &isVelocity_));
+  PetscCall(ISSetBlockSize(isVelocity_, 2));
+  PetscCall(ISCreateGeneral(comm, (PetscInt)schur.size(), schur.data(), PETSC_COPY_VALUES, &isSchur_));
+  PetscCall(ISCreateStride(comm, nodes, first + 2, dofs, &isRotation_));
+  PetscCall(ISCreateStride(comm, nCell / nc, cellFirst + nc - 1, nc, &isMultiplier_));
+  PetscCall(rotationSchur_.create(m, isRotation_, isMultiplier_, isSchur_));
   PetscFunctionReturn(0);
 }
 
@@ -432,23 +525,38 @@ PetscErrorCode StokesSystem::configureSolver() {
   // Outer defaults set in code; KSPSetFromOptions below overrides any of them.
   PetscCall(KSPSetType(ksp_, KSPFGMRES));
   PetscCall(KSPSetTolerances(ksp_, 1e-8, PETSC_DEFAULT, PETSC_DEFAULT, 500));
+  // Restart 60: the couple-stress fold needs 130-180 iterations and loses 25% more at 30.
+  PetscCall(KSPGMRESSetRestart(ksp_, 60));
   PC pc;
   PetscCall(KSPGetPC(ksp_, &pc));
   PetscCall(PCSetType(pc, PCFIELDSPLIT));
   PetscCall(PCFieldSplitSetType(pc, PC_COMPOSITE_SCHUR));
   PetscCall(PCFieldSplitSetSchurFactType(pc, PC_FIELDSPLIT_SCHUR_FACT_UPPER));
-  PetscCall(PCFieldSplitSetIS(pc, "u", mesh_->velocityIS()));
-  PetscCall(PCFieldSplitSetIS(pc, "p", mesh_->pressureIS()));
+  const bool rotation = rotationInSchur();
+  const char *schurSplit = rotation ? "phi_p" : "p";
+  if (rotation) {
+    PetscCall(createSplitISs());
+    PetscCall(PCFieldSplitSetIS(pc, "u", isVelocity_));
+    PetscCall(PCFieldSplitSetIS(pc, schurSplit, isSchur_));
+  } else {
+    PetscCall(PCFieldSplitSetIS(pc, "u", mesh_->velocityIS()));
+    PetscCall(PCFieldSplitSetIS(pc, schurSplit, mesh_->pressureIS()));
+  }
   PetscCall(KSPSetFromOptions(ksp_));
   PetscBool isFieldsplit;
   PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCFIELDSPLIT, &isFieldsplit));
   if (isFieldsplit) {
-    PetscCall(insertSplitDefaults());
+    PetscCall(checkSplitNames(mesh_->comm(), schurSplit));
+    PetscCall(insertSplitDefaults(schurSplit));
     // The user Schur preconditioner only takes effect when set after the Schur type is known
-    // (doc/design.md); it is skipped when the user chose another one.
+    // (doc/design.md); it is skipped when the user chose another one. The rotation Schur
+    // preconditioner builds its own operators (from A and Sp): its Pmat is just A11.
     PetscBool userPre;
     PetscCall(PetscOptionsHasName(NULL, NULL, "-stokes_pc_fieldsplit_schur_precondition", &userPre));
-    if (!userPre) PetscCall(PCFieldSplitSetSchurPre(pc, PC_FIELDSPLIT_SCHUR_PRE_USER, Sp_));
+    if (!userPre) {
+      if (rotation) PetscCall(PCFieldSplitSetSchurPre(pc, PC_FIELDSPLIT_SCHUR_PRE_A11, NULL));
+      else PetscCall(PCFieldSplitSetSchurPre(pc, PC_FIELDSPLIT_SCHUR_PRE_USER, Sp_));
+    }
   }
   solverConfigured_ = true;
   PetscFunctionReturn(0);
@@ -458,6 +566,7 @@ PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscFunctionBeginUser;
   if (!solverConfigured_) PetscCall(configureSolver());
   PetscCall(KSPSetUp(ksp_));  // separately, so -log_view splits set-up from iterations
+  if (rotationInSchur()) PetscCall(setUpRotationSchur());
   PetscCall(KSPSolve(ksp_, b_, x_));
   PetscCall(KSPGetIterationNumber(ksp_, &report->iterations));
   PetscCall(KSPGetResidualNorm(ksp_, &report->residual));
@@ -469,6 +578,29 @@ PetscErrorCode StokesSystem::solve(SolveReport *report) {
     PetscCall(MatNullSpaceRemove(nullspace_, x_));
     PetscCall(removePressureMean(x_));
   }
+  PetscFunctionReturn(0);
+}
+
+// The rotation Schur preconditioner on the Schur block's PC when that is a PCSHELL (the
+// default), refreshed after every assembly.
+PetscErrorCode StokesSystem::setUpRotationSchur() {
+  PetscFunctionBeginUser;
+  PC pc;
+  PetscCall(KSPGetPC(ksp_, &pc));
+  PetscBool isFieldsplit, isShell;
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCFIELDSPLIT, &isFieldsplit));
+  if (!isFieldsplit) PetscFunctionReturn(0);
+  KSP *sub;
+  PetscInt n;
+  PetscCall(PCFieldSplitGetSubKSP(pc, &n, &sub));
+  PC schurPC;
+  PetscCall(KSPGetPC(sub[n - 1], &schurPC));
+  PetscCall(PetscFree(sub));
+  PetscCall(PetscObjectTypeCompare((PetscObject)schurPC, PCSHELL, &isShell));
+  if (!isShell) PetscFunctionReturn(0);
+  if (rotationSchurStale_) PetscCall(rotationSchur_.update(A_, Sp_));
+  rotationSchurStale_ = false;
+  PetscCall(rotationSchur_.attach(schurPC));
   PetscFunctionReturn(0);
 }
 

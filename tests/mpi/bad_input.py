@@ -39,6 +39,10 @@ cases = [
     (["-scene", "fold", "-fold_De", "nan"], "-fold_De"),
     (["-scene", "fletcher", "-my", "33"], "-fletcher_layer_elements"),
     (["-scene", "fletcher", "-quadrature", "particles"], "-quadrature"),
+    # Solver presets naming a split the system does not have (issue 11).
+    (["-scene", "fold", "-mx", "16", "-my", "8", "-mat_2_thickness", "0.024", "-stokes_fieldsplit_p_pc_type", "jacobi"],
+     "-stokes_fieldsplit_p_pc_type"),
+    (["-scene", "solcx", "-mx", "8", "-my", "8", "-stokes_fieldsplit_phi_p_pc_type", "shell"], "-stokes_fieldsplit_phi_p_pc_type"),
 ]
 for ranks in (1, 2):
     for args, option in cases:

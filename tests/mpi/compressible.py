@@ -11,8 +11,10 @@ for ranks in (1, 2):
         check(d["compressible_residual"] < 1e-8, f"[{ranks}] kappa {kappa}: div v + p/kappa = 0 per element ({d['compressible_residual']:.1e})")
         check(d["incompressible_divergence"] < 1e-8, f"[{ranks}] kappa {kappa}: div v = 0 above ({d['incompressible_divergence']:.1e})")
         check(abs(d["layer_mean_divergence"] + 2) < 1e-6, f"[{ranks}] kappa {kappa}: layer mean div v = -2 ({d['layer_mean_divergence']:.8f})")
-# An isotropic viscosity contrast of 1e6 between the two layers still converges.
-r = run(["-scene", "compressible_layer", "-mx", 64, "-my", 64, "-mat_1_eta", "1e6", "-stokes_ksp_rtol", "1e-12",
+# An isotropic viscosity contrast of 1e6 between the two layers still converges. The residual
+# norm is dominated by the stiff layer's rows (|b| ~ 1e7): rtol 1e-13 brings the soft layer's
+# constraint residual to ~3e-8.
+r = run(["-scene", "compressible_layer", "-mx", 64, "-my", 64, "-mat_1_eta", "1e6", "-stokes_ksp_rtol", "1e-13",
          "-stokes_ksp_max_it", 3000], ranks=2)
 d = r["diagnostics"]
 check(d["compressible_residual"] < 1e-7 and d["incompressible_divergence"] < 1e-6,

@@ -5,8 +5,11 @@ solver (FGMRES + Schur + BoomerAMG) on 2 ranks:
   issue asks 3%);
 - the error has the sign and size of a discretisation error: below 3% at the coarsest mesh too;
 - 1 and 2 ranks agree to solver tolerance: q is a perturbation 1e-3 the size of the background
-  flow, so the comparison tightens -stokes_ksp_rtol to 1e-11 (at the default 1e-8 they differ by
-  ~6e-5 relative, the solver error magnified by the perturbation's smallness)."""
+  flow, so the comparison tightens -stokes_ksp_rtol to 1e-12 (at the default 1e-8 they differ by
+  ~3e-5 relative, the solver error magnified by the perturbation's smallness). For the same
+  reason the convergence study solves to rtol 1e-11, so that the slope measures the
+  discretisation error alone (at 1e-8 the solver error, ~3e-5 on 2 ranks, is a tenth of the
+  64 x 128 discretisation error and depends on the AMG hierarchy)."""
 from lamina_test import run, check, finish, slope, SOURCE
 
 sizes = [32, 64, 128]
@@ -14,14 +17,14 @@ for lam in [10, 15, 20, 25]:
     errors = []
     for my in sizes:
         d = run(["-scene", "fletcher", "-fletcher_lambda", lam, "-mx", my // 2, "-my", my,
-                 "-fletcher_layer_elements", my // 8], ranks=2)["diagnostics"]
+                 "-fletcher_layer_elements", my // 8, "-stokes_ksp_rtol", 1e-11], ranks=2)["diagnostics"]
         errors.append(abs(d["q_relative_error"]))
         print(f"lambda/H {lam}  {my // 2} x {my}: q {d['q']:.4f}  thick plate {d['q_thick_plate']:.4f}  error {d['q_relative_error']:+.5f}")
     s = slope([1.0 / m for m in sizes], errors)
     check(errors[-1] < 3e-3, f"lambda/H {lam}: within 0.3% at 64 x 128 ({errors[-1]:.2e})")
     check(errors[0] < 3e-2, f"lambda/H {lam}: within 3% at 16 x 32 ({errors[0]:.2e})")
     check(s > 1.8, f"lambda/H {lam}: error slope {s:.2f}")
-tight = ["-scene", "fletcher", "-mx", 32, "-my", 64, "-fletcher_layer_elements", 8, "-stokes_ksp_rtol", 1e-11]
+tight = ["-scene", "fletcher", "-mx", 32, "-my", 64, "-fletcher_layer_elements", 8, "-stokes_ksp_rtol", 1e-12]
 one, two = run(tight, ranks=1)["diagnostics"], run(tight, ranks=2)["diagnostics"]
 check(abs(one["q"] - two["q"]) < 1e-7 * abs(one["q"]), f"1 vs 2 ranks: q {one['q']:.8f} / {two['q']:.8f}")
 # A layered layer (eta = 10, eta_s = 1 = matrix, layering parallel to the interfaces) has no

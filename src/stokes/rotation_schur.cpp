@@ -1,0 +1,146 @@
+#include "lamina/rotation_schur.hpp"
+
+#include <vector>
+
+namespace lamina {
+
+RotationSchurPC::~RotationSchurPC() {
+  ISDestroy(&rotationGlobal_);
+  ISDestroy(&multiplierGlobal_);
+  ISDestroy(&rotationLocal_);
+  ISDestroy(&pressureLocal_);
+  ISDestroy(&multiplierLocal_);
+  ISDestroy(&pressureCells_);
+  ISDestroy(&multiplierCells_);
+  MatDestroy(&Krr_);
+  MatDestroy(&R_);
+  MatDestroy(&H_);
+  VecDestroy(&invSp_);
+  VecDestroy(&invSl_);
+  VecDestroy(&t_);
+  VecDestroy(&b_);
+  VecDestroy(&x_);
+  KSPDestroy(&ksp_);
+}
+
+PetscErrorCode RotationSchurPC::create(const Mesh &mesh, IS rotationGlobal, IS multiplierGlobal, IS schurSplit) {
+  PetscFunctionBeginUser;
+  const MPI_Comm comm = mesh.comm();
+  const PetscInt np = mesh.element().pressureDofsPerElement(), nc = mesh.cellDofs();
+  PetscCheck(np == 1 && nc == 2, comm, PETSC_ERR_SUP, "the rotation Schur preconditioner needs one pressure dof and one multiplier per element");
+  rotationGlobal_ = rotationGlobal;
+  multiplierGlobal_ = multiplierGlobal;
+  PetscCall(PetscObjectReference((PetscObject)rotationGlobal));
+  PetscCall(PetscObjectReference((PetscObject)multiplierGlobal));
+  // The Schur block's vectors list, per rank, the owned rotation dofs and then the owned cells.
+  PetscInt nRot, nSplit, splitStart = 0;
+  PetscCall(ISGetLocalSize(rotationGlobal, &nRot));
+  PetscCall(ISGetLocalSize(schurSplit, &nSplit));
+  PetscCallMPI(MPI_Exscan(&nSplit, &splitStart, 1, MPIU_INT, MPI_SUM, comm));
+  const PetscInt nCells = mesh.ownedElements();
+  PetscCheck(nSplit == nRot + nc * nCells, comm, PETSC_ERR_PLIB, "Schur split size mismatch");
+  PetscCall(ISCreateStride(comm, nRot, splitStart, 1, &rotationLocal_));
+  PetscCall(ISCreateStride(comm, nCells, splitStart + nRot, nc, &pressureLocal_));
+  PetscCall(ISCreateStride(comm, nCells, splitStart + nRot + 1, nc, &multiplierLocal_));
+  PetscInt cellStart = 0, nCellDofs = nc * nCells;
+  PetscCallMPI(MPI_Exscan(&nCellDofs, &cellStart, 1, MPIU_INT, MPI_SUM, comm));
+  PetscCall(ISCreateStride(comm, nCells, cellStart, nc, &pressureCells_));
+  PetscCall(ISCreateStride(comm, nCells, cellStart + 1, nc, &multiplierCells_));
+  PetscCall(VecCreateMPI(comm, nCells, PETSC_DETERMINE, &invSp_));
+  PetscCall(VecDuplicate(invSp_, &invSl_));
+  PetscCall(VecDuplicate(invSp_, &t_));
+  PetscCall(VecCreateMPI(comm, nRot, PETSC_DETERMINE, &b_));
+  PetscCall(VecDuplicate(b_, &x_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RotationSchurPC::update(Mat A, Mat Sp) {
+  PetscFunctionBeginUser;
+  const MatReuse reuse = Krr_ ? MAT_REUSE_MATRIX : MAT_INITIAL_MATRIX;
+  PetscCall(MatCreateSubMatrix(A, rotationGlobal_, rotationGlobal_, reuse, &Krr_));
+  PetscCall(MatCreateSubMatrix(A, multiplierGlobal_, rotationGlobal_, reuse, &R_));
+  Vec d, sub;
+  PetscCall(MatCreateVecs(Sp, NULL, &d));
+  PetscCall(MatGetDiagonal(Sp, d));
+  for (auto [is, out] : {std::pair{pressureCells_, invSp_}, {multiplierCells_, invSl_}}) {
+    PetscCall(VecGetSubVector(d, is, &sub));
+    PetscCall(VecCopy(sub, out));
+    PetscCall(VecRestoreSubVector(d, is, &sub));
+    PetscCall(VecReciprocal(out));
+  }
+  PetscCall(VecDestroy(&d));
+  // H = K_rr + R^T De^-1 R with De = -diag(Sp) on the multipliers (positive).
+  Mat scaled;
+  PetscCall(MatDuplicate(R_, MAT_COPY_VALUES, &scaled));
+  PetscCall(VecScale(invSl_, -1.0));
+  PetscCall(MatDiagonalScale(scaled, invSl_, NULL));
+  PetscCall(VecScale(invSl_, -1.0));
+  PetscCall(MatDestroy(&H_));
+  PetscCall(MatTransposeMatMult(R_, scaled, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &H_));
+  PetscCall(MatDestroy(&scaled));
+  PetscCall(MatAXPY(H_, 1.0, Krr_, DIFFERENT_NONZERO_PATTERN));
+  if (ksp_) PetscCall(KSPSetOperators(ksp_, H_, H_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RotationSchurPC::attach(PC pc) {
+  PetscFunctionBeginUser;
+  if (attached_) PetscFunctionReturn(0);
+  const char *prefix;
+  PetscCall(PCGetOptionsPrefix(pc, &prefix));
+  PetscCall(KSPCreate(PetscObjectComm((PetscObject)pc), &ksp_));
+  PetscCall(KSPSetOptionsPrefix(ksp_, prefix));
+  PetscCall(KSPAppendOptionsPrefix(ksp_, "rotation_"));
+  PetscCall(KSPSetType(ksp_, KSPPREONLY));
+  PC sub;
+  PetscCall(KSPGetPC(ksp_, &sub));
+  PetscCall(PCSetType(sub, PCHYPRE));
+  if (H_) PetscCall(KSPSetOperators(ksp_, H_, H_));
+  PetscCall(KSPSetFromOptions(ksp_));
+  PetscCall(PCShellSetContext(pc, this));
+  PetscCall(PCShellSetApply(pc, applyShell));
+  PetscCall(PCShellSetName(pc, "lamina rotation Schur: -M/eta on p, lambda eliminated, KSP on phi3 (prefix ...rotation_)"));
+  attached_ = true;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode RotationSchurPC::applyShell(PC pc, Vec r, Vec y) {
+  PetscFunctionBeginUser;
+  void *ctx;
+  PetscCall(PCShellGetContext(pc, &ctx));
+  PetscCall(static_cast<RotationSchurPC *>(ctx)->apply(r, y));
+  PetscFunctionReturn(0);
+}
+
+// Solves the approximate Schur block exactly: y_p = r_p / s_p; with t = r_l / s_l,
+// H y_r = r_r - R^T t and y_l = t - (R y_r) / s_l (s: the diagonal of Sp, negative).
+PetscErrorCode RotationSchurPC::apply(Vec r, Vec y) {
+  PetscFunctionBeginUser;
+  Vec rs, ys;
+  PetscCall(VecGetSubVector(r, pressureLocal_, &rs));
+  PetscCall(VecGetSubVector(y, pressureLocal_, &ys));
+  PetscCall(VecPointwiseMult(ys, rs, invSp_));
+  PetscCall(VecRestoreSubVector(y, pressureLocal_, &ys));
+  PetscCall(VecRestoreSubVector(r, pressureLocal_, &rs));
+
+  PetscCall(VecGetSubVector(r, multiplierLocal_, &rs));
+  PetscCall(VecPointwiseMult(t_, rs, invSl_));
+  PetscCall(VecRestoreSubVector(r, multiplierLocal_, &rs));
+  PetscCall(MatMultTranspose(R_, t_, b_));
+  PetscCall(VecGetSubVector(r, rotationLocal_, &rs));
+  PetscCall(VecAYPX(b_, -1.0, rs));
+  PetscCall(VecRestoreSubVector(r, rotationLocal_, &rs));
+  PetscCall(KSPSolve(ksp_, b_, x_));
+  PetscCall(VecGetSubVector(y, rotationLocal_, &ys));
+  PetscCall(VecCopy(x_, ys));
+  PetscCall(VecRestoreSubVector(y, rotationLocal_, &ys));
+
+  PetscCall(VecGetSubVector(y, multiplierLocal_, &ys));
+  PetscCall(MatMult(R_, x_, ys));
+  PetscCall(VecPointwiseMult(ys, ys, invSl_));
+  PetscCall(VecAYPX(ys, -1.0, t_));
+  PetscCall(VecRestoreSubVector(y, multiplierLocal_, &ys));
+  PetscFunctionReturn(0);
+}
+
+} // namespace lamina
