@@ -66,6 +66,11 @@ enum class PenaltyForm { Mixed, Penalty };
 // default, RotationSchurPC), or into the first block with the velocity ("u" = velocity and
 // rotation, "p" = pressure and multiplier; the earlier default).
 enum class RotationBlock { Schur, Velocity };
+// Schur-complement preconditioner of the "p" split: Jacobi on the viscosity-scaled mass matrix
+// (user matrix -M/eta), or PCLSC with diag(A) scaling (the least-squares commutator, i.e.
+// w-BFBt with w = diag(A)), which also sees Q1-P0's near-singular pressure modes that
+// element-scale forcing (particle quadrature, sharp inclusions) excites (doc/performance.md).
+enum class SchurPre { Mass, Lsc };
 
 struct SolveReport {
   PetscInt iterations = 0;
@@ -83,6 +88,8 @@ public:
   // compressible: some material has a finite bulk viscosity (the pressure is then unique).
   PetscErrorCode setup(const Mesh &mesh, const BoundaryConditions &bc, bool compressible = false);
   void setPenaltyQuadrature(PenaltyQuadrature q) { penaltyQuadrature_ = q; }
+  // Default of -stokes_schur_pre (call before setup).
+  void setSchurPreDefault(SchurPre p) { schurPre_ = p; }
   PetscErrorCode assemble(const QuadratureSource &quadrature);
   PetscErrorCode solve(SolveReport *report);
 
@@ -112,6 +119,7 @@ private:
   PetscErrorCode createSplitISs();
   bool rotationInSchur() const;
   PetscErrorCode setUpRotationSchur();
+  PetscErrorCode updateRigidModes(IS velocity);
   PetscErrorCode removePressureMean(Vec x) const;
   PetscErrorCode withSolution(const std::function<PetscErrorCode(const PetscScalar *, const PetscScalar *)> &body) const;
 
@@ -123,8 +131,12 @@ private:
   MatNullSpace nullspace_ = nullptr;
   bool solverConfigured_ = false;
   RotationBlock rotationBlock_ = RotationBlock::Schur;
+  SchurPre schurPre_ = SchurPre::Mass;
+  PetscBool schurPreSet_ = PETSC_FALSE;  // -stokes_schur_pre given
   IS isVelocity_ = nullptr, isRotation_ = nullptr, isMultiplier_ = nullptr, isSchur_ = nullptr;
   RotationSchurPC rotationSchur_;
+  IS velocitySplit_ = nullptr;            // the "u" split's IS (not owned)
+  MatNullSpace rigidModes_ = nullptr;     // its near null space
   bool rotationSchurStale_ = true;  // the matrices changed since its last update
   bool closed_ = false;  // pressure defined up to a constant
   PenaltyQuadrature penaltyQuadrature_ = PenaltyQuadrature::OnePoint;

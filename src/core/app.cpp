@@ -236,8 +236,10 @@ PetscErrorCode run(MPI_Comm comm) {
   const double length0 = o.run.box.x1 - o.run.box.x0;
   StokesSystem stokes;
   const bool solves = scene->solvesStokes();
-  if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions(), scene->compressible()));
   stokes.setPenaltyQuadrature(o.penaltyQuadrature);
+  // Particles as quadrature points put element-scale forcing into the right-hand side: LSC.
+  stokes.setSchurPreDefault(o.quadrature == QuadratureKind::Particles ? SchurPre::Lsc : SchurPre::Mass);
+  if (solves) PetscCall(stokes.setup(mesh, scene->boundaryConditions(), scene->compressible()));
   Particles particles;
   if (o.particles) {
     std::vector<ParticleField> fields = scene->particleFields();

@@ -29,6 +29,7 @@ StokesSystem::~StokesSystem() {
   VecDestroy(&x_);
   VecDestroy(&b_);
   ISDestroy(&isVelocity_);
+  MatNullSpaceDestroy(&rigidModes_);
   ISDestroy(&isRotation_);
   ISDestroy(&isMultiplier_);
   ISDestroy(&isSchur_);
@@ -75,11 +76,16 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   bc_ = bc;
   const char *blocks[] = {"schur", "velocity"};
   PetscInt block = (PetscInt)rotationBlock_;
+  const char *pres[] = {"mass", "lsc"};
+  PetscInt pre = (PetscInt)schurPre_;
   PetscOptionsBegin(mesh.comm(), "stokes_", "Lamina Stokes solver layout", NULL);
   PetscCall(PetscOptionsEList("-rotation_block", "Cosserat rotation in the outer fieldsplit: with the pressure and multiplier (schur) or with the velocity", NULL,
                               blocks, 2, blocks[block], &block, NULL));
+  PetscCall(PetscOptionsEList("-schur_pre", "Schur preconditioner of the p split: viscosity-scaled mass matrix or LSC (default lsc with -quadrature particles)",
+                              NULL, pres, 2, pres[pre], &pre, &schurPreSet_));
   PetscOptionsEnd();
   rotationBlock_ = (RotationBlock)block;
+  schurPre_ = (SchurPre)pre;
   PetscCall(markDirichlet());
   PetscCall(DMCreateGlobalVector(mesh.pack(), &x_));
   PetscCall(VecDuplicate(x_, &b_));
@@ -131,6 +137,10 @@ PetscErrorCode StokesSystem::createPressureNullSpace() {
   bool enclosed = both(bc_.wall[kBottom]) && both(bc_.wall[kTop]) &&
                   (m.periodicX() ? m.mx() % 2 == 0 : both(bc_.wall[kLeft]) && both(bc_.wall[kRight]));
   const bool checkerboard = enclosed && m.element().pressureDofsPerElement() == 1;
+  // LSC's Poisson operator B diag(A)^-1 B^T then has the checkerboard in its kernel too, and its
+  // AMG stalls (mms with particle quadrature: 500 iterations at 1.3e-8): keep the mass matrix
+  // unless the user asked for LSC.
+  if (checkerboard && !schurPreSet_) schurPre_ = SchurPre::Mass;
   Vec modes[2];
   const PetscInt nmodes = checkerboard ? 2 : 1;
   for (PetscInt k = 0; k < nmodes; ++k) {
@@ -435,14 +445,18 @@ static PetscErrorCode setIfUnset(const char *name, const char *value) {
 // default, input/solvers/legacy.opts) is 20% faster on isotropic solcx but needs 2-5x the
 // iterations there (doc/performance.md).
 // On the Schur block: Jacobi on Sp ("p") or the rotation Schur preconditioner ("phi_p", a PCSHELL).
-static PetscErrorCode insertSplitDefaults(const char *schurSplit) {
+static PetscErrorCode insertSplitDefaults(const char *schurSplit, bool lsc) {
   PetscFunctionBeginUser;
   const bool rotation = std::strcmp(schurSplit, "phi_p") == 0;
   PetscCall(setIfUnset("-stokes_fieldsplit_u_ksp_type", "preonly"));
   PetscCall(setIfUnset("-stokes_fieldsplit_u_pc_type", "hypre"));
   const std::string schur = std::string("-stokes_fieldsplit_") + schurSplit;
   PetscCall(setIfUnset((schur + "_ksp_type").c_str(), "preonly"));
-  PetscCall(setIfUnset((schur + "_pc_type").c_str(), rotation ? "shell" : "jacobi"));
+  PetscCall(setIfUnset((schur + "_pc_type").c_str(), rotation ? "shell" : lsc ? "lsc" : "jacobi"));
+  if (lsc && !rotation) {  // both Poisson solves of LSC: one BoomerAMG V-cycle
+    PetscCall(setIfUnset("-stokes_fieldsplit_p_pc_lsc_scale_diag", "true"));
+    PetscCall(setIfUnset("-stokes_fieldsplit_p_lsc_pc_type", "hypre"));
+  }
   char pcType[64] = "", hypreType[64] = "boomeramg";
   PetscCall(PetscOptionsGetString(NULL, NULL, "-stokes_fieldsplit_u_pc_type", pcType, sizeof pcType, NULL));
   PetscCall(PetscOptionsGetString(NULL, NULL, "-stokes_fieldsplit_u_pc_hypre_type", hypreType, sizeof hypreType, NULL));
@@ -477,6 +491,45 @@ static PetscErrorCode checkSplitNames(MPI_Comm comm, const char *schurSplit) {
                std::strcmp(schurSplit, "phi_p") == 0 ? " (the Cosserat rotation is in the Schur block: -stokes_rotation_block velocity restores \"u\", \"p\")"
                                                       : "");
   }
+  PetscFunctionReturn(0);
+}
+
+// Rigid-body modes of the velocity block (two translations, the rotation) from the current node
+// coordinates, composed with the velocity split's IS as its near null space: smoothed-aggregation
+// AMG (-stokes_fieldsplit_u_pc_type gamg) and BoomerAMG's interpolation vectors
+// (-stokes_fieldsplit_u_pc_hypre_boomeramg_vec_interp_variant) read them. Refreshed in place
+// before every solve (the shortening box moves the nodes).
+PetscErrorCode StokesSystem::updateRigidModes(IS velocity) {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  PetscInt xs, nx, ys, ny;
+  m.ownedNodes(&xs, &nx, &ys, &ny);
+  Vec coords;
+  PetscCall(VecCreateMPI(m.comm(), 2 * nx * ny, PETSC_DETERMINE, &coords));
+  PetscCall(VecSetBlockSize(coords, 2));
+  PetscScalar *c;
+  PetscCall(VecGetArray(coords, &c));
+  for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
+    for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
+      const double *x = m.nodeCoordinates(m.localNodeIndex(i, j));
+      c[2 * k] = x[0], c[2 * k + 1] = x[1];
+    }
+  PetscCall(VecRestoreArray(coords, &c));
+  MatNullSpace fresh;
+  PetscCall(MatNullSpaceCreateRigidBody(coords, &fresh));
+  PetscCall(VecDestroy(&coords));
+  if (!rigidModes_) {
+    rigidModes_ = fresh;
+    PetscCall(PetscObjectCompose((PetscObject)velocity, "nearnullspace", (PetscObject)rigidModes_));
+    PetscFunctionReturn(0);
+  }
+  PetscBool hasConstant;
+  PetscInt n, nf;
+  const Vec *modes, *freshModes;
+  PetscCall(MatNullSpaceGetVecs(rigidModes_, &hasConstant, &n, &modes));
+  PetscCall(MatNullSpaceGetVecs(fresh, &hasConstant, &nf, &freshModes));
+  for (PetscInt k = 0; k < n; ++k) PetscCall(VecCopy(freshModes[k], modes[k]));
+  PetscCall(MatNullSpaceDestroy(&fresh));
   PetscFunctionReturn(0);
 }
 
@@ -534,8 +587,10 @@ PetscErrorCode StokesSystem::configureSolver() {
   PetscCall(PCFieldSplitSetSchurFactType(pc, PC_FIELDSPLIT_SCHUR_FACT_UPPER));
   const bool rotation = rotationInSchur();
   const char *schurSplit = rotation ? "phi_p" : "p";
+  if (rotation) PetscCall(createSplitISs());
+  velocitySplit_ = rotation ? isVelocity_ : mesh_->velocityIS();
+  PetscCall(updateRigidModes(velocitySplit_));
   if (rotation) {
-    PetscCall(createSplitISs());
     PetscCall(PCFieldSplitSetIS(pc, "u", isVelocity_));
     PetscCall(PCFieldSplitSetIS(pc, schurSplit, isSchur_));
   } else {
@@ -547,7 +602,8 @@ PetscErrorCode StokesSystem::configureSolver() {
   PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCFIELDSPLIT, &isFieldsplit));
   if (isFieldsplit) {
     PetscCall(checkSplitNames(mesh_->comm(), schurSplit));
-    PetscCall(insertSplitDefaults(schurSplit));
+    const bool lsc = !rotation && schurPre_ == SchurPre::Lsc;
+    PetscCall(insertSplitDefaults(schurSplit, lsc));
     // The user Schur preconditioner only takes effect when set after the Schur type is known
     // (doc/design.md); it is skipped when the user chose another one. The rotation Schur
     // preconditioner builds its own operators (from A and Sp): its Pmat is just A11.
@@ -555,6 +611,7 @@ PetscErrorCode StokesSystem::configureSolver() {
     PetscCall(PetscOptionsHasName(NULL, NULL, "-stokes_pc_fieldsplit_schur_precondition", &userPre));
     if (!userPre) {
       if (rotation) PetscCall(PCFieldSplitSetSchurPre(pc, PC_FIELDSPLIT_SCHUR_PRE_A11, NULL));
+      else if (lsc) PetscCall(PCFieldSplitSetSchurPre(pc, PC_FIELDSPLIT_SCHUR_PRE_SELF, NULL));
       else PetscCall(PCFieldSplitSetSchurPre(pc, PC_FIELDSPLIT_SCHUR_PRE_USER, Sp_));
     }
   }
@@ -565,6 +622,7 @@ PetscErrorCode StokesSystem::configureSolver() {
 PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscFunctionBeginUser;
   if (!solverConfigured_) PetscCall(configureSolver());
+  PetscCall(updateRigidModes(velocitySplit_));
   PetscCall(KSPSetUp(ksp_));  // separately, so -log_view splits set-up from iterations
   if (rotationInSchur()) PetscCall(setUpRotationSchur());
   PetscCall(KSPSolve(ksp_, b_, x_));

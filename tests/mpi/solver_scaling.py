@@ -5,7 +5,12 @@ in the Schur block with the pressure and the multiplier (RotationSchurPC).
   128 x 64, and the earlier layout (legacy preset) needs at least 2x more; the growth with the
   mesh (issue 11 asks <= 1.25x from 128 x 64 to 512 x 256) is measured by
   scripts/bench/solver_scaling.py and reported in doc/performance.md, not asserted here;
-- the layered beam without couple stresses (Fig. 6a) stays within 40 iterations."""
+- the layered beam without couple stresses (Fig. 6a) stays within 40 iterations;
+- Rayleigh-Taylor with particle quadrature (paper eq. 13), 48^2, t = 0 ... 60: the default Schur
+  preconditioner for particles (LSC) needs a median within 1.5x of Gauss quadrature with the same
+  solver options and never stalls (max <= 1.5x its median), where the mass-matrix Schur
+  preconditioner stalls (max > 4x the LSC median)."""
+import statistics
 import os
 import subprocess
 import tempfile
@@ -47,4 +52,13 @@ old = run(fig6b + ["-mx", 128, "-my", 64] + legacy)["stokes_iterations"][0]
 check(old >= 2 * its[128, 1], f"legacy layout at 128 x 64: {old} iterations, default {its[128, 1]}")
 a = run(fig6a + ["-mx", 128, "-my", 64])["stokes_iterations"][0]
 check(a <= 40, f"fig6a 128 x 64: {a} iterations (<= 40)")
+rt = ["-scene", "rayleigh_taylor", "-mx", 48, "-my", 48, "-particles_per_cell_dim", 4, "-max_time", 60, "-max_steps", 100000,
+      "-stokes_ksp_rtol", 1e-6, "-stokes_ksp_max_it", 2000]
+particles = run(rt + ["-quadrature", "particles"])["stokes_iterations"]
+gauss = run(rt + ["-quadrature", "gauss", "-stokes_schur_pre", "lsc"])["stokes_iterations"]
+mass = run(rt + ["-quadrature", "particles", "-stokes_schur_pre", "mass"])["stokes_iterations"]
+mp, mg = statistics.median(particles), statistics.median(gauss)
+check(mp <= 1.5 * mg, f"RT particles median {mp} vs Gauss {mg} iterations (same solver, <= 1.5x)")
+check(max(particles) <= 1.5 * mp, f"RT particles never stall: max {max(particles)}, median {mp}")
+check(max(mass) > 4 * mp, f"mass-matrix Schur with particles stalls: max {max(mass)} (median {statistics.median(mass)})")
 finish()
