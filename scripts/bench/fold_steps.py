@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""Wall time per step of the paper's case 1 (q = 2 pi) and its breakdown, for doc/performance.md.
+"""Wall time per step of a paper fold case (default case 1, q = 2 pi) and its breakdown, for
+doc/performance.md.
 
-  scripts/bench/fold_steps.py [--mx 256 --my 128] [--steps 20] [--repeats 3] [--ranks 1,2]
+  scripts/bench/fold_steps.py [--case case1_q2|fig6b|...] [--mx 256 --my 128] [--steps 20] [--repeats 3] [--ranks 1,2]
 
 16 particles per element, output every 10 steps (HDF5 + XDMF of mesh and particles). Reports
 the medians over the repeats of Lamina's phase timers per step (assembly, solve, particles =
@@ -41,9 +42,10 @@ def main():
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--ranks", default="1,2")
+    ap.add_argument("--case", default="case1_q2", help="input/paper/<case>.opts")
     a = ap.parse_args()
     phases = ["assembly", "solve", "particles", "output", "diagnostics", "total"]
-    print(f"case 1 (q = 2 pi), {a.mx} x {a.my} elements, 16 particles per element, {a.steps} steps after the first solve, "
+    print(f"{a.case}, {a.mx} x {a.my} elements, 16 particles per element, {a.steps} steps after the first solve, "
           f"output every 10 steps; medians of {a.repeats} runs, seconds per step\n")
     print("| ranks | " + " | ".join(phases) + " | its per solve | -log_view stages (s, whole run) |")
     print("|---|" + "---|" * (len(phases) + 2))
@@ -52,7 +54,7 @@ def main():
         for _ in range(a.repeats):
             with tempfile.TemporaryDirectory() as tmp:
                 summary = os.path.join(tmp, "s.json")
-                cmd = ["mpiexec", "-n", str(ranks), LAMINA, "-options_file", os.path.join(ROOT, "input", "paper", "case1_q2.opts"),
+                cmd = ["mpiexec", "-n", str(ranks), LAMINA, "-options_file", os.path.join(ROOT, "input", "paper", a.case + ".opts"),
                        "-mx", str(a.mx), "-my", str(a.my), "-max_steps", str(a.steps), "-output_every", "10",
                        "-output_dir", os.path.join(tmp, "out"), "-summary", summary, "-log_view"]
                 proc = subprocess.run(cmd, env=ENV, capture_output=True, text=True, check=True)

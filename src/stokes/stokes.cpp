@@ -439,11 +439,12 @@ static PetscErrorCode setIfUnset(const char *name, const char *value) {
 // Defaults of the split solvers, entered only where the user gave nothing (so every piece stays
 // overridable) and only once the outer PC is known to be a fieldsplit, so that a user who picks
 // another PC is not warned about unused options. BoomerAMG on the velocity: HMIS coarsening,
-// ext+i interpolation, P_max 4, no aggressive coarsening, strong threshold 0.7, two smoothing
-// sweeps: the layered anisotropy (eta/eta_s = 1000, director off the grid axes) and 1e6
-// contrasts need the stronger hierarchy; aggressive coarsening with threshold 0.35 (the earlier
-// default, input/solvers/legacy.opts) is 20% faster on isotropic solcx but needs 2-5x the
-// iterations there (doc/performance.md).
+// ext+i interpolation, P_max 4, and one level of aggressive coarsening with 2 paths and strong
+// threshold 0.35 - or, for the couple-stress layout, no aggressive coarsening, threshold 0.7 and
+// 2 sweeps. Chosen by time (doc/performance.md, "Scalable solver"): the stronger hierarchy halves
+// the iterations on layered folds but costs more per iteration, and is slower on solcx, the
+// sinker, case 1 and Fig. 6a; on Fig. 6b it is as fast, and its iteration count, unlike that of
+// the aggressive hierarchy, does not depend on the number of ranks.
 // On the Schur block: Jacobi on Sp ("p") or the rotation Schur preconditioner ("phi_p", a PCSHELL).
 static PetscErrorCode insertSplitDefaults(const char *schurSplit, bool lsc) {
   PetscFunctionBeginUser;
@@ -465,11 +466,15 @@ static PetscErrorCode insertSplitDefaults(const char *schurSplit, bool lsc) {
         {"-stokes_fieldsplit_u_pc_hypre_boomeramg_coarsen_type", "HMIS"},
         {"-stokes_fieldsplit_u_pc_hypre_boomeramg_interp_type", "ext+i"},
         {"-stokes_fieldsplit_u_pc_hypre_boomeramg_P_max", "4"},
-        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_nl", "0"},
-        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_strong_threshold", "0.7"},
-        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_grid_sweeps_all", "2"},
     };
     for (const auto &d : amg) PetscCall(setIfUnset(d[0], d[1]));
+    static const char *plain[][2] = {{"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_nl", "1"},
+                                     {"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_num_paths", "2"},
+                                     {"-stokes_fieldsplit_u_pc_hypre_boomeramg_strong_threshold", "0.35"}};
+    static const char *cosserat[][2] = {{"-stokes_fieldsplit_u_pc_hypre_boomeramg_agg_nl", "0"},
+                                        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_strong_threshold", "0.7"},
+                                        {"-stokes_fieldsplit_u_pc_hypre_boomeramg_grid_sweeps_all", "2"}};
+    for (const auto &d : rotation ? cosserat : plain) PetscCall(setIfUnset(d[0], d[1]));
   }
   PetscFunctionReturn(0);
 }
@@ -578,7 +583,7 @@ PetscErrorCode StokesSystem::configureSolver() {
   // Outer defaults set in code; KSPSetFromOptions below overrides any of them.
   PetscCall(KSPSetType(ksp_, KSPFGMRES));
   PetscCall(KSPSetTolerances(ksp_, 1e-8, PETSC_DEFAULT, PETSC_DEFAULT, 500));
-  // Restart 60: the couple-stress fold needs 130-180 iterations and loses 25% more at 30.
+  // Restart 60: the couple-stress fold needs 160-200 iterations and loses 25% more at 30.
   PetscCall(KSPGMRESSetRestart(ksp_, 60));
   PC pc;
   PetscCall(KSPGetPC(ksp_, &pc));

@@ -18,9 +18,12 @@ particles = ["-scene", "rayleigh_taylor", "-mx", 8, "-my", 8, "-rt_end_time", 30
 fold = ["-scene", "fold", "-mx", 16, "-my", 10, "-max_steps", 2, "-fold_De", 1, "-mat_2_thickness", 0.024,
         "-options_file", os.path.join(os.environ.get("LAMINA_SOURCE", "."), "input", "solvers", "cosserat_direct.opts"),
         "-output_every", 1, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
+# The couple-stress fold with the default iterative solver (the rotation Schur preconditioner).
+fold_iterative = ["-scene", "fold", "-mx", 16, "-my", 10, "-max_steps", 2, "-mat_2_thickness", 0.024,
+                  "-output_every", 0, "-summary", "mem_fold_s.json"]
 fletcher = ["-scene", "fletcher", "-mx", 8, "-my", 16, "-fletcher_layer_elements", 4, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
 for ranks in (1, 2):
-    for args in (small, particles, fold, fletcher):
+    for args in (small, particles, fold, fold_iterative, fletcher):
         shutil.rmtree("mem_out", ignore_errors=True)
         proc = subprocess.run(command(args + ["-malloc_debug", "-malloc_dump"], ranks), env=ENV, capture_output=True,
                               text=True)
@@ -30,12 +33,15 @@ if not shutil.which("valgrind"):
     print("valgrind not found: skipped")
     finish()
     sys.exit(0)
-shutil.rmtree("mem_out", ignore_errors=True)
-log = os.path.abspath("valgrind.log")
-proc = subprocess.run(["valgrind", "--leak-check=full", "--show-leak-kinds=definite", f"--log-file={log}", LAMINA]
-                      + [str(a) for a in particles], env=ENV, capture_output=True, text=True)
-text = open(log).read()
-check(proc.returncode == 0, "lamina under valgrind exits 0")
+text = ""
+for args in (particles, fold_iterative):
+    shutil.rmtree("mem_out", ignore_errors=True)
+    os.makedirs("mem_out", exist_ok=True)
+    log = os.path.abspath("valgrind.log")
+    proc = subprocess.run(["valgrind", "--leak-check=full", "--show-leak-kinds=definite", f"--log-file={log}", LAMINA]
+                          + [str(a) for a in args], env=ENV, capture_output=True, text=True)
+    text += open(log).read() + "\n\n"
+    check(proc.returncode == 0, f"lamina {args[1]} under valgrind exits 0")
 # Every error record whose stack passes through Lamina's own code (namespace lamina::).
 blocks, current = [], []
 for line in text.splitlines():

@@ -5,7 +5,8 @@ in the Schur block with the pressure and the multiplier (RotationSchurPC).
   128 x 64, and the earlier layout (legacy preset) needs at least 2x more; the growth with the
   mesh (issue 11 asks <= 1.25x from 128 x 64 to 512 x 256) is measured by
   scripts/bench/solver_scaling.py and reported in doc/performance.md, not asserted here;
-- the layered beam without couple stresses (Fig. 6a) stays within 40 iterations;
+- on the layered beam without couple stresses (Fig. 6a) the stronger velocity hierarchy
+  (input/solvers/strong_amg.opts) needs at most 40 iterations and fewer than the default;
 - Rayleigh-Taylor with particle quadrature (paper eq. 13), 48^2, t = 0 ... 60: the default Schur
   preconditioner for particles (LSC) needs a median within 1.5x of Gauss quadrature with the same
   solver options and never stalls (max <= 1.5x its median), where the mass-matrix Schur
@@ -50,8 +51,10 @@ for mx, my in ((64, 32), (128, 64)):
 print(f"iterations 64 x 32 -> 128 x 64: {its[64, 1]} -> {its[128, 1]}")
 old = run(fig6b + ["-mx", 128, "-my", 64] + legacy)["stokes_iterations"][0]
 check(old >= 2 * its[128, 1], f"legacy layout at 128 x 64: {old} iterations, default {its[128, 1]}")
+strong = ["-options_file", os.path.join(SOURCE, "input", "solvers", "strong_amg.opts")]
 a = run(fig6a + ["-mx", 128, "-my", 64])["stokes_iterations"][0]
-check(a <= 40, f"fig6a 128 x 64: {a} iterations (<= 40)")
+b = run(fig6a + ["-mx", 128, "-my", 64] + strong)["stokes_iterations"][0]
+check(b <= 40 and b < a, f"fig6a 128 x 64: {b} iterations with strong_amg.opts (<= 40), default {a}")
 rt = ["-scene", "rayleigh_taylor", "-mx", 48, "-my", 48, "-particles_per_cell_dim", 4, "-max_time", 60, "-max_steps", 100000,
       "-stokes_ksp_rtol", 1e-6, "-stokes_ksp_max_it", 2000]
 particles = run(rt + ["-quadrature", "particles"])["stokes_iterations"]
