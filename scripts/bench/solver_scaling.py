@@ -35,18 +35,40 @@ PRESETS = {"default": [], "legacy": ["-options_file", os.path.join(SOLVERS, "leg
            "mumps": ["-options_file", os.path.join(SOLVERS, "cosserat_direct.opts")]}
 
 
+class Stalled(list):
+    """Iterations of a run that hit -stokes_ksp_max_it 2000: printed as 'stall'."""
+
+    def __format__(self, spec):
+        return "stall"
+
+
 def solve(options, ranks=1):
-    """(iterations per solve, Stokes seconds) of one run; medians over `repeat` runs of the time."""
+    """(iterations per solve, Stokes seconds) of one run; medians over `repeat` runs of the time.
+    A solve that does not converge in 2000 iterations gives ([stall], nan)."""
     times, its = [], None
     for _ in range(repeat):
         with tempfile.TemporaryDirectory() as tmp:
             summary = os.path.join(tmp, "s.json")
-            _, _, _, top = run_logged([LAMINA] + options + ["-output_every", "0", "-summary", summary,
-                                                            "-stokes_ksp_max_it", "2000"], ranks)
+            try:
+                _, _, _, top = run_logged([LAMINA] + options + ["-output_every", "0", "-summary", summary,
+                                                                "-stokes_ksp_max_it", "2000"], ranks)
+            except RuntimeError as e:
+                if "did not converge" not in str(e):
+                    raise
+                return [Stalled([2000])], float("nan")
             with open(summary) as f:
                 its = json.load(f)["stokes_iterations"]
         times.append(top.get("KSPSolve", 0) + top.get("PCSetUp", 0) + top.get("KSPSetUp", 0))
     return its, statistics.median(times)
+
+
+def run_series(base, ranks):
+    """'median / max (Stokes s)' of default and legacy over a whole run, A then B."""
+    cells = []
+    for preset in ("default", "legacy"):
+        its, t = solve(base + PRESETS[preset], ranks)
+        cells.append(f"{statistics.median(its):.0f} / {max(its)} ({t:.1f})")
+    return cells
 
 
 def meshes(base=128):
@@ -80,11 +102,7 @@ if "steps" in sections:
     print("| case | mesh | default | legacy |\n|---|---|---|---|")
     for case in ("fig6a", "case3_q2", "fig6b"):
         for mx, my in meshes():
-            base = paper(case) + ["-mx", str(mx), "-my", str(my), "-max_steps", str(steps)]
-            cells = []
-            for preset in ("default", "legacy"):
-                its, t = solve(base + PRESETS[preset], 2)
-                cells.append(f"{statistics.median(its):.0f} / {max(its)} ({t:.1f})")
+            cells = run_series(paper(case) + ["-mx", str(mx), "-my", str(my), "-max_steps", str(steps)], 2)
             print(f"| {case} | {mx} x {my} | " + " | ".join(cells) + " |", flush=True)
 
 if "sinker" in sections:
@@ -102,14 +120,10 @@ if "sinker" in sections:
 
 if "rt" in sections:
     print("\n## Rayleigh-Taylor 64^2, 16 particles per element, 2 ranks, t = 0 ... 240, rtol 1e-6\n")
-    print("| quadrature | default median / max | legacy median / max |\n|---|---|---|")
+    print("| quadrature | default median / max (Stokes s) | legacy median / max (Stokes s) |\n|---|---|---|")
     for quad in ("gauss", "particles"):
-        base = ["-scene", "rayleigh_taylor", "-mx", "64", "-my", "64", "-particles_per_cell_dim", "4", "-max_time", "240",
-                "-max_steps", "100000", "-stokes_ksp_rtol", "1e-6", "-quadrature", quad]
-        cells = []
-        for preset in ("default", "legacy"):
-            its, t = solve(base + PRESETS[preset], 2)
-            cells.append(f"{statistics.median(its):.0f} / {max(its)} ({t:.1f} s)")
+        cells = run_series(["-scene", "rayleigh_taylor", "-mx", "64", "-my", "64", "-particles_per_cell_dim", "4", "-max_time", "240",
+                            "-max_steps", "100000", "-stokes_ksp_rtol", "1e-6", "-quadrature", quad], 2)
         print(f"| {quad} | " + " | ".join(cells) + " |", flush=True)
 
 if "ranks" in sections:

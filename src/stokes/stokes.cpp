@@ -607,7 +607,11 @@ PetscErrorCode StokesSystem::configureSolver() {
   PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCFIELDSPLIT, &isFieldsplit));
   if (isFieldsplit) {
     PetscCall(checkSplitNames(mesh_->comm(), schurSplit));
-    const bool lsc = !rotation && schurPre_ == SchurPre::Lsc;
+    // LSC only where the "p" split's PC is left to it: a preset that names another PC for "p"
+    // (Jacobi in legacy.opts) means the user Schur matrix.
+    char pPC[64] = "lsc";
+    PetscCall(PetscOptionsGetString(NULL, NULL, "-stokes_fieldsplit_p_pc_type", pPC, sizeof pPC, NULL));
+    const bool lsc = !rotation && schurPre_ == SchurPre::Lsc && std::strcmp(pPC, "lsc") == 0;
     PetscCall(insertSplitDefaults(schurSplit, lsc));
     // The user Schur preconditioner only takes effect when set after the Schur type is known
     // (doc/design.md); it is skipped when the user chose another one. The rotation Schur
