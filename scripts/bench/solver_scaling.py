@@ -11,7 +11,9 @@ Sections (default: all):
   rt        Rayleigh-Taylor 64^2: Gauss vs particle quadrature, median iterations over the run
   ranks     case 1 and fig6b at 256 x 128, first solve on 1, 2, 4, 8 ranks (oversubscribed)
 Usage: scripts/bench/solver_scaling.py [section ...] [--repeat N] [--steps N] [--max-mesh 256]
-Times are the inclusive KSPSetUp + PCSetUp + KSPSolve of -log_view (medians of --repeat runs)."""
+Times are the inclusive KSPSetUp + PCSetUp + KSPSolve of -log_view (medians of --repeat runs).
+A preset's options file comes first on the command line, so the case's own options (tolerance,
+mesh) apply to both sides of a pair."""
 import json
 import os
 import statistics
@@ -66,7 +68,7 @@ def run_series(base, ranks):
     """'median / max (Stokes s)' of default and legacy over a whole run, A then B."""
     cells = []
     for preset in ("default", "legacy"):
-        its, t = solve(base + PRESETS[preset], ranks)
+        its, t = solve(PRESETS[preset] + base, ranks)
         cells.append(f"{statistics.median(its):.0f} / {max(its)} ({t:.1f})")
     return cells
 
@@ -93,7 +95,7 @@ if "fig6b" in sections:
             if preset == "legacy" and mx > 256:
                 cells.append("-")
                 continue
-            its, t = solve(base + PRESETS[preset], ranks)
+            its, t = solve(PRESETS[preset] + base, ranks)
             cells.append(f"{its[0]} ({t:.2f})")
         print(f"| {mx} x {my} | " + " | ".join(cells) + " |", flush=True)
 
@@ -114,7 +116,7 @@ if "sinker" in sections:
         for n in sizes:
             base = ["-scene", "sinker", "-sinker_eta1", contrast, "-mx", str(n), "-my", str(n), "-stokes_ksp_rtol", "1e-6"]
             a, ta = solve(base, 1)
-            b, tb = solve(base + PRESETS["legacy"], 1)
+            b, tb = solve(PRESETS["legacy"] + base, 1)
             cells.append(f"{a[0]} ({ta:.2f}) \\| {b[0]} ({tb:.2f})")
         print(f"| {contrast} | " + " | ".join(cells) + " |", flush=True)
 
