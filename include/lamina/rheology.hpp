@@ -17,6 +17,10 @@ void layerProjector(const double n[2], Matrix3 L);
 
 // Paper eq. (8): C = C_iso - 2 (eta - eta_s) [Lambda(n)]; eta_s = eta gives C_iso.
 void layeredViscous(double eta, double etaS, const double n[2], Matrix3 C);
+// Viscosity against shear along the layering with unit normal n: v^T C v, v the Voigt vector
+// (D11, D22, 2 D12) of D = (n t^T + t n^T) / 2 (D:D = 1/2). eta_s for layeredViscous, eta for an
+// isotropic C, whatever n is.
+double layerShearViscosity(const Matrix3 C, const double n[2]);
 
 // Director rate of paper eq. (1): n_dot = W^n n = -L^T n + (n . D n) n, with L_ij = dv_i/dx_j.
 void directorRate(const double L[2][2], const double n[2], double ndot[2]);

@@ -119,7 +119,6 @@ private:
   PetscErrorCode createSplitISs();
   bool rotationInSchur() const;
   PetscErrorCode setUpRotationSchur();
-  PetscErrorCode updateRigidModes(IS velocity);
   PetscErrorCode removePressureMean(Vec x) const;
   PetscErrorCode withSolution(const std::function<PetscErrorCode(const PetscScalar *, const PetscScalar *)> &body) const;
 
@@ -133,10 +132,8 @@ private:
   RotationBlock rotationBlock_ = RotationBlock::Schur;
   SchurPre schurPre_ = SchurPre::Mass;
   PetscBool schurPreSet_ = PETSC_FALSE;  // -stokes_schur_pre given
-  IS isVelocity_ = nullptr, isRotation_ = nullptr, isMultiplier_ = nullptr, isSchur_ = nullptr;
+  IS isVelocity_ = nullptr, isSchur_ = nullptr;  // splits of the rotation-in-Schur layout
   RotationSchurPC rotationSchur_;
-  IS velocitySplit_ = nullptr;            // the "u" split's IS (not owned)
-  MatNullSpace rigidModes_ = nullptr;     // its near null space
   bool rotationSchurStale_ = true;  // the matrices changed since its last update
   bool closed_ = false;  // pressure defined up to a constant
   PenaltyQuadrature penaltyQuadrature_ = PenaltyQuadrature::OnePoint;

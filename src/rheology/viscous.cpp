@@ -30,6 +30,15 @@ void layeredViscous(double eta, double etaS, const double n[2], Matrix3 C) {
     for (int j = 0; j < 3; ++j) C[i][j] -= 2 * (eta - etaS) * L[i][j];
 }
 
+double layerShearViscosity(const Matrix3 C, const double n[2]) {
+  const double t[2] = {-n[1], n[0]};
+  const double v[3] = {n[0] * t[0], n[1] * t[1], n[0] * t[1] + n[1] * t[0]};
+  double s = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) s += v[i] * C[i][j] * v[j];
+  return s;
+}
+
 void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]) {
   mdot[0] = -(L[0][0] * m[0] + L[1][0] * m[1]);
   mdot[1] = -(L[0][1] * m[0] + L[1][1] * m[1]);

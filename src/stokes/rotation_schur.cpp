@@ -69,16 +69,14 @@ PetscErrorCode RotationSchurPC::update(Mat A, Mat Sp) {
     PetscCall(VecReciprocal(out));
   }
   PetscCall(VecDestroy(&d));
-  // H = K_rr + R^T De^-1 R with De = -diag(Sp) on the multipliers (positive).
+  // H = K_rr - R^T diag(s_l)^-1 R (s_l = diag(Sp) on the multipliers, negative).
   Mat scaled;
   PetscCall(MatDuplicate(R_, MAT_COPY_VALUES, &scaled));
-  PetscCall(VecScale(invSl_, -1.0));
   PetscCall(MatDiagonalScale(scaled, invSl_, NULL));
-  PetscCall(VecScale(invSl_, -1.0));
   PetscCall(MatDestroy(&H_));
   PetscCall(MatTransposeMatMult(R_, scaled, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &H_));
   PetscCall(MatDestroy(&scaled));
-  PetscCall(MatAXPY(H_, 1.0, Krr_, DIFFERENT_NONZERO_PATTERN));
+  PetscCall(MatAYPX(H_, -1.0, Krr_, DIFFERENT_NONZERO_PATTERN));
   if (ksp_) PetscCall(KSPSetOperators(ksp_, H_, H_));
   PetscFunctionReturn(0);
 }

@@ -8,6 +8,7 @@
 
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
+#include "lamina/rheology.hpp"
 
 namespace lamina {
 
@@ -29,9 +30,6 @@ StokesSystem::~StokesSystem() {
   VecDestroy(&x_);
   VecDestroy(&b_);
   ISDestroy(&isVelocity_);
-  MatNullSpaceDestroy(&rigidModes_);
-  ISDestroy(&isRotation_);
-  ISDestroy(&isMultiplier_);
   ISDestroy(&isSchur_);
 }
 
@@ -137,10 +135,6 @@ PetscErrorCode StokesSystem::createPressureNullSpace() {
   bool enclosed = both(bc_.wall[kBottom]) && both(bc_.wall[kTop]) &&
                   (m.periodicX() ? m.mx() % 2 == 0 : both(bc_.wall[kLeft]) && both(bc_.wall[kRight]));
   const bool checkerboard = enclosed && m.element().pressureDofsPerElement() == 1;
-  // LSC's Poisson operator B diag(A)^-1 B^T then has the checkerboard in its kernel too, and its
-  // AMG stalls (mms with particle quadrature: 500 iterations at 1.3e-8): keep the mass matrix
-  // unless the user asked for LSC.
-  if (checkerboard && !schurPreSet_) schurPre_ = SchurPre::Mass;
   Vec modes[2];
   const PetscInt nmodes = checkerboard ? 2 : 1;
   for (PetscInt k = 0; k < nmodes; ++k) {
@@ -199,18 +193,6 @@ void mapPoint(const ElementType &el, const double X[][2], const double xi[2], El
     g.dNdx[a][0] = inv * (J[1][1] * dN[a][0] - J[1][0] * dN[a][1]);
     g.dNdx[a][1] = inv * (-J[0][1] * dN[a][0] + J[0][0] * dN[a][1]);
   }
-}
-
-// Viscosity of shear along the layering, t^T-n^T C (n t): eta_s for a layered material, eta
-// for an isotropic one (the Voigt strain of D = (n t^T + t n^T) / 2 has D:D = 1/2).
-double layerShearViscosity(const Coefficient &c) {
-  const double len = std::hypot(c.n[0], c.n[1]);
-  const double n[2] = {len > 0 ? c.n[0] / len : 0, len > 0 ? c.n[1] / len : 1}, t[2] = {-n[1], n[0]};
-  const double v[3] = {n[0] * t[0], n[1] * t[1], n[0] * t[1] + n[1] * t[0]};
-  double s = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) s += v[i] * c.C[i][j] * v[j];
-  return s;
 }
 
 } // namespace
@@ -296,8 +278,16 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
         // centre with the element-average coefficients (one point, paper Fig. 7); the bending
         // law always with the full rule (at one point it leaves phi3 checkerboards free).
         const bool mixed = nc > np;  // one-point penalty in mixed form (a multiplier per element)
+        auto unit = [](const double v[2], double out[2]) {
+          const double len = std::hypot(v[0], v[1]);
+          out[0] = len > 0 ? v[0] / len : 0, out[1] = len > 0 ? v[1] / len : 1;
+        };
         double etaShear = 0, wsum = 0;
-        for (const QuadraturePoint &q : qps) etaShear += q.weight * layerShearViscosity(q.c), wsum += q.weight;
+        for (const QuadraturePoint &q : qps) {
+          double nd[2];
+          unit(q.c.n, nd);
+          etaShear += q.weight * rheology::layerShearViscosity(q.c.C, nd), wsum += q.weight;
+        }
         etaShear /= wsum;
         auto penaltyPoint = [&](const double xi[2], double w, double P, const double nd[2]) {
           ElementGeometry g;
@@ -326,10 +316,6 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
             for (int i = 0; i < nu; ++i)
               for (int j = 0; j < nu; ++j) E[i * n + j] += 2 * P * w * r[i] * r[j];
           }
-        };
-        auto unit = [](const double v[2], double out[2]) {
-          const double len = std::hypot(v[0], v[1]);
-          out[0] = len > 0 ? v[0] / len : 0, out[1] = len > 0 ? v[1] / len : 1;
         };
         double P = 0, nsum[2] = {0, 0}, total = 0;
         for (const QuadraturePoint &q : qps) {
@@ -499,53 +485,14 @@ static PetscErrorCode checkSplitNames(MPI_Comm comm, const char *schurSplit) {
   PetscFunctionReturn(0);
 }
 
-// Rigid-body modes of the velocity block (two translations, the rotation) from the current node
-// coordinates, composed with the velocity split's IS as its near null space: smoothed-aggregation
-// AMG (-stokes_fieldsplit_u_pc_type gamg) and BoomerAMG's interpolation vectors
-// (-stokes_fieldsplit_u_pc_hypre_boomeramg_vec_interp_variant) read them. Refreshed in place
-// before every solve (the shortening box moves the nodes).
-PetscErrorCode StokesSystem::updateRigidModes(IS velocity) {
-  PetscFunctionBeginUser;
-  const Mesh &m = *mesh_;
-  PetscInt xs, nx, ys, ny;
-  m.ownedNodes(&xs, &nx, &ys, &ny);
-  Vec coords;
-  PetscCall(VecCreateMPI(m.comm(), 2 * nx * ny, PETSC_DETERMINE, &coords));
-  PetscCall(VecSetBlockSize(coords, 2));
-  PetscScalar *c;
-  PetscCall(VecGetArray(coords, &c));
-  for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
-    for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
-      const double *x = m.nodeCoordinates(m.localNodeIndex(i, j));
-      c[2 * k] = x[0], c[2 * k + 1] = x[1];
-    }
-  PetscCall(VecRestoreArray(coords, &c));
-  MatNullSpace fresh;
-  PetscCall(MatNullSpaceCreateRigidBody(coords, &fresh));
-  PetscCall(VecDestroy(&coords));
-  if (!rigidModes_) {
-    rigidModes_ = fresh;
-    PetscCall(PetscObjectCompose((PetscObject)velocity, "nearnullspace", (PetscObject)rigidModes_));
-    PetscFunctionReturn(0);
-  }
-  PetscBool hasConstant;
-  PetscInt n, nf;
-  const Vec *modes, *freshModes;
-  PetscCall(MatNullSpaceGetVecs(rigidModes_, &hasConstant, &n, &modes));
-  PetscCall(MatNullSpaceGetVecs(fresh, &hasConstant, &nf, &freshModes));
-  for (PetscInt k = 0; k < n; ++k) PetscCall(VecCopy(freshModes[k], modes[k]));
-  PetscCall(MatNullSpaceDestroy(&fresh));
-  PetscFunctionReturn(0);
-}
-
 bool StokesSystem::rotationInSchur() const {
   const Mesh &m = *mesh_;
   return m.nodalDofs() > 2 && m.cellDofs() > m.element().pressureDofsPerElement() && rotationBlock_ == RotationBlock::Schur;
 }
 
 // Split index sets of the Cosserat layout with the rotation in the Schur block: the velocity
-// (vx, vy of every owned node, block size 2 for BoomerAMG), the rotation, the multipliers, and
-// the Schur block (rotation, then every cell dof).
+// (vx, vy of every owned node, block size 2 for BoomerAMG) and the Schur block (rotation, then
+// every cell dof).
 PetscErrorCode StokesSystem::createSplitISs() {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
@@ -569,9 +516,12 @@ PetscErrorCode StokesSystem::createSplitISs() {
   PetscCall(ISCreateGeneral(comm, (PetscInt)vel.size(), vel.data(), PETSC_COPY_VALUES, &isVelocity_));
   PetscCall(ISSetBlockSize(isVelocity_, 2));
   PetscCall(ISCreateGeneral(comm, (PetscInt)schur.size(), schur.data(), PETSC_COPY_VALUES, &isSchur_));
-  PetscCall(ISCreateStride(comm, nodes, first + 2, dofs, &isRotation_));
-  PetscCall(ISCreateStride(comm, nCell / nc, cellFirst + nc - 1, nc, &isMultiplier_));
-  PetscCall(rotationSchur_.create(m, isRotation_, isMultiplier_, isSchur_));
+  IS rotation, multiplier;  // rows of A the rotation Schur preconditioner extracts
+  PetscCall(ISCreateStride(comm, nodes, first + 2, dofs, &rotation));
+  PetscCall(ISCreateStride(comm, nCell / nc, cellFirst + nc - 1, nc, &multiplier));
+  PetscCall(rotationSchur_.create(m, rotation, multiplier, isSchur_));
+  PetscCall(ISDestroy(&rotation));
+  PetscCall(ISDestroy(&multiplier));
   PetscFunctionReturn(0);
 }
 
@@ -593,8 +543,6 @@ PetscErrorCode StokesSystem::configureSolver() {
   const bool rotation = rotationInSchur();
   const char *schurSplit = rotation ? "phi_p" : "p";
   if (rotation) PetscCall(createSplitISs());
-  velocitySplit_ = rotation ? isVelocity_ : mesh_->velocityIS();
-  PetscCall(updateRigidModes(velocitySplit_));
   if (rotation) {
     PetscCall(PCFieldSplitSetIS(pc, "u", isVelocity_));
     PetscCall(PCFieldSplitSetIS(pc, schurSplit, isSchur_));
@@ -611,7 +559,13 @@ PetscErrorCode StokesSystem::configureSolver() {
     // (Jacobi in legacy.opts) means the user Schur matrix.
     char pPC[64] = "lsc";
     PetscCall(PetscOptionsGetString(NULL, NULL, "-stokes_fieldsplit_p_pc_type", pPC, sizeof pPC, NULL));
-    const bool lsc = !rotation && schurPre_ == SchurPre::Lsc && std::strcmp(pPC, "lsc") == 0;
+    // With the checkerboard pressure mode (all walls fix both components) LSC's Poisson operator
+    // B diag(A)^-1 B^T has it in its kernel too and its AMG stalls (mms with particle quadrature:
+    // 500 iterations at 1.3e-8): the mass matrix then, unless the user asked for LSC.
+    PetscInt pressureModes = 0;
+    if (nullspace_) PetscCall(MatNullSpaceGetVecs(nullspace_, NULL, &pressureModes, NULL));
+    const bool lscFits = pressureModes < 2 || schurPreSet_;
+    const bool lsc = !rotation && schurPre_ == SchurPre::Lsc && lscFits && std::strcmp(pPC, "lsc") == 0;
     PetscCall(insertSplitDefaults(schurSplit, lsc));
     // The user Schur preconditioner only takes effect when set after the Schur type is known
     // (doc/design.md); it is skipped when the user chose another one. The rotation Schur
@@ -631,7 +585,6 @@ PetscErrorCode StokesSystem::configureSolver() {
 PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscFunctionBeginUser;
   if (!solverConfigured_) PetscCall(configureSolver());
-  PetscCall(updateRigidModes(velocitySplit_));
   PetscCall(KSPSetUp(ksp_));  // separately, so -log_view splits set-up from iterations
   if (rotationInSchur()) PetscCall(setUpRotationSchur());
   PetscCall(KSPSolve(ksp_, b_, x_));

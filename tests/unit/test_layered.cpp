@@ -125,3 +125,17 @@ TEST(Director, PerturbedLayerNormalIsNormalToTheCurve) {
     EXPECT_GT(n[1], 0);
   }
 }
+
+// The shear viscosity along the layering, against the material's own parameters: eta_s for a
+// layered C at any director angle, eta for an isotropic one (used to scale the Cosserat
+// multiplier's Schur preconditioner, doc/theory.md §11).
+TEST(LayerShearViscosity, EtaSAlongTheLayersEtaWhenIsotropic) {
+  for (double theta : {0.0, 0.3, 1.1, 2.0, 3.0}) {
+    const double n[2] = {std::sin(theta), std::cos(theta)};
+    Matrix3 C;
+    layeredViscous(kEta, kEtaS, n, C);
+    EXPECT_NEAR(layerShearViscosity(C, n), kEtaS, 1e-12) << "theta " << theta;
+    isotropicViscous(kEta, C);
+    EXPECT_NEAR(layerShearViscosity(C, n), kEta, 1e-12) << "theta " << theta;
+  }
+}
