@@ -16,7 +16,8 @@ pkg_check_modules(HDF5MPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
 
 # The library: everything but main, so unit tests link the same code the app runs.
 file(GLOB_RECURSE LAMINA_SOURCES CONFIGURE_DEPENDS
-  src/core/*.cpp src/mesh/*.cpp src/particles/*.cpp src/rheology/*.cpp src/stokes/*.cpp src/io/*.cpp src/scenes/*.cpp)
+  src/base/*.cpp src/mesh/*.cpp src/rheology/*.cpp src/material/*.cpp src/particles/*.cpp src/stokes/*.cpp
+  src/io/*.cpp src/scenes/*.cpp src/simulation/*.cpp)
 add_library(lamina_lib STATIC ${LAMINA_SOURCES})
 target_include_directories(lamina_lib PUBLIC include)
 target_link_libraries(lamina_lib PUBLIC PkgConfig::PETSC PkgConfig::HDF5MPI MPI::MPI_CXX m)

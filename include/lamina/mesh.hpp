@@ -26,6 +26,19 @@ std::vector<double> gradedLines(double a, double b, PetscInt m, double ratio);
 
 enum Wall { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3 };
 
+// The mesh module's options: -element, -mx, -my, -x0, -x1, -y0, -y1, -periodic_x,
+// -grid_ratio_x, -grid_ratio_y. setFromOptions starts from the values set (the scene's defaults).
+struct MeshOptions {
+  char element[32] = "q1p0";
+  PetscInt mx = 32, my = 32;
+  Box box;
+  PetscBool periodicX = PETSC_FALSE;
+  Grading grading;
+  PetscErrorCode setFromOptions(MPI_Comm comm);
+};
+
+class Archive;
+
 class Mesh {
 public:
   Mesh() = default;
@@ -37,6 +50,10 @@ public:
   PetscErrorCode create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
                         const Box &box, PetscInt nodalDofs, bool periodicX = false,
                         const Grading &grading = Grading{}, PetscInt multipliers = 0);
+  // Element lines and box (they move with a shortening box's walls); deformed meshes are
+  // rebuilt by their scene instead.
+  PetscErrorCode archive(Archive &ar);
+  PetscErrorCode view(PetscViewer viewer) const;
   // Dofs per element in the cell DMDA: the element's pressure dofs, then `multipliers` more
   // (the Cosserat penalty multiplier of the mixed form).
   PetscInt cellDofs() const { return cellDofs_; }

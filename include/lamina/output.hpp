@@ -8,6 +8,23 @@
 
 namespace lamina {
 
+// The output module's options: -output_dir, -output_every.
+struct OutputOptions {
+  char directory[PETSC_MAX_PATH_LEN] = "output";
+  PetscInt every = 1;  // 0: none
+  PetscErrorCode setFromOptions(MPI_Comm comm);
+};
+
+class Archive;
+
+// A series file an observer keeps up to date (written at every output step, so that a stopped
+// run keeps it).
+struct SeriesFile {
+  std::string path, text;
+};
+// Rewrites each series file (atomically; rank 0's text).
+PetscErrorCode writeSeriesFiles(MPI_Comm comm, const std::vector<SeriesFile> &series);
+
 class OutputWriter {
 public:
   PetscErrorCode setup(MPI_Comm comm, const std::string &directory, const std::string &scene);
@@ -15,6 +32,9 @@ public:
   // rewrites DIR/<scene>.xdmf to list every step so far.
   PetscErrorCode write(const Mesh &mesh, Vec solution, const Particles *particles, PetscInt step,
                        PetscReal time, PetscReal shortening);
+  // The steps written so far, so that a restarted run's XDMF lists them too.
+  PetscErrorCode archive(Archive &ar);
+  PetscErrorCode view(PetscViewer viewer) const;
   const std::string &directory() const { return directory_; }
   std::string xdmfPath() const;
   const std::vector<std::string> &files() const { return files_; }

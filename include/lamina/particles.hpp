@@ -26,6 +26,18 @@ struct ParticleLayout {
 
 enum class AdvectionScheme { RK2, RK4 };
 
+// The particle module's options: -particles_per_cell_dim, -particles_jitter, -particles_seed,
+// -particles_min, -particles_max, -advection, -director_fixed (starting from the values set).
+struct ParticleOptions {
+  ParticleLayout layout;
+  PetscInt minimum = 0, maximum = 0;  // population control (0: off)
+  AdvectionScheme advection = AdvectionScheme::RK2;
+  PetscBool directorFixed = PETSC_FALSE;
+  PetscErrorCode setFromOptions(MPI_Comm comm);
+};
+
+class Archive;
+
 // Explicit Runge-Kutta tableau: stage s is evaluated at x + a[s] dt k_{s-1}, the step is
 // sum_s b[s] dt k_s (the midpoint rule for RK2, the classical rule for RK4).
 struct RungeKutta {
@@ -89,6 +101,11 @@ public:
   // Velocity (and, if L is given, its gradient L_ij = dv_i/dx_j) interpolated at a point on
   // this rank (false when the point is outside the halo).
   bool interpolate(const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2] = nullptr) const;
+
+  // Every field of every point, the bookkeeping counts; reading relocates the points onto this
+  // run's ranks (any rank count) and keeps the checkpoint's counts.
+  PetscErrorCode archive(Archive &ar);
+  PetscErrorCode view(PetscViewer viewer) const;
 
   DM swarm() const { return swarm_; }
   const Mesh &mesh() const { return *mesh_; }

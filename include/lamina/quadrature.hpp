@@ -1,35 +1,48 @@
 // Where the assembly's quadrature points and their coefficients come from: Gauss points with
-// coefficients from the scene's functions, or the material points themselves (paper eq. 13),
-// or Gauss points carrying properties of the element's particles.
+// coefficients from functions of position, or the material points themselves (paper eq. 13),
+// or Gauss points carrying properties of the element's particles. The coefficients at a point
+// come from a callback (the scene's, through the material model), so Stokes knows no scene.
 #pragma once
+#include <functional>
 #include <vector>
 
-#include "lamina/scene.hpp"
+#include "lamina/material_model.hpp"
+#include "lamina/particles.hpp"
+#include "lamina/stokes.hpp"
 
 namespace lamina {
 
 enum class QuadratureKind { Gauss, Particles };
 enum class GaussProperty { Average, Nearest };
 
+// -quadrature gauss|particles, -gauss_property average|nearest.
+struct QuadratureOptions {
+  QuadratureKind kind = QuadratureKind::Gauss;
+  GaussProperty property = GaussProperty::Average;
+  PetscErrorCode setFromOptions(MPI_Comm comm);
+};
+
+using CoefficientFunction = std::function<void(const MaterialPoint &, Coefficient &)>;
+
 class FunctionQuadrature final : public QuadratureSource {
 public:
-  FunctionQuadrature(const Mesh &mesh, const Scene &scene) : mesh_(mesh), scene_(scene) {}
+  FunctionQuadrature(const Mesh &mesh, CoefficientFunction coefficient) : mesh_(mesh), coefficient_(std::move(coefficient)) {}
   void points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const override;
 
 private:
   const Mesh &mesh_;
-  const Scene &scene_;
+  CoefficientFunction coefficient_;
 };
 
 class ParticleQuadrature final : public QuadratureSource {
 public:
-  ParticleQuadrature(const Particles &particles, const Scene &scene, QuadratureKind kind, GaussProperty property);
+  ParticleQuadrature(const Particles &particles, CoefficientFunction coefficient, const QuadratureOptions &options);
   ~ParticleQuadrature() override;
   void points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const override;
 
 private:
   const Particles &particles_;
-  const Scene &scene_;
+  CoefficientFunction coefficient_;
   QuadratureKind kind_;
   GaussProperty property_;
   double *pos_ = nullptr, *xi_ = nullptr, *weight_ = nullptr, *director_ = nullptr, *history_ = nullptr;

@@ -8,21 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "lamina/archive.hpp"
 #include "lamina/material.hpp"
+#include "lamina/material_model.hpp"
+#include "lamina/output.hpp"
 #include "lamina/particles.hpp"
 #include "lamina/stokes.hpp"
 #include "lamina/summary.hpp"
 
 namespace lamina {
-
-// What the material laws see at one quadrature point (a particle, or a Gauss point carrying a
-// particle's properties).
-struct MaterialPoint {
-  double x[2];
-  PetscInt material;
-  const double *director = nullptr;  // unit layer normal, when the scene carries one
-  const double *history = nullptr;   // visco-elastic history stress, when the scene carries one
-};
 
 // Run controls a scene may preset; command-line options override them.
 struct SceneDefaults {
@@ -48,8 +42,38 @@ struct SceneState {
   PetscReal time;
   const PetscScalar *velocityLocal = nullptr;  // ghosted nodal velocity of this step
   PetscReal shortening = 0;                    // 1 - L / L0 of a shortening box
+  const MaterialModel *model = nullptr;
 };
 
+// Physics and fields a scene needs (nothing else is created: no rotation dof without couple
+// stresses, no stress history when purely viscous).
+struct SceneNeeds {
+  bool particles = false;     // material points
+  bool stokes = true;         // a Stokes solve (else the scene prescribes the velocity)
+  bool compressible = false;  // some material has a finite bulk viscosity (no pressure null space)
+  bool elastic = false;       // Maxwell stress and history on the particles (doc/theory.md §8)
+  bool cosserat = false;      // couple stresses: a rotation dof on the nodes
+  std::vector<ParticleField> particleFields;  // the scene's own particle fields
+};
+
+// The diagnostics side of a scene: what it measures after each solve, the tracers it carries,
+// its summary entries and series, and their checkpoint (one archive() for both directions).
+class SceneObserver {
+public:
+  virtual ~SceneObserver() = default;
+  // Called after every solve (or velocity update); the time series grow here.
+  virtual PetscErrorCode observe(const SceneState &state) { return 0; }
+  // Called before the particles move by dt through the state's velocity (and before a moving
+  // mesh is remapped): passive tracers move here.
+  virtual PetscErrorCode advance(const SceneState &state, PetscReal dt, AdvectionScheme scheme) { return 0; }
+  // Results for the summary's "diagnostics" object (written at every output step and at the end).
+  virtual PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const = 0;
+  virtual std::vector<SeriesFile> seriesFiles() const { return {}; }
+  // Writes (checkpoint) or reads (restart) everything observe() and advance() accumulated.
+  virtual PetscErrorCode archive(Archive &ar) { return 0; }
+};
+
+// The set-up side: geometry, materials, boundary conditions and which fields exist.
 class Scene {
 public:
   virtual ~Scene() = default;
@@ -57,41 +81,21 @@ public:
   // Registers and validates the scene's options (collective; listed by -help).
   virtual PetscErrorCode setFromOptions(MPI_Comm comm) = 0;
   virtual SceneDefaults defaults() const { return SceneDefaults{}; }
-  // Physics the scene needs: material points, a Stokes solve (else a prescribed velocity).
-  virtual bool usesParticles() const { return false; }
-  virtual bool solvesStokes() const { return true; }
-  // Some material has a finite bulk viscosity (pressure block, no pressure null space).
-  virtual bool compressible() const { return false; }
-  // Visco-elastic scenes carry stress and history on the particles and name each particle's
-  // Maxwell properties; the app runs the predictor-corrector (doc/theory.md §8).
-  virtual bool elastic() const { return false; }
-  // Couple stresses: a Cosserat rotation dof on the nodes (otherwise none is created).
-  virtual bool cosserat() const { return false; }
+  virtual SceneNeeds needs() const { return SceneNeeds{}; }
   virtual const Material &material(PetscInt id) const {
     static const Material viscous;
     return viscous;
   }
-  void setElasticStep(PetscReal dtE) { elasticStep_ = dtE; }
-  PetscReal elasticStep() const { return elasticStep_; }
-  virtual std::vector<ParticleField> particleFields() const { return {}; }
   // Assigns materials (and scene fields) to freshly created particles; may delete some.
   virtual PetscErrorCode initialiseParticles(Particles &particles) const { return 0; }
   // Moves the freshly created mesh's nodes (conforming interface perturbations; scenes without
   // particles only, the mesh is then no longer tensor-product).
   virtual PetscErrorCode shapeMesh(Mesh &mesh) const { return 0; }
   virtual BoundaryConditions boundaryConditions() const { return BoundaryConditions{}; }
-  virtual void coefficient(const MaterialPoint &p, Coefficient &c) const = 0;
+  // The assembly's coefficients at a point; material laws go through the model.
+  virtual void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const = 0;
   virtual void prescribedVelocity(const double x[2], PetscReal t, double v[2]) const { v[0] = v[1] = 0; }
-  // Called after every solve (or velocity update); scenes keep their time series here.
-  virtual PetscErrorCode observe(const SceneState &state) { return 0; }
-  // Called before the particles move by dt through the state's velocity (and before a moving
-  // mesh is remapped): scenes advect their own passive tracers here.
-  virtual PetscErrorCode advance(const SceneState &state, PetscReal dt, AdvectionScheme scheme) { return 0; }
-  // Scene results for the summary's "diagnostics" object.
-  virtual PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const = 0;
-
-private:
-  PetscReal elasticStep_ = 0;
+  virtual SceneObserver &observer() = 0;
 };
 
 using SceneFactory = std::function<std::unique_ptr<Scene>()>;

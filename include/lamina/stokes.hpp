@@ -9,22 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "lamina/coefficient.hpp"
 #include "lamina/mesh.hpp"
 #include "lamina/rotation_schur.hpp"
 
 namespace lamina {
 
-// Material coefficients at one quadrature point.
-struct Coefficient {
-  double C[3][3];  // viscous matrix, Voigt (D11, D22, 2 D12) -> (s11, s22, s12)
-  double eta;      // a scalar viscosity for the Schur-complement preconditioner
-  double f[2];     // body force per unit volume
-  double invKappa; // 1 / bulk viscosity: div v = -p / kappa (0: incompressible)
-  double history[3]; // visco-elastic history stress (s11, s22, s12): its force goes to the RHS
-  // Cosserat (only read when the mesh carries the rotation dof): penalty P on the relative spin
-  // W^n_12 + phi3, bending stiffness B of the layers, and the director n.
-  double penalty, bending, n[2];
-};
 // One quadrature point of an element: reference coordinates, reference weight (the weights of
 // an element sum to 4, the area of [-1, 1]^2) and the material coefficients there.
 struct QuadraturePoint {
@@ -72,6 +62,18 @@ enum class RotationBlock { Schur, Velocity };
 // element-scale forcing (particle quadrature, sharp inclusions) excites (doc/performance.md).
 enum class SchurPre { Mass, Lsc };
 
+// -cosserat_penalty_quadrature one_point|full, -cosserat_penalty_form mixed|penalty (the solver
+// itself: -stokes_*, read in StokesSystem::setup).
+struct StokesOptions {
+  PenaltyQuadrature penaltyQuadrature = PenaltyQuadrature::OnePoint;
+  PenaltyForm penaltyForm = PenaltyForm::Mixed;
+  PetscErrorCode setFromOptions(MPI_Comm comm);
+  // The mixed one-point penalty carries a multiplier per element.
+  bool multiplier() const { return penaltyQuadrature == PenaltyQuadrature::OnePoint && penaltyForm == PenaltyForm::Mixed; }
+};
+
+class Archive;
+
 struct SolveReport {
   PetscInt iterations = 0;
   PetscReal residual = 0;
@@ -91,7 +93,12 @@ public:
   // Default of -stokes_schur_pre (call before setup).
   void setSchurPreDefault(SchurPre p) { schurPre_ = p; }
   PetscErrorCode assemble(const QuadratureSource &quadrature);
+  // Solves; a solve that did not converge is reported (report->reason <= 0), not raised, so
+  // that the caller can say which step failed.
   PetscErrorCode solve(SolveReport *report);
+  // The solution (velocity, pressure and the other dofs) in natural ordering.
+  PetscErrorCode archive(Archive &ar);
+  PetscErrorCode view(PetscViewer viewer) const;
 
   const Mesh &mesh() const { return *mesh_; }
   Vec solution() const { return x_; }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "lamina/archive.hpp"
 #include "lamina/particles.hpp"
 
 namespace lamina {
@@ -28,6 +29,8 @@ public:
   PetscErrorCode velocity(const Mesh &mesh, const PetscScalar *localVelocity, const std::vector<double> &points,
                           std::vector<double> *v) const;
   const std::vector<TracerLine> &lines() const { return lines_; }
+  // Every line's name and points, under `group` (checkpoint and restart).
+  PetscErrorCode archive(Archive &ar, const std::string &group);
 
 private:
   std::vector<TracerLine> lines_;

@@ -7,10 +7,49 @@
 #include <sstream>
 #include <sys/stat.h>
 
+#include "lamina/archive.hpp"
 #include "lamina/log.hpp"
+#include "lamina/options.hpp"
 #include "lamina/summary.hpp"
 
 namespace lamina {
+
+PetscErrorCode OutputOptions::setFromOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, NULL, "Output options", NULL);
+  PetscCall(PetscOptionsString("-output_dir", "Directory for HDF5 + XDMF output", NULL, directory, directory, sizeof directory, NULL));
+  PetscCall(PetscOptionsInt("-output_every", "Write output every N steps (0: none)", NULL, every, &every, NULL));
+  PetscOptionsEnd();
+  PetscCall(requireAtLeast(comm, "-output_every", every, 0));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode writeSeriesFiles(MPI_Comm comm, const std::vector<SeriesFile> &series) {
+  PetscFunctionBeginUser;
+  for (const SeriesFile &f : series) PetscCall(writeFileAtomically(comm, f.path, f.text));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputWriter::archive(Archive &ar) {
+  PetscFunctionBeginUser;
+  PetscInt n = (PetscInt)files_.size();
+  PetscCall(ar.integer("output/steps", &n));
+  if (ar.reading()) files_.assign(n, std::string());
+  for (PetscInt s = 0; s < n; ++s) PetscCall(ar.text("output/file/" + std::to_string(s), &files_[s]));
+  PetscCall(ar.reals("output/times", &times_));
+  std::vector<long> counts(particleCounts_.begin(), particleCounts_.end());
+  PetscCall(ar.integers("output/particle_counts", &counts));
+  particleCounts_.assign(counts.begin(), counts.end());
+  PetscCall(ar.flag("output/has_director", &hasDirector_));
+  PetscCall(ar.flag("output/has_stress", &hasStress_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputWriter::view(PetscViewer viewer) const {
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerASCIIPrintf(viewer, "output: %s (%zu steps written)\n", xdmfPath().c_str(), files_.size()));
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode OutputWriter::setup(MPI_Comm comm, const std::string &directory, const std::string &scene) {
   PetscMPIInt rank;

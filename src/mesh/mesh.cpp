@@ -3,9 +3,62 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lamina/archive.hpp"
 #include "lamina/options.hpp"
 
 namespace lamina {
+
+PetscErrorCode MeshOptions::setFromOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, NULL, "Mesh options", NULL);
+  PetscCall(PetscOptionsString("-element", "Element type (q1p0)", NULL, element, element, sizeof element, NULL));
+  PetscCall(PetscOptionsInt("-mx", "Elements in x", NULL, mx, &mx, NULL));
+  PetscCall(PetscOptionsInt("-my", "Elements in y", NULL, my, &my, NULL));
+  PetscCall(PetscOptionsReal("-x0", "Box left", NULL, box.x0, &box.x0, NULL));
+  PetscCall(PetscOptionsReal("-x1", "Box right", NULL, box.x1, &box.x1, NULL));
+  PetscCall(PetscOptionsReal("-y0", "Box bottom", NULL, box.y0, &box.y0, NULL));
+  PetscCall(PetscOptionsReal("-y1", "Box top", NULL, box.y1, &box.y1, NULL));
+  PetscCall(PetscOptionsBool("-periodic_x", "Periodic in x", NULL, periodicX, &periodicX, NULL));
+  PetscCall(PetscOptionsReal("-grid_ratio_x", "Last / first element width (geometric grading; 1 = uniform)", NULL, grading.ratioX, &grading.ratioX, NULL));
+  PetscCall(PetscOptionsReal("-grid_ratio_y", "Last / first element height (geometric grading; 1 = uniform)", NULL, grading.ratioY, &grading.ratioY, NULL));
+  PetscOptionsEnd();
+  PetscCall(requireAtLeast(comm, "-mx", mx, 1));
+  PetscCall(requireAtLeast(comm, "-my", my, 1));
+  PetscCall(requirePositive(comm, "-grid_ratio_x", grading.ratioX));
+  PetscCall(requirePositive(comm, "-grid_ratio_y", grading.ratioY));
+  for (const auto &[name, v] : {std::pair{"-x0", box.x0}, {"-x1", box.x1}, {"-y0", box.y0}, {"-y1", box.y1}})
+    PetscCall(requireFinite(comm, name, v));
+  PetscCheck(box.x1 > box.x0, comm, kInputError, "options -x0/-x1: need x1 > x0, got %g, %g", (double)box.x0, (double)box.x1);
+  PetscCheck(box.y1 > box.y0, comm, kInputError, "options -y0/-y1: need y1 > y0, got %g, %g", (double)box.y0, (double)box.y1);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Mesh::archive(Archive &ar) {
+  PetscFunctionBeginUser;
+  if (deformed_) PetscFunctionReturn(0);
+  PetscCall(ar.reals("mesh/x_lines", &xLines_));
+  PetscCall(ar.reals("mesh/y_lines", &yLines_));
+  PetscCall(ar.real("mesh/box/x0", &box_.x0));
+  PetscCall(ar.real("mesh/box/x1", &box_.x1));
+  PetscCall(ar.real("mesh/box/y0", &box_.y0));
+  PetscCall(ar.real("mesh/box/y1", &box_.y1));
+  if (ar.reading()) {
+    PetscCheck((PetscInt)xLines_.size() == mx_ + 1 && (PetscInt)yLines_.size() == my_ + 1, comm_, kInputError,
+               "option -restart: the checkpoint's mesh is %zu x %zu elements, this run's %" PetscInt_FMT " x %" PetscInt_FMT,
+               xLines_.size() - 1, yLines_.size() - 1, mx_, my_);
+    PetscCall(refreshCoordinates());
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Mesh::view(PetscViewer viewer) const {
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerASCIIPrintf(viewer, "mesh: %s, %" PetscInt_FMT " x %" PetscInt_FMT " elements, box [%g, %g] x [%g, %g]%s, %" PetscInt_FMT
+                                   " nodal dofs, %" PetscInt_FMT " cell dofs, %" PetscInt_FMT " unknowns\n",
+                                   element_->name(), mx_, my_, box_.x0, box_.x1, box_.y0, box_.y1, periodicX_ ? ", periodic x" : "",
+                                   nodalDofs_, cellDofs_, globalSize_));
+  PetscFunctionReturn(0);
+}
 
 Mesh::~Mesh() {
   ISDestroy(&isNodal_);

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <random>
 
+#include "lamina/archive.hpp"
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
 #include "lamina/rheology.hpp"
@@ -35,6 +36,88 @@ PetscErrorCode Particles::create(const Mesh &mesh, const std::vector<ParticleFie
   }
   PetscCall(DMSwarmFinalizeFieldRegister(swarm_));
   PetscCall(DMSwarmSetLocalSizes(swarm_, 0, 64));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ParticleOptions::setFromOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  const char *schemes[] = {"rk2", "rk4"};
+  PetscInt scheme = advection == AdvectionScheme::RK4 ? 1 : 0;
+  PetscOptionsBegin(comm, NULL, "Particle options", NULL);
+  PetscCall(PetscOptionsInt("-particles_per_cell_dim", "Particles per element per direction", NULL, layout.perCellDim, &layout.perCellDim, NULL));
+  PetscCall(PetscOptionsReal("-particles_jitter", "Random displacement of the initial particles (fraction of a sub-cell)", NULL, layout.jitter, &layout.jitter, NULL));
+  PetscCall(PetscOptionsInt("-particles_seed", "Seed of the jitter", NULL, layout.seed, &layout.seed, NULL));
+  PetscCall(PetscOptionsInt("-particles_min", "Refill elements with fewer particles (0: off)", NULL, minimum, &minimum, NULL));
+  PetscCall(PetscOptionsInt("-particles_max", "Thin elements with more particles (0: off)", NULL, maximum, &maximum, NULL));
+  PetscCall(PetscOptionsEList("-advection", "Particle advection scheme", NULL, schemes, 2, schemes[scheme], &scheme, NULL));
+  PetscCall(PetscOptionsBool("-director_fixed", "Freeze the particles' directors (no evolution, paper eq. 1)", NULL, directorFixed, &directorFixed, NULL));
+  PetscOptionsEnd();
+  advection = scheme == 1 ? AdvectionScheme::RK4 : AdvectionScheme::RK2;
+  PetscCall(requireAtLeast(comm, "-particles_per_cell_dim", layout.perCellDim, 1));
+  PetscCall(requireAtLeast(comm, "-particles_min", minimum, 0));
+  PetscCall(requireAtLeast(comm, "-particles_max", maximum, 0));
+  PetscCheck(maximum == 0 || maximum >= minimum, comm, kInputError,
+             "options -particles_min/-particles_max: need max >= min, got %" PetscInt_FMT ", %" PetscInt_FMT, minimum, maximum);
+  PetscCheck(layout.jitter >= 0 && layout.jitter < 1, comm, kInputError, "option -particles_jitter must lie in [0, 1), got %g", (double)layout.jitter);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Particles::archive(Archive &ar) {
+  PetscFunctionBeginUser;
+  const MPI_Comm comm = mesh_->comm();
+  PetscMPIInt size, rank;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  ParticleCounts c = counts_;
+  PetscCall(ar.integer("particles/counts/initial", &c.initial));
+  PetscCall(ar.integer("particles/counts/added", &c.added));
+  PetscCall(ar.integer("particles/counts/removed", &c.removed));
+  PetscCall(ar.integer("particles/counts/clamped", &c.clamped));
+  PetscCall(ar.integer("particles/counts/migrated", &c.migrated));
+  // Per-rank counts: the same rank count takes back its own block (bit-identical continuation),
+  // any other splits the points evenly and lets relocate() send them to their owners.
+  std::vector<long> perRank(size);
+  const long mine = (long)localCount();
+  PetscCallMPI(MPI_Allgather(&mine, 1, MPI_LONG, perRank.data(), 1, MPI_LONG, comm));
+  PetscCall(ar.integers("particles/rank_counts", &perRank));
+  PetscInt rows = localCount();
+  if (ar.reading()) {
+    long total = 0;
+    for (long n : perRank) total += n;
+    rows = (PetscInt)perRank.size() == size ? (PetscInt)perRank[rank] : (PetscInt)(total / size + (rank < total % size ? 1 : 0));
+    PetscCall(DMSwarmSetLocalSizes(swarm_, rows, 64));
+  }
+  std::vector<std::string> names = {kPosition, kXi, kCell, kMaterial, kWeight};
+  names.insert(names.end(), extraFields_.begin(), extraFields_.end());
+  for (const std::string &name : names) {
+    PetscInt bs;
+    PetscDataType type;
+    void *data;
+    PetscCall(DMSwarmGetField(swarm_, name.c_str(), &bs, &type, &data));
+    std::vector<double> values(rows * bs);
+    for (PetscInt k = 0; !ar.reading() && k < rows * bs; ++k)
+      values[k] = type == PETSC_INT ? (double)((PetscInt *)data)[k] : ((PetscReal *)data)[k];
+    PetscCall(ar.block("particles/" + name, bs, rows, &values));
+    for (PetscInt k = 0; ar.reading() && k < rows * bs; ++k) {
+      if (type == PETSC_INT) ((PetscInt *)data)[k] = (PetscInt)values[k];
+      else ((PetscReal *)data)[k] = values[k];
+    }
+    PetscCall(DMSwarmRestoreField(swarm_, name.c_str(), &bs, &type, &data));
+  }
+  if (ar.reading()) {
+    counts_ = c;
+    PetscCall(relocate(0));
+    counts_ = c;  // moving the points onto this run's ranks is not part of the physics
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Particles::view(PetscViewer viewer) const {
+  PetscFunctionBeginUser;
+  PetscInt n;
+  PetscCall(globalCount(&n));
+  PetscCall(PetscViewerASCIIPrintf(viewer, "particles: %" PetscInt_FMT " points, %zu scene fields%s\n", n, extraFields_.size(),
+                                   directorFrozen_ ? ", directors frozen" : ""));
   PetscFunctionReturn(0);
 }
 

@@ -91,4 +91,18 @@ double lineAmplitude(const TracerLine &line) {
   return 0.5 * (*hi - *lo);
 }
 
+PetscErrorCode TracerLines::archive(Archive &ar, const std::string &group) {
+  PetscFunctionBeginUser;
+  PetscInt n = (PetscInt)lines_.size();
+  PetscCall(ar.integer(group + "/count", &n));
+  if (ar.reading()) lines_.assign(n, TracerLine{});
+  for (PetscInt l = 0; l < n; ++l) {
+    const std::string g = group + "/" + std::to_string(l);
+    PetscCall(ar.text(g + "/name", &lines_[l].name));
+    PetscCall(ar.reals(g + "/x", &lines_[l].x));
+    PetscCall(ar.reals(g + "/y", &lines_[l].y));
+  }
+  PetscFunctionReturn(0);
+}
+
 } // namespace lamina

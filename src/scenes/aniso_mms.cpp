@@ -13,8 +13,9 @@
 namespace lamina {
 namespace {
 
-class AnisoMmsScene final : public Scene {
+class AnisoMmsScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "aniso_mms"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -33,7 +34,7 @@ public:
     grad[0] = 0.6 * M_PI * std::cos(M_PI * x[0]) * sy;
     grad[1] = 0.6 * M_PI * sx * std::cos(M_PI * x[1]);
   }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     const double *x = p.x, eta = 1.0, etaS = eta / ratio_;
     double phi, g[2];
     angle(x, &phi, g);

@@ -13,8 +13,9 @@
 namespace lamina {
 namespace {
 
-class AnisoShearScene final : public Scene {
+class AnisoShearScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "aniso_shear"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -42,9 +43,11 @@ public:
     d.particlesMin = 0;  // homogeneous: nothing to refill
     return d;
   }
-  bool usesParticles() const override { return true; }
-  std::vector<ParticleField> particleFields() const override {
-    return {{Particles::kDirector, 2, PETSC_REAL}, {"director0", 2, PETSC_REAL}};
+  SceneNeeds needs() const override {
+    SceneNeeds n;
+    n.particles = true;
+    n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}, {"director0", 2, PETSC_REAL}};
+    return n;
   }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     PetscFunctionBeginUser;
@@ -70,8 +73,8 @@ public:
     };
     return bc;
   }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
-    materialCoefficient(material_, p.director, 0.0, c);
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
+    model.coefficient(material_, p, 0.0, c);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;

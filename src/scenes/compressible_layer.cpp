@@ -13,8 +13,9 @@
 namespace lamina {
 namespace {
 
-class CompressibleLayerScene final : public Scene {
+class CompressibleLayerScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "compressible_layer"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -31,8 +32,12 @@ public:
     PetscCall(materials_.setFromOptions(comm, {lower, upper}));
     PetscFunctionReturn(0);
   }
-  bool usesParticles() const override { return true; }
-  bool compressible() const override { return materials_.compressible(); }
+  SceneNeeds needs() const override {
+    SceneNeeds n;
+    n.particles = true;
+    n.compressible = materials_.compressible();
+    return n;
+  }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     const PetscInt upper = std::min<PetscInt>(1, materials_.size() - 1);
     const double y = interface_;
@@ -47,8 +52,8 @@ public:
     };
     return bc;
   }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
-    materialCoefficient(materials_[p.material], p.director, 0.0, c);
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
+    model.coefficient(materials_[p.material], p, 0.0, c);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;

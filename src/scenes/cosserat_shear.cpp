@@ -12,8 +12,9 @@
 namespace lamina {
 namespace {
 
-class CosseratShearScene final : public Scene {
+class CosseratShearScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "cosserat_shear"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -37,9 +38,12 @@ public:
     d.particlesMin = 0;
     return d;
   }
-  bool usesParticles() const override { return true; }
-  bool cosserat() const override { return true; }
-  std::vector<ParticleField> particleFields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
+  SceneNeeds needs() const override {
+    SceneNeeds n;
+    n.particles = n.cosserat = true;
+    n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
+    return n;
+  }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     const double a = angle_ * M_PI / 180;
     return particles.assignDirector([a](const double *, double n[2]) { n[0] = std::cos(a), n[1] = std::sin(a); });
@@ -52,7 +56,7 @@ public:
     bc.rotationFixed = {false, false, true, true};
     return bc;
   }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     const double etaS = 1.0, eta = ratio_ * etaS, t = thickness_;  // h = 1
     static const double x1[2] = {1, 0};
     const double *n = p.director ? p.director : x1;
@@ -103,6 +107,18 @@ public:
     phibar_.push_back(phi / tau_);
     sinPhi0_.push_back(std::sin(angle));
     uniform_.push_back(uniformVbar(angle));
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode archive(Archive &ar) override {
+    PetscFunctionBeginUser;
+    PetscCall(ar.real("cosserat_shear/strain", &strain_));
+    PetscCall(ar.real("cosserat_shear/last_V", &lastV_));
+    PetscCall(ar.reals("cosserat_shear/time", &times_));
+    PetscCall(ar.reals("cosserat_shear/strains", &strains_));
+    PetscCall(ar.reals("cosserat_shear/V_bar", &vbar_));
+    PetscCall(ar.reals("cosserat_shear/phi_bar", &phibar_));
+    PetscCall(ar.reals("cosserat_shear/sin_phi0", &sinPhi0_));
+    PetscCall(ar.reals("cosserat_shear/V_bar_uniform", &uniform_));
     PetscFunctionReturn(0);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {

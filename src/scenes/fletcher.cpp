@@ -24,8 +24,9 @@ double fletcherGrowthRate(double R, double lambdaOverH) {
 
 namespace {
 
-class FletcherScene final : public Scene {
+class FletcherScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "fletcher"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -92,14 +93,16 @@ public:
     return bc;
   }
   bool inLayer(const double x[2]) const { return std::fabs(x[1] - amplitude_ * std::cos(k() * x[0])) < 0.5; }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     Material m;
     const bool layer = inLayer(p.x);
     m.eta = layer ? R_ : 1.0;
     m.etaS = layer ? etaS_ : 1.0;
     double n[2];  // the layering parallel to the perturbed interfaces
     rheology::perturbedLayerNormal(p.x[0], amplitude_, k(), n);
-    materialCoefficient(m, n, 0.0, c);
+    MaterialPoint layered = p;
+    layered.director = n;
+    model.coefficient(m, layered, 0.0, c);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;

@@ -20,8 +20,9 @@ namespace {
 
 enum Perturb { kInterfaces = 0, kDirector = 1, kBoth = 2 };
 
-class FoldScene final : public Scene {
+class FoldScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "fold"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -86,16 +87,17 @@ public:
     d.particlesMin = 4;
     return d;
   }
-  bool usesParticles() const override { return true; }
-  bool compressible() const override { return materials_.compressible(); }
-  bool elastic() const override {
-    for (PetscInt k = 0; k < materials_.size(); ++k)
-      if (materials_[k].elastic()) return true;
-    return false;
+  SceneNeeds needs() const override {
+    SceneNeeds n;
+    n.particles = true;
+    n.compressible = materials_.compressible();
+    n.elastic = materials_.elastic();
+    n.cosserat = cosserat();
+    n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
+    return n;
   }
-  bool cosserat() const override { return materials_[2].thickness > 0; }
+  bool cosserat() const { return materials_[2].thickness > 0; }
   const Material &material(PetscInt id) const override { return materials_[id]; }
-  std::vector<ParticleField> particleFields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
 
   double centre() const { return 0.5 * height_; }
   double q() const { return qOverPi_ * M_PI; }
@@ -131,9 +133,9 @@ public:
     bc.rotationFixed = {true, true, false, false};
     return bc;
   }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     const Material &m = materials_[p.material];
-    materialCoefficient(m, p.director, 0.0, c, elasticStep(), p.history);
+    model.coefficient(m, p, 0.0, c);
     if (!cosserat()) return;
     // Couple stresses in the layer (doc/theory.md §9); elsewhere no penalty, so the rotation is
     // a passive extension of the layer's, smoothed by the layer's bending stiffness.
@@ -205,7 +207,21 @@ public:
     out.set("spectrum", spectrum);
     out.set("growth_rate", growth_);
     out.set("csv", csv_);
-    if (!csv_.empty()) PetscCall(writeCsv(state.mesh.comm()));
+    PetscFunctionReturn(0);
+  }
+  std::vector<SeriesFile> seriesFiles() const override {
+    if (csv_.empty()) return {};
+    return {{csv_, csvText()}};
+  }
+  PetscErrorCode archive(Archive &ar) override {
+    PetscFunctionBeginUser;
+    PetscCall(tracers_.archive(ar, "fold/tracers"));
+    PetscCall(ar.reals("fold/shortening", &shortening_));
+    PetscCall(ar.reals("fold/time", &times_));
+    PetscCall(ar.reals("fold/growth_rate", &growth_));
+    const char *names[3] = {"bottom", "mid", "top"};
+    for (int l = 0; l < 3; ++l) PetscCall(ar.reals(std::string("fold/amplitude_") + names[l], &amplitude_series_[l]));
+    PetscCall(ar.table("fold/spectrum", &spectrum_));
     PetscFunctionReturn(0);
   }
 
@@ -215,8 +231,7 @@ private:
     return (int)(std::max_element(a.begin(), a.end(), [](double x, double y) { return std::fabs(x) < std::fabs(y); }) - a.begin()) + 1;
   }
   // One row per observed step; the spectrum's mode m has wavenumber m pi / L(t) (q L0 / pi = m).
-  PetscErrorCode writeCsv(MPI_Comm comm) const {
-    PetscFunctionBeginUser;
+  std::string csvText() const {
     std::string text = "step,time,shortening,amplitude_bottom,amplitude_mid,amplitude_top,growth_rate,dominant_mode";
     for (int m = 1; m <= modes_; ++m) text += ",a" + std::to_string(m);
     text += "\n";
@@ -231,8 +246,7 @@ private:
       for (double v : a) std::snprintf(buf, sizeof buf, ",%.9e", v), text += buf;
       text += "\n";
     }
-    PetscCall(writeFileAtomically(comm, csv_.c_str(), text));
-    PetscFunctionReturn(0);
+    return text;
   }
 
   PetscReal V_ = 10, length_ = 2, height_ = 1.2, h_ = 0.12, matrix_ = 0.18, qOverPi_ = 2, amplitude_ = 0.05;

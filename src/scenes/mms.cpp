@@ -10,8 +10,9 @@
 namespace lamina {
 namespace {
 
-class MmsScene final : public Scene {
+class MmsScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "mms"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -26,7 +27,7 @@ public:
   static void exact(const double x[2], double u[2], double *p) { doneaHuertaExact(x, u, p); }
   double viscosity(const double x[2]) const { return std::exp(beta_ * (x[0] + x[1])); }
   // f = -div(2 eta D(u)) + grad p, with div(2 eta D) = 2 D grad(eta) + eta lap(u) as div u = 0.
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     const double *x = p.x;
     double Fx[4], Fy[4];
     doneaHuertaPolynomial(x[0], Fx);

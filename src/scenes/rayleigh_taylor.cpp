@@ -13,8 +13,9 @@ namespace {
 
 constexpr double kWidth = 0.9142;
 
-class RayleighTaylorScene final : public Scene {
+class RayleighTaylorScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "rayleigh_taylor"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -36,7 +37,11 @@ public:
     d.dtMax = dtMax_;
     return d;
   }
-  bool usesParticles() const override { return true; }
+  SceneNeeds needs() const override {
+    SceneNeeds n;
+    n.particles = true;
+    return n;
+  }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     const double A = amplitude_;
     return particles.assignMaterial([A](const double x[2]) {
@@ -48,7 +53,7 @@ public:
     bc.wall = {WallType::FreeSlip, WallType::FreeSlip, WallType::NoSlip, WallType::NoSlip};
     return bc;
   }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     rheology::isotropicViscous(1.0, c.C);
     c.eta = 1.0;
     c.f[0] = 0;
@@ -60,6 +65,12 @@ public:
     PetscCall(state.stokes->errorNorms([](const double *, double u[2], double *p) { u[0] = u[1] = *p = 0; }, &uL2, &pL2));
     times_.push_back(state.time);
     vrms_.push_back(uL2 / std::sqrt(kWidth));
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode archive(Archive &ar) override {
+    PetscFunctionBeginUser;
+    PetscCall(ar.reals("rayleigh_taylor/time", &times_));
+    PetscCall(ar.reals("rayleigh_taylor/vrms", &vrms_));
     PetscFunctionReturn(0);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {

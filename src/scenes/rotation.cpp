@@ -12,8 +12,9 @@
 namespace lamina {
 namespace {
 
-class RotationScene final : public Scene {
+class RotationScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "rotation"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -43,9 +44,13 @@ public:
     d.maxTime = shear_ ? revolutions_ * 2.0 / rate_ : revolutions_ * 2 * M_PI / std::fabs(omega_);
     return d;
   }
-  bool usesParticles() const override { return true; }
-  bool solvesStokes() const override { return false; }
-  std::vector<ParticleField> particleFields() const override { return {{"origin", 2, PETSC_REAL}}; }
+  SceneNeeds needs() const override {
+    SceneNeeds n;
+    n.particles = true;
+    n.stokes = false;
+    n.particleFields = {{"origin", 2, PETSC_REAL}};
+    return n;
+  }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     PetscFunctionBeginUser;
     if (!shear_) {
@@ -62,7 +67,7 @@ public:
     PetscCall(particles.restore("origin", &origin));
     PetscFunctionReturn(0);
   }
-  void coefficient(const MaterialPoint &, Coefficient &c) const override {
+  void coefficient(const MaterialPoint &, const MaterialModel &, Coefficient &c) const override {
     c = Coefficient{};
     rheology::isotropicViscous(1.0, c.C);
     c.eta = 1.0;

@@ -9,8 +9,9 @@
 namespace lamina {
 namespace {
 
-class SinkerScene final : public Scene {
+class SinkerScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "sinker"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -32,7 +33,7 @@ public:
   bool inside(const double x[2]) const {
     return std::fabs(x[0] - 0.5) < 0.5 * size_ && std::fabs(x[1] - 0.5) < 0.5 * size_;
   }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     const double *x = p.x;
     const bool in = inside(x);
     c.eta = in ? eta1_ : eta0_;

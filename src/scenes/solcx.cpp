@@ -10,8 +10,9 @@
 namespace lamina {
 namespace {
 
-class SolCxScene final : public Scene {
+class SolCxScene final : public Scene, public SceneObserver {
 public:
+  SceneObserver &observer() override { return *this; }
   const char *name() const override { return "solcx"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
@@ -29,7 +30,7 @@ public:
     PetscFunctionReturn(0);
   }
   BoundaryConditions boundaryConditions() const override { return BoundaryConditions{}; }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     const double *x = p.x;
     c.eta = x[0] < xc_ ? eta0_ : eta1_;
     rheology::isotropicViscous(c.eta, c.C);

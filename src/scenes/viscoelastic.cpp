@@ -31,13 +31,19 @@ PetscErrorCode meanStress(const Particles &particles, double mean[3]) {
 
 // What the Maxwell test scenes share: one material, its coefficients at every point, and the
 // particle-mean stress series.
-class MaxwellTestScene : public Scene {
+class MaxwellTestScene : public Scene, public SceneObserver {
 public:
-  bool usesParticles() const override { return true; }
-  bool elastic() const override { return true; }
+  SceneObserver &observer() override { return *this; }
+  SceneNeeds needs() const override {
+    SceneNeeds n;
+    n.particles = n.elastic = true;
+    n.particleFields = fields();
+    return n;
+  }
+  virtual std::vector<ParticleField> fields() const { return {}; }
   const Material &material(PetscInt) const override { return m_; }
-  void coefficient(const MaterialPoint &p, Coefficient &c) const override {
-    materialCoefficient(m_, p.director, 0.0, c, elasticStep(), p.history);
+  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
+    model.coefficient(m_, p, 0.0, c);
   }
   PetscErrorCode observe(const SceneState &state) override {
     double s[3];
@@ -46,6 +52,13 @@ public:
     times_.push_back(state.time);
     sxx_.push_back(s[0]);
     sxy_.push_back(s[2]);
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode archive(Archive &ar) override {
+    PetscFunctionBeginUser;
+    PetscCall(ar.reals("maxwell/time", &times_));
+    PetscCall(ar.reals("maxwell/sigma_xx", &sxx_));
+    PetscCall(ar.reals("maxwell/sigma_xy", &sxy_));
     PetscFunctionReturn(0);
   }
 
@@ -94,7 +107,7 @@ public:
     out.set("time", times_);
     out.set("sigma_xx", sxx_);
     out.set("viscous_limit", 2 * m_.eta * rate_);
-    out.set("r", m_.eta / (m_.eta + m_.mu * elasticStep()));
+    out.set("r", m_.eta / (m_.eta + m_.mu * state.model->dtElastic()));
     PetscFunctionReturn(0);
   }
 
@@ -140,7 +153,7 @@ public:
     d.particlesMin = 0;
     return d;
   }
-  std::vector<ParticleField> particleFields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
+  std::vector<ParticleField> fields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     const double t = thetaDeg_ * M_PI / 180;
     return particles.assignDirector([t](const double *, double n[2]) { n[0] = std::sin(t), n[1] = std::cos(t); });

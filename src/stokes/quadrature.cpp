@@ -4,6 +4,22 @@
 
 namespace lamina {
 
+PetscErrorCode QuadratureOptions::setFromOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  const char *kinds[] = {"gauss", "particles"}, *properties[] = {"average", "nearest"};
+  // Gauss points with the element average of the particles' properties by default: the
+  // particles as quadrature points need LSC on the Schur block (doc/performance.md).
+  PetscInt k = kind == QuadratureKind::Particles ? 1 : 0, p = property == GaussProperty::Nearest ? 1 : 0;
+  PetscOptionsBegin(comm, NULL, "Assembly quadrature options", NULL);
+  PetscCall(PetscOptionsEList("-quadrature", "Assembly quadrature: Gauss points or the particles", NULL, kinds, 2, kinds[k], &k, NULL));
+  PetscCall(PetscOptionsEList("-gauss_property", "With -quadrature gauss and particles: element average or nearest particle", NULL, properties, 2,
+                              properties[p], &p, NULL));
+  PetscOptionsEnd();
+  kind = k == 1 ? QuadratureKind::Particles : QuadratureKind::Gauss;
+  property = p == 1 ? GaussProperty::Nearest : GaussProperty::Average;
+  PetscFunctionReturn(0);
+}
+
 ElementMap::ElementMap(const Mesh &mesh, PetscInt ei, PetscInt ej) : element_(mesh.element()) {
   PetscInt nodes[kMaxElementNodes];
   mesh.elementGeometry(ei, ej, nodes, X_);
@@ -23,14 +39,14 @@ void FunctionQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
     QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
     MaterialPoint mp{{0, 0}, 0};
     map(r.xi, mp.x);
-    scene_.coefficient(mp, q.c);
+    coefficient_(mp, q.c);
     out.push_back(q);
   }
 }
 
-ParticleQuadrature::ParticleQuadrature(const Particles &particles, const Scene &scene, QuadratureKind kind,
-                                       GaussProperty property)
-    : particles_(particles), scene_(scene), kind_(kind), property_(property) {
+ParticleQuadrature::ParticleQuadrature(const Particles &particles, CoefficientFunction coefficient,
+                                       const QuadratureOptions &options)
+    : particles_(particles), coefficient_(std::move(coefficient)), kind_(options.kind), property_(options.property) {
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kPosition, &pos_));
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kXi, &xi_));
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kWeight, &weight_));
@@ -74,7 +90,7 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
     for (PetscInt t = 0; t < n; ++t) {
       const PetscInt k = pts[t];
       QuadraturePoint q{{xi_[2 * k], xi_[2 * k + 1]}, weight_[k] * toReference, {}};
-      scene_.coefficient(MaterialPoint{{pos_[2 * k], pos_[2 * k + 1]}, material_[k], director_ ? &director_[2 * k] : nullptr,
+      coefficient_(MaterialPoint{{pos_[2 * k], pos_[2 * k + 1]}, material_[k], director_ ? &director_[2 * k] : nullptr,
                                        history_ ? &history_[3 * k] : nullptr}, q.c);
       out.push_back(q);
     }
@@ -96,7 +112,7 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
           best = d, mp.material = material_[k], mp.director = director_ ? &director_[2 * k] : nullptr,
           mp.history = history_ ? &history_[3 * k] : nullptr;
       }
-      scene_.coefficient(mp, q.c);
+      coefficient_(mp, q.c);
     } else {
       Coefficient sum{};
       double total = 0;
@@ -106,7 +122,7 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
         mp.director = director_ ? &director_[2 * k] : nullptr;
         mp.history = history_ ? &history_[3 * k] : nullptr;
         Coefficient c{};
-        scene_.coefficient(mp, c);
+        coefficient_(mp, c);
         accumulate(sum, c, weight_[k]);
         total += weight_[k];
       }

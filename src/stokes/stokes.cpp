@@ -6,6 +6,8 @@
 #include <sstream>
 #include <string>
 
+#include "lamina/archive.hpp"
+#include "lamina/kernels.hpp"
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
 #include "lamina/rheology.hpp"
@@ -167,121 +169,50 @@ PetscErrorCode StokesSystem::createPressureNullSpace() {
   PetscFunctionReturn(0);
 }
 
-namespace {
-
-struct ElementGeometry {
-  double N[kMaxElementNodes], dNdx[kMaxElementNodes][2], x[2], detJ;
-};
-
-// Isoparametric map at reference point xi: physical point, shape functions, gradients.
-void mapPoint(const ElementType &el, const double X[][2], const double xi[2], ElementGeometry &g) {
-  double dN[kMaxElementNodes][2];
-  el.shape(xi, g.N, dN);
-  const int nen = el.nodesPerElement();
-  double J[2][2] = {{0, 0}, {0, 0}};
-  g.x[0] = g.x[1] = 0;
-  for (int a = 0; a < nen; ++a) {
-    for (int d = 0; d < 2; ++d) {
-      g.x[d] += g.N[a] * X[a][d];
-      J[d][0] += X[a][d] * dN[a][0];
-      J[d][1] += X[a][d] * dN[a][1];
-    }
-  }
-  g.detJ = J[0][0] * J[1][1] - J[0][1] * J[1][0];
-  const double inv = 1.0 / g.detJ;
-  for (int a = 0; a < nen; ++a) {
-    g.dNdx[a][0] = inv * (J[1][1] * dN[a][0] - J[1][0] * dN[a][1]);
-    g.dNdx[a][1] = inv * (-J[0][1] * dN[a][0] + J[0][0] * dN[a][1]);
-  }
-}
-
-} // namespace
-
-// The one assembly loop: element kernels at the quadrature points, boundary conditions by
-// elimination, scattered into A, b and the Schur preconditioner Sp.
+// The one assembly loop: element kernels (src/stokes/kernels.cpp) at the quadrature points,
+// boundary conditions by elimination, scattered into A, b and the Schur preconditioner Sp.
 PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature) {
   PetscFunctionBeginUser;
+  using namespace kernels;
   const Mesh &m = *mesh_;
   const ElementType &el = m.element();
   const int nen = el.nodesPerElement(), np = el.pressureDofsPerElement();
   const PetscInt dofs = m.nodalDofs();
   const int nc = (int)m.cellDofs();  // pressure dofs, then the penalty multiplier if any
-  const int nu = (int)dofs * nen, n = nu + nc;  // element dofs: per node (vx, vy[, phi3]), then the cell
-  const bool cosserat = dofs > 2;
-  auto vel = [dofs](int a, int s) { return (int)dofs * a + s; };
+  const bool cosserat = dofs > 2, mixed = nc > np;  // mixed: one-point penalty with a multiplier per element
+  ElementSystem es(nen, (int)dofs, np, nc);
+  const int nu = es.nu(), n = es.n();
   PetscInt spStart;
   PetscCall(MatGetOwnershipRange(Sp, &spStart, NULL));
-
-  constexpr int kMaxCell = kMaxPressureDofs + 1, kMaxDofs = 3 * kMaxElementNodes + kMaxCell;
   PetscInt nodes[kMaxElementNodes], idx[kMaxDofs];
-  double X[kMaxElementNodes][2];
-  double E[kMaxDofs * kMaxDofs];
-  double F[kMaxDofs], S[kMaxCell * kMaxCell];
-  double Np[kMaxPressureDofs];
+  double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
   std::vector<QuadraturePoint> qps;
+  auto unit = [](const double v[2], double out[2]) {  // averaged directors are renormalised here
+    const double len = std::hypot(v[0], v[1]);
+    out[0] = len > 0 ? v[0] / len : 0, out[1] = len > 0 ? v[1] / len : 1;
+  };
 
   for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej) {
     for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
       m.elementGeometry(ei, ej, nodes, X);
-      for (int a = 0; a < nen; ++a) {
-        for (int c = 0; c < dofs; ++c) idx[vel(a, c)] = m.nodalGlobalIndex(nodes[a], c);
-      }
+      for (int a = 0; a < nen; ++a)
+        for (int c = 0; c < dofs; ++c) idx[es.vel(a, c)] = m.nodalGlobalIndex(nodes[a], c);
       for (int k = 0; k < nc; ++k) idx[nu + k] = m.pressureGlobalIndex(ei, ej, k);
-      std::memset(E, 0, sizeof(double) * n * n);
-      std::memset(F, 0, sizeof(double) * n);
-      std::memset(S, 0, sizeof(double) * nc * nc);
+      es.clear();
       quadrature.points(ei, ej, qps);
       for (const QuadraturePoint &q : qps) {
-        ElementGeometry g;
-        mapPoint(el, X, q.xi, g);
-        const Coefficient &c = q.c;
+        PointGeometry g;
+        kernels::mapPoint(el, X, q.xi, g);
         el.pressureBasis(q.xi, Np);
         const double w = q.weight * g.detJ;
-        // K_ab = B_a^T C B_b with B_a = [[dx, 0], [0, dy], [dy, dx]] (engineering shear).
-        for (int a = 0; a < nen; ++a) {
-          const double Ba[3][2] = {{g.dNdx[a][0], 0}, {0, g.dNdx[a][1]}, {g.dNdx[a][1], g.dNdx[a][0]}};
-          double CB[3][2];  // (C B_a) reused for every b by symmetry of C
-          for (int r = 0; r < 3; ++r)
-            for (int s = 0; s < 2; ++s)
-              CB[r][s] = c.C[r][0] * Ba[0][s] + c.C[r][1] * Ba[1][s] + c.C[r][2] * Ba[2][s];
-          for (int bnode = 0; bnode < nen; ++bnode) {
-            const double Bb[3][2] = {{g.dNdx[bnode][0], 0}, {0, g.dNdx[bnode][1]}, {g.dNdx[bnode][1], g.dNdx[bnode][0]}};
-            for (int s = 0; s < 2; ++s)
-              for (int t = 0; t < 2; ++t)
-                E[vel(bnode, t) * n + vel(a, s)] +=
-                    w * (Bb[0][t] * CB[0][s] + Bb[1][t] * CB[1][s] + Bb[2][t] * CB[2][s]);
-          }
-          // Pressure coupling: -(q, div v) in both off-diagonal blocks (symmetric system).
-          for (int k = 0; k < np; ++k) {
-            for (int s = 0; s < 2; ++s) {
-              const double v = -w * g.dNdx[a][s] * Np[k];
-              E[vel(a, s) * n + nu + k] += v;
-              E[(nu + k) * n + vel(a, s)] += v;
-            }
-          }
-          F[vel(a, 0)] += w * g.N[a] * c.f[0];
-          F[vel(a, 1)] += w * g.N[a] * c.f[1];
-          // History force of paper eq. (12): -(D(v), sigma_history) = -B^T sigma_history.
-          for (int s = 0; s < 2; ++s) F[vel(a, s)] -= w * (Ba[0][s] * c.history[0] + Ba[1][s] * c.history[1] + Ba[2][s] * c.history[2]);
-        }
-        // Compressible material: -(q, p / kappa) in the pressure block; the Schur preconditioner
-        // approximates C - G^T K^-1 G by -(1/eta + 1/kappa) M_p.
-        for (int k = 0; k < np; ++k)
-          for (int l = 0; l < np; ++l) {
-            const double m = w * Np[k] * Np[l];
-            E[(nu + k) * n + nu + l] -= m * c.invKappa;
-            S[k * nc + l] -= m * (1.0 / c.eta + c.invKappa);
-          }
+        addViscousPressure(g, q.c, Np, w, es);
+        addForces(g, q.c, w, es);
+        addPressureBlock(q.c, Np, w, es);
       }
       if (cosserat) {
         // Penalty on the relative spin (doc/theory.md §9), at each point (full) or once at the
         // centre with the element-average coefficients (one point, paper Fig. 7); the bending
         // law always with the full rule (at one point it leaves phi3 checkerboards free).
-        const bool mixed = nc > np;  // one-point penalty in mixed form (a multiplier per element)
-        auto unit = [](const double v[2], double out[2]) {
-          const double len = std::hypot(v[0], v[1]);
-          out[0] = len > 0 ? v[0] / len : 0, out[1] = len > 0 ? v[1] / len : 1;
-        };
         double etaShear = 0, wsum = 0;
         for (const QuadraturePoint &q : qps) {
           double nd[2];
@@ -290,44 +221,19 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
         }
         etaShear /= wsum;
         auto penaltyPoint = [&](const double xi[2], double w, double P, const double nd[2]) {
-          ElementGeometry g;
-          mapPoint(el, X, xi, g);
-          w *= g.detJ;
-          double r[kMaxDofs] = {0};  // relative spin W^n_12 + phi3 as a row over the element dofs
-          const double n1 = nd[0], n2 = nd[1];
-          for (int a = 0; a < nen; ++a) {
-            r[vel(a, 0)] = -n1 * n2 * g.dNdx[a][0] + n1 * n1 * g.dNdx[a][1];
-            r[vel(a, 1)] = -n2 * n2 * g.dNdx[a][0] + n1 * n2 * g.dNdx[a][1];
-            r[vel(a, 2)] = g.N[a];
-          }
-          if (mixed && P <= 0) {  // no penalty here: the multiplier is simply zero
-            E[(nu + np) * n + nu + np] -= w;
-            S[np * nc + np] -= w;
-          } else if (mixed) {
-            // Mixed form: multiplier lambda = 2P r on its own row, -w/(2P) on the diagonal;
-            // eliminating lambda gives back 2P w r r^T, but the (u, phi3) block stays P-free.
-            const int l = nu + np;
-            for (int i = 0; i < nu; ++i) E[l * n + i] += w * r[i], E[i * n + l] += w * r[i];
-            E[l * n + l] -= w / (2 * P);
-            // The multiplier's Schur complement -(M/(2P) + R_u K^-1 R_u^T): the spin of the
-            // director costs layer-parallel shear, so R_u K^-1 R_u^T ~ M / eta_shear.
-            S[np * nc + np] -= w * (1 / (2 * P) + 1 / etaShear);
-          } else {
-            for (int i = 0; i < nu; ++i)
-              for (int j = 0; j < nu; ++j) E[i * n + j] += 2 * P * w * r[i] * r[j];
-          }
+          PointGeometry g;
+          kernels::mapPoint(el, X, xi, g);
+          double r[kMaxDofs];
+          relativeSpinRow(g, nd, es, r);
+          addPenalty(r, P, w * g.detJ, mixed, etaShear, es);
         };
         double P = 0, nsum[2] = {0, 0}, total = 0;
         for (const QuadraturePoint &q : qps) {
           double nd[2];
           unit(q.c.n, nd);
-          ElementGeometry g;
-          mapPoint(el, X, q.xi, g);
-          const double w = q.weight * g.detJ, t[2] = {-nd[1], nd[0]};  // layer tangent
-          for (int a = 0; a < nen; ++a)
-            for (int b2 = 0; b2 < nen; ++b2)
-              E[vel(a, 2) * n + vel(b2, 2)] += q.c.bending * w * (t[0] * g.dNdx[a][0] + t[1] * g.dNdx[a][1]) *
-                                               (t[0] * g.dNdx[b2][0] + t[1] * g.dNdx[b2][1]);
+          PointGeometry g;
+          kernels::mapPoint(el, X, q.xi, g);
+          addBending(g, q.c.bending, nd, q.weight * g.detJ, es);
           if (penaltyQuadrature_ == PenaltyQuadrature::Full) penaltyPoint(q.xi, q.weight, q.c.penalty, nd);
           P += q.weight * q.c.penalty, total += q.weight;
           nsum[0] += q.weight * q.c.n[0], nsum[1] += q.weight * q.c.n[1];
@@ -340,46 +246,33 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
         }
       }
       // Traction on a wall's free components (natural condition), 2-point Gauss on the edge.
-      {
-        const bool onWall[4] = {!m.periodicX() && ei == 0, !m.periodicX() && ei == m.mx() - 1, ej == 0, ej == m.my() - 1};
-        const double gp = 1.0 / std::sqrt(3.0);
-        for (int wl = 0; wl < 4; ++wl) {
-          if (!onWall[wl] || !bc_.traction[wl]) continue;
-          const double side = wl % 2 ? 1.0 : -1.0;
-          for (double q : {-gp, gp}) {
-            const double xi[2] = {wl < 2 ? side : q, wl < 2 ? q : side};
-            ElementGeometry g;
-            mapPoint(el, X, xi, g);
-            const double len = wl < 2 ? m.elementHeight(ej) : m.elementWidth(ei);
-            double tr[2];
-            bc_.traction[wl](g.x, tr);
-            for (int a = 0; a < nen; ++a)
-              for (int s = 0; s < 2; ++s) F[vel(a, s)] += 0.5 * len * g.N[a] * tr[s];  // weight 1, ds = len/2 dxi
-          }
+      const bool onWall[4] = {!m.periodicX() && ei == 0, !m.periodicX() && ei == m.mx() - 1, ej == 0, ej == m.my() - 1};
+      const double gp = 1.0 / std::sqrt(3.0);
+      for (int wl = 0; wl < 4; ++wl) {
+        if (!onWall[wl] || !bc_.traction[wl]) continue;
+        const double side = wl % 2 ? 1.0 : -1.0, len = wl < 2 ? m.elementHeight(ej) : m.elementWidth(ei);
+        for (double t : {-gp, gp}) {
+          const double xi[2] = {wl < 2 ? side : t, wl < 2 ? t : side};
+          PointGeometry g;
+          kernels::mapPoint(el, X, xi, g);
+          double tr[2];
+          bc_.traction[wl](g.x, tr);
+          addTraction(g, tr, 0.5 * len, es);  // weight 1, ds = len/2 dxi
         }
       }
-      // Eliminate prescribed velocities, keeping the element's own diagonal so that the
-      // assembled row reads K_ii u_i = K_ii g_i and the matrix stays symmetric and scaled.
-      for (int a = 0; a < nen; ++a) {
-        for (int s = 0; s < dofs; ++s) {
-          const PetscInt ld = dofs * nodes[a] + s;
-          if (!fixed_[ld]) continue;
-          const int i = vel(a, s);
-          const double gval = fixedValue_[ld];
-          for (int r = 0; r < n; ++r) {
-            if (r == i) continue;
-            F[r] -= E[r * n + i] * gval;
-            E[r * n + i] = 0;
-            E[i * n + r] = 0;
-          }
-          F[i] = E[i * n + i] * gval;
+      bool fixed[kMaxDofs];
+      double values[kMaxDofs];
+      for (int a = 0; a < nen; ++a)
+        for (int c = 0; c < dofs; ++c) {
+          const PetscInt ld = dofs * nodes[a] + c;
+          fixed[es.vel(a, c)] = fixed_[ld], values[es.vel(a, c)] = fixedValue_[ld];
         }
-      }
-      PetscCall(MatSetValues(A, n, idx, n, idx, E, ADD_VALUES));
-      PetscCall(VecSetValues(b, n, idx, F, ADD_VALUES));
+      eliminateDirichlet(fixed, values, es);
+      PetscCall(MatSetValues(A, n, idx, n, idx, es.E, ADD_VALUES));
+      PetscCall(VecSetValues(b, n, idx, es.F, ADD_VALUES));
       PetscInt rows[kMaxCell];
       for (int k = 0; k < nc; ++k) rows[k] = spStart + m.cellLocalIndex(ei, ej) * nc + k;
-      PetscCall(MatSetValues(Sp, nc, rows, nc, rows, S, ADD_VALUES));
+      PetscCall(MatSetValues(Sp, nc, rows, nc, rows, es.S, ADD_VALUES));
     }
   }
   PetscFunctionReturn(0);
@@ -582,6 +475,36 @@ PetscErrorCode StokesSystem::configureSolver() {
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode StokesOptions::setFromOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  const char *rules[] = {"one_point", "full"}, *forms[] = {"mixed", "penalty"};
+  PetscInt rule = penaltyQuadrature == PenaltyQuadrature::Full ? 1 : 0, form = penaltyForm == PenaltyForm::Penalty ? 1 : 0;
+  PetscOptionsBegin(comm, NULL, "Stokes discretisation options", NULL);
+  PetscCall(PetscOptionsEList("-cosserat_penalty_quadrature", "Cosserat penalty terms: element centre or full rule", NULL, rules, 2, rules[rule], &rule, NULL));
+  PetscCall(PetscOptionsEList("-cosserat_penalty_form", "One-point penalty: mixed (a multiplier per element) or a plain penalty stiffness", NULL,
+                              forms, 2, forms[form], &form, NULL));
+  PetscOptionsEnd();
+  penaltyQuadrature = rule == 1 ? PenaltyQuadrature::Full : PenaltyQuadrature::OnePoint;
+  penaltyForm = form == 1 ? PenaltyForm::Penalty : PenaltyForm::Mixed;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::archive(Archive &ar) {
+  PetscFunctionBeginUser;
+  Vec u, p;
+  PetscCall(DMCompositeGetAccess(mesh_->pack(), x_, &u, &p));
+  PetscCall(ar.vec("stokes/nodal", u));
+  PetscCall(ar.vec("stokes/cells", p));
+  PetscCall(DMCompositeRestoreAccess(mesh_->pack(), x_, &u, &p));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::view(PetscViewer viewer) const {
+  PetscFunctionBeginUser;
+  PetscCall(KSPView(ksp_, viewer));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscFunctionBeginUser;
   if (!solverConfigured_) PetscCall(configureSolver());
@@ -591,9 +514,7 @@ PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscCall(KSPGetIterationNumber(ksp_, &report->iterations));
   PetscCall(KSPGetResidualNorm(ksp_, &report->residual));
   PetscCall(KSPGetConvergedReason(ksp_, &report->reason));
-  PetscCheck(report->reason > 0, mesh_->comm(), PETSC_ERR_NOT_CONVERGED,
-             "Stokes solve did not converge: %s after %" PetscInt_FMT " iterations (residual %g)",
-             KSPConvergedReasons[report->reason], report->iterations, (double)report->residual);
+  if (report->reason <= 0) PetscFunctionReturn(0);
   if (nullspace_) {
     PetscCall(MatNullSpaceRemove(nullspace_, x_));
     PetscCall(removePressureMean(x_));
@@ -641,8 +562,8 @@ PetscErrorCode StokesSystem::removePressureMean(Vec x) const {
     for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
       m.elementGeometry(ei, ej, nodes, X);
       for (const ReferencePoint &q : el.errorRule()) {
-        ElementGeometry g;
-        mapPoint(el, X, q.xi, g);
+        kernels::PointGeometry g;
+        kernels::mapPoint(el, X, q.xi, g);
         el.pressureBasis(q.xi, Np);
         double ph = 0;
         for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[m.cellLocalIndex(ei, ej) * nc + k]);
@@ -667,8 +588,8 @@ void StokesSystem::evaluate(const PetscScalar *localVelocity, const PetscScalar 
   PetscInt nodes[kMaxElementNodes];
   double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
   m.elementGeometry(ei, ej, nodes, X);
-  ElementGeometry g;
-  mapPoint(el, X, xi, g);
+  kernels::PointGeometry g;
+  kernels::mapPoint(el, X, xi, g);
   x[0] = g.x[0];
   x[1] = g.x[1];
   if (detJ) *detJ = g.detJ;
@@ -720,8 +641,8 @@ PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std
         const PetscInt e = m.cellLocalIndex(ei, ej);
         m.elementGeometry(ei, ej, nodes, X);
         for (const ReferencePoint &q : el.errorRule()) {
-          ElementGeometry g;
-          mapPoint(el, X, q.xi, g);
+          kernels::PointGeometry g;
+          kernels::mapPoint(el, X, q.xi, g);
           el.pressureBasis(q.xi, Np);
           const double w = q.weight * g.detJ;
           double div = 0, ph = 0;

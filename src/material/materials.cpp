@@ -1,7 +1,6 @@
 #include "lamina/materials.hpp"
 
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 
 namespace lamina {
 
@@ -68,27 +67,10 @@ bool MaterialTable::layered() const {
   return false;
 }
 
-MaxwellModes maxwellModes(const Material &m, double dtElastic) {
-  MaxwellModes mm{m.eta, m.etaS, 0, 0};
-  if (dtElastic > 0 && m.elastic()) {
-    rheology::maxwellFactors(m.eta, m.mu, dtElastic, &mm.eta, &mm.chiN);
-    rheology::maxwellFactors(m.etaS, m.muS > 0 ? m.muS : m.mu * m.etaS / m.eta, dtElastic, &mm.etaS, &mm.chiS);
-  }
-  return mm;
-}
-
-void materialCoefficient(const Material &m, const double *director, double gravity, Coefficient &c,
-                         double dtElastic, const double *history) {
-  static const double up[2] = {0, 1};
-  const MaxwellModes mm = maxwellModes(m, dtElastic);
-  const double eta = mm.eta, etaS = mm.etaS;
-  if (m.layered()) rheology::layeredViscous(eta, etaS, director ? director : up, c.C);
-  else rheology::isotropicViscous(eta, c.C);
-  for (int i = 0; i < 3; ++i) c.history[i] = history ? history[i] : 0.0;
-  c.eta = eta;
-  c.f[0] = 0;
-  c.f[1] = -m.density * gravity;
-  c.invKappa = m.bulkViscosity > 0 ? 1.0 / m.bulkViscosity : 0.0;
+bool MaterialTable::elastic() const {
+  for (const Material &m : materials_)
+    if (m.elastic()) return true;
+  return false;
 }
 
 } // namespace lamina

@@ -1,0 +1,18 @@
+// What the Stokes assembly needs at one quadrature point. Its own header so that the material
+// layer can fill it without depending on the Stokes system.
+#pragma once
+
+namespace lamina {
+
+struct Coefficient {
+  double C[3][3];  // viscous matrix, Voigt (D11, D22, 2 D12) -> (s11, s22, s12)
+  double eta;      // a scalar viscosity for the Schur-complement preconditioner
+  double f[2];     // body force per unit volume
+  double invKappa; // 1 / bulk viscosity: div v = -p / kappa (0: incompressible)
+  double history[3]; // visco-elastic history stress (s11, s22, s12): its force goes to the RHS
+  // Cosserat (only read when the mesh carries the rotation dof): penalty P on the relative spin
+  // W^n_12 + phi3, bending stiffness B of the layers, and the director n.
+  double penalty, bending, n[2];
+};
+
+} // namespace lamina

@@ -1,0 +1,64 @@
+// Element kernels of the Stokes (+ Cosserat) assembly: what one quadrature point (or wall point)
+// adds to the dense element system, as small functions of the point's geometry and
+// coefficients with no PETSc objects, so that each is unit-tested without MPI
+// (tests/unit/test_kernels.cpp). The one assembly loop (StokesSystem::assemblyLoop) calls them.
+// Derivations: doc/theory.md §1 (viscous, pressure, history), §5 (compressible), §9 (Cosserat).
+#pragma once
+#include "lamina/coefficient.hpp"
+#include "lamina/element.hpp"
+
+namespace lamina {
+namespace kernels {
+
+constexpr int kMaxCell = kMaxPressureDofs + 1;  // pressure dofs and the penalty multiplier
+constexpr int kMaxDofs = 3 * kMaxElementNodes + kMaxCell;
+
+// Isoparametric map at one reference point: physical point, shape functions, their physical
+// gradients and the Jacobian determinant.
+struct PointGeometry {
+  double N[kMaxElementNodes], dNdx[kMaxElementNodes][2], x[2], detJ;
+};
+void mapPoint(const ElementType &el, const double X[][2], const double xi[2], PointGeometry &g);
+
+// The dense element system: matrix E (n x n, row-major) over the element dofs (per node vx, vy
+// [, phi3], then the cell dofs: pressure, then the multiplier), vector F, and the cell block S of
+// the Schur-complement preconditioner (nc x nc).
+struct ElementSystem {
+  int nen = 0, dofs = 2, np = 1, nc = 1;  // nodes, dofs per node, pressure dofs, cell dofs
+  double E[kMaxDofs * kMaxDofs], F[kMaxDofs], S[kMaxCell * kMaxCell];
+  ElementSystem(int nodes, int nodalDofs, int pressureDofs, int cellDofs);
+  int nu() const { return dofs * nen; }
+  int n() const { return nu() + nc; }
+  int vel(int a, int s) const { return dofs * a + s; }
+  int pressure(int k) const { return nu() + k; }
+  int multiplier() const { return nu() + np; }
+  double &e(int row, int col) { return E[row * n() + col]; }
+  double e(int row, int col) const { return E[row * n() + col]; }
+  double &s(int row, int col) { return S[row * nc + col]; }
+  void clear();
+};
+
+// Viscous stiffness B^T C B and the pressure coupling -(q, div v) in both off-diagonal blocks.
+void addViscousPressure(const PointGeometry &g, const Coefficient &c, const double Np[], double w, ElementSystem &es);
+// Body force f and the history force -B^T sigma_history of paper eq. (12).
+void addForces(const PointGeometry &g, const Coefficient &c, double w, ElementSystem &es);
+// -(q, p / kappa) in the pressure block, and the Schur preconditioner -(1/eta + 1/kappa) M_p.
+void addPressureBlock(const Coefficient &c, const double Np[], double w, ElementSystem &es);
+// The relative spin W^n_12 + phi3 at a point as a row over the element's (u, phi3) dofs, for
+// the unit director nd.
+void relativeSpinRow(const PointGeometry &g, const double nd[2], const ElementSystem &es, double r[]);
+// Penalty P on the relative spin row r at a point of weight w: plain stiffness 2 P w r r^T, or
+// in mixed form the multiplier's row and column (w r) with -w/(2P) on its diagonal and the
+// Schur entry -w (1/(2P) + 1/etaShear); P = 0 in mixed form pins the multiplier to zero.
+void addPenalty(const double r[], double P, double w, bool mixed, double etaShear, ElementSystem &es);
+// Bending law of the layers: B (t . grad phi3)^2 with t the layer tangent of the unit director.
+void addBending(const PointGeometry &g, double B, const double nd[2], double w, ElementSystem &es);
+// Traction (t_x, t_y) on the free components of a wall, at a point of weight w ds.
+void addTraction(const PointGeometry &g, const double t[2], double w, ElementSystem &es);
+// Eliminates prescribed nodal dofs (fixed[i] for element dof i, value g[i]), keeping the
+// element's own diagonal so that the assembled row reads K_ii u_i = K_ii g_i and the matrix
+// stays symmetric and scaled.
+void eliminateDirichlet(const bool fixed[], const double values[], ElementSystem &es);
+
+} // namespace kernels
+} // namespace lamina

@@ -1,0 +1,77 @@
+// The material model: one entry point from a material and the state at a point (director,
+// history stress, strain rate) to the constitutive response. The Stokes assembly (through the
+// scenes' coefficients) and the Maxwell stress update both call it, so they cannot disagree on
+// C. Also the visco-elastic step on the particles (doc/theory.md §8): the history stress before
+// each solve (old stress corotated by the chosen spin, then relaxed per mode) and the stress
+// update after the step's last solve. Options: -dt_elastic, -stress_rate.
+#pragma once
+#include <petscsys.h>
+
+#include <functional>
+
+#include "lamina/coefficient.hpp"
+#include "lamina/material.hpp"
+#include "lamina/rheology.hpp"
+
+namespace lamina {
+
+class Particles;
+
+// What the material laws see at one quadrature point (a particle, or a Gauss point carrying a
+// particle's properties).
+struct MaterialPoint {
+  double x[2];
+  PetscInt material;
+  const double *director = nullptr;  // unit layer normal, when the scene carries one
+  const double *history = nullptr;   // visco-elastic history stress, when the scene carries one
+};
+
+// Maxwell modes of a material over the elastic step: effective normal and layer-parallel shear
+// viscosities and their history factors. mu_s absent: the same relaxation time as the normal
+// mode (the paper's eta/eta_s = mu/mu_s). Viscous material: (eta, eta_s, 0, 0).
+struct MaxwellModes {
+  double eta, etaS, chiN, chiS;
+};
+MaxwellModes maxwellModes(const Material &m, double dtElastic);
+
+// The response at one point: effective viscous matrix (Maxwell effective viscosities over dt_e
+// when the material is elastic and dt_e > 0), the scalar viscosity of the Schur preconditioner,
+// the history stress whose force goes to the right-hand side, and, when a strain rate
+// (D11, D22, 2 D12) is given, the stress C D + history.
+struct MaterialResponse {
+  rheology::Matrix3 C;
+  double eta;
+  double history[3];
+  double stress[3];
+};
+// director null: layer normal (0, 1); history null: zero; strainRate may be null.
+MaterialResponse evaluateMaterial(const Material &m, const double *director, const double *history,
+                                  const double *strainRate, double dtElastic);
+
+enum class StressRate { Director, Jaumann };
+using MaterialLookup = std::function<const Material &(PetscInt id)>;
+
+class MaterialModel {
+public:
+  // -dt_elastic (default: the scene's) and -stress_rate; elastic: dt_e must be positive.
+  PetscErrorCode setFromOptions(MPI_Comm comm, PetscReal dtElasticDefault, bool elastic);
+  PetscReal dtElastic() const { return dtElastic_; }
+  StressRate stressRate() const { return stressRate_; }
+  PetscErrorCode view(PetscViewer viewer) const;
+
+  // The assembly's coefficients of material m at point p (gravity acts in -y).
+  void coefficient(const Material &m, const MaterialPoint &p, double gravity, Coefficient &c) const;
+  // Before each solve: history stress from the old stress, corotated with the spin of
+  // velocityLocal (null: no spin yet, the first step's predictor).
+  PetscErrorCode prepareHistory(const MaterialLookup &materials, Particles &particles, const PetscScalar *velocityLocal) const;
+  // After the step's last solve: stress = C D + history, blended over dt / dt_e when the
+  // advection step dt is shorter than dt_e.
+  PetscErrorCode updateStress(const MaterialLookup &materials, Particles &particles, const PetscScalar *velocityLocal,
+                              PetscReal dt) const;
+
+private:
+  PetscReal dtElastic_ = 0;
+  StressRate stressRate_ = StressRate::Director;
+};
+
+} // namespace lamina

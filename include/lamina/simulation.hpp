@@ -1,0 +1,111 @@
+// The top floor: a Simulation owns the modules (mesh, particles, material model, Stokes
+// system, output, scene) and the time loop, and carries the loop's state from step to step, so
+// that a checkpoint is everything in here (doc/design.md, "Structure").
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lamina/material_model.hpp"
+#include "lamina/mesh.hpp"
+#include "lamina/output.hpp"
+#include "lamina/particles.hpp"
+#include "lamina/quadrature.hpp"
+#include "lamina/scene.hpp"
+#include "lamina/stokes.hpp"
+
+namespace lamina {
+
+// Exit status of a run stopped by SIGTERM / SIGUSR1 after writing its checkpoint.
+constexpr int kStoppedBySignal = 3;
+// Set by the signal handler (the signal number); read collectively once per step.
+void requestStop(int signal);
+
+// Time-loop options: -max_steps, -max_time, -dt, -courant, -dt_max, -max_shortening,
+// -picard_rtol, -picard_max_it, -picard_monitor, -summary, -checkpoint_every, -checkpoint_wall,
+// -restart, -simulation_view.
+struct RunOptions {
+  SceneDefaults run;  // the scene's run controls, overridden by the options
+  PetscReal dt = 0, courant = 0.25;
+  PetscReal picardRtol = 1e-8;
+  PetscInt picardMaxIt = 10;
+  PetscBool picardMonitor = PETSC_FALSE;
+  char summary[PETSC_MAX_PATH_LEN] = "";
+  PetscInt checkpointEvery = 0;     // steps (0: off)
+  PetscReal checkpointWall = 0;     // minutes of wall time between checkpoints (0: off)
+  char restart[PETSC_MAX_PATH_LEN] = "";
+  PetscBool view = PETSC_FALSE;
+  PetscErrorCode setFromOptions(MPI_Comm comm, bool elastic);
+};
+
+// What the time loop carries from one step to the next (all of it checkpointed).
+struct TimeState {
+  PetscInt step = 0;
+  PetscReal time = 0, shortening = 0;
+  PetscReal previousDt = 0;  // time since the previous solve (the stress update's dt)
+  std::vector<long> iterations, picardIterations;
+  std::vector<double> residuals, times;
+};
+
+class Simulation {
+public:
+  Simulation() = default;
+  Simulation(const Simulation &) = delete;
+  Simulation &operator=(const Simulation &) = delete;
+  ~Simulation();
+
+  // Reads every module's options (and, with -restart, the checkpoint's options first).
+  PetscErrorCode setFromOptions(MPI_Comm comm);
+  // Creates the modules; with -restart, reads their state from the checkpoint.
+  PetscErrorCode setUp();
+  // The time loop to the end of the run (or to a stop signal: *stopped = true).
+  PetscErrorCode run(bool *stopped);
+  PetscErrorCode view(PetscViewer viewer) const;
+
+private:
+  PetscErrorCode solveStep();
+  PetscErrorCode assemble();
+  PetscErrorCode updateVelocityLocal(Vec state);
+  PetscErrorCode nextTimeStep(PetscReal *dt) const;
+  PetscErrorCode advance(PetscReal dt);
+  PetscErrorCode writeOutput(bool last);
+  PetscErrorCode writeSummary(const char *status);
+  PetscErrorCode checkpointDue(bool *due, int *signal);
+  PetscErrorCode writeCheckpoint();
+  PetscErrorCode readCheckpoint();
+  PetscErrorCode archive(Archive &ar);
+  SceneState sceneState(const PetscScalar *velocityLocal) const;
+  std::string checkpointPath() const;
+
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  double wallStart_ = 0, lastCheckpointWall_ = 0;
+  RunOptions options_;
+  MeshOptions meshOptions_;
+  ParticleOptions particleOptions_;
+  QuadratureOptions quadratureOptions_;
+  StokesOptions stokesOptions_;
+  OutputOptions outputOptions_;
+  std::unique_ptr<Scene> scene_;
+  SceneNeeds needs_;
+  bool particles_ = false;  // material points exist (the scene's or the quadrature's)
+  std::unique_ptr<ElementType> element_;
+  Mesh mesh_;
+  MaterialModel model_;
+  StokesSystem stokes_;
+  Particles swarm_;
+  OutputWriter output_;
+  TimeState t_;
+  double length0_ = 0;  // initial box length (shortening box)
+  Vec state_ = nullptr;         // the (velocity, pressure) the output and advection read
+  Vec prescribed_ = nullptr;    // scenes without a Stokes solve: the prescribed field
+  Vec previous_ = nullptr;      // visco-elastic corrector: the last iterate
+  Vec velocityLocal_ = nullptr; // ghosted nodal velocity of the latest solve
+  struct Phase {
+    double seconds = 0, start = 0;
+    void begin() { start = MPI_Wtime(); }
+    void end() { seconds += MPI_Wtime() - start; }
+  } setupTime_, assemblyTime_, solveTime_, particleTime_, outputTime_, diagnosticsTime_, checkpointTime_;
+  PetscLogStage stageSetup_ = 0, stageAssembly_ = 0, stageSolve_ = 0, stageParticles_ = 0, stageOutput_ = 0, stageCheckpoint_ = 0;
+};
+
+} // namespace lamina

@@ -1,0 +1,667 @@
+#include "lamina/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "lamina/archive.hpp"
+#include "lamina/options.hpp"
+#include "lamina/summary.hpp"
+
+namespace lamina {
+
+namespace {
+
+volatile std::sig_atomic_t gStopSignal = 0;
+
+// Fills the velocity part of the composite vector from a prescribed field (scenes without a
+// Stokes solve); the pressure part is zero.
+PetscErrorCode fillPrescribedVelocity(const Mesh &mesh, const Scene &scene, PetscReal time, Vec state) {
+  PetscFunctionBeginUser;
+  Vec u, p;
+  PetscCall(DMCompositeGetAccess(mesh.pack(), state, &u, &p));
+  PetscCall(VecZeroEntries(p));
+  PetscScalar *a;
+  PetscCall(VecGetArray(u, &a));
+  PetscInt xs, nx, ys, ny;
+  mesh.ownedNodes(&xs, &nx, &ys, &ny);
+  const PetscInt dofs = mesh.nodalDofs();
+  for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
+    for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
+      double v[2];
+      scene.prescribedVelocity(mesh.nodeCoordinates(mesh.localNodeIndex(i, j)), time, v);
+      a[dofs * k] = v[0];
+      a[dofs * k + 1] = v[1];
+    }
+  PetscCall(VecRestoreArray(u, &a));
+  PetscCall(DMCompositeRestoreAccess(mesh.pack(), state, &u, &p));
+  PetscFunctionReturn(0);
+}
+
+// Courant step: the fastest node travels `courant` of the smallest element side.
+PetscErrorCode courantStep(const Mesh &mesh, const PetscScalar *localVelocity, PetscReal courant, PetscReal *dt) {
+  PetscFunctionBeginUser;
+  double local[2] = {0, PETSC_MAX_REAL}, global[2];
+  for (PetscInt n = 0; n < mesh.ghostedNodes(); ++n) {
+    const PetscScalar *v = &localVelocity[mesh.nodalDofs() * n];
+    local[0] = std::max(local[0], (double)std::hypot(PetscRealPart(v[0]), PetscRealPart(v[1])));
+  }
+  for (PetscInt i = 0; i < mesh.mx(); ++i) local[1] = std::min(local[1], mesh.elementWidth(i));
+  for (PetscInt j = 0; j < mesh.my(); ++j) local[1] = std::min(local[1], mesh.elementHeight(j));
+  global[1] = local[1];
+  PetscCall(MPIU_Allreduce(&local[0], &global[0], 1, MPI_DOUBLE, MPI_MAX, mesh.comm()));
+  *dt = global[0] > 0 ? courant * global[1] / global[0] : PETSC_MAX_REAL;
+  PetscFunctionReturn(0);
+}
+
+// rank 0: mkdir -p; every rank learns whether the directory exists.
+PetscErrorCode makeDirectory(MPI_Comm comm, const std::string &dir, const char *option) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  int ok = 1;
+  if (rank == 0) {
+    std::string partial = dir[0] == '/' ? "/" : "";
+    std::istringstream parts(dir);
+    for (std::string piece; std::getline(parts, piece, '/');)
+      if (!piece.empty()) partial += piece + "/", mkdir(partial.c_str(), 0755);
+    struct stat st;
+    ok = stat(dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+  }
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
+  PetscCheck(ok, comm, kInputError, "option %s: cannot create directory '%s'", option, dir.c_str());
+  PetscFunctionReturn(0);
+}
+
+// The options database as (name, value) pairs, from PetscOptionsGetAll's "-name value ..." text
+// (a token starting with '-' and a letter begins a name; negative numbers are values).
+std::map<std::string, std::string> parseOptions(const std::string &all) {
+  std::map<std::string, std::string> out;
+  std::istringstream in(all);
+  std::string token, name;
+  while (in >> token) {
+    if (token.size() > 1 && token[0] == '-' && std::isalpha((unsigned char)token[1])) {
+      name = token;
+      out[name] = "";
+    } else if (!name.empty()) {
+      out[name] += (out[name].empty() ? "" : " ") + token;
+    }
+  }
+  return out;
+}
+
+// Options a restart may change: the solver, output, end of the run, diagnostics and PETSc's
+// own run-time options. Everything else defines the physics or the discretisation.
+bool changeableOnRestart(const std::string &name) {
+  static const char *prefixes[] = {"-stokes_", "-output_", "-summary", "-checkpoint_", "-restart", "-max_steps", "-max_time",
+                                   "-max_shortening", "-log", "-malloc", "-memory_view", "-options_", "-help", "-info",
+                                   "-simulation_view", "-picard_monitor", "-fold_csv", "-no_signal_handler", "-on_error",
+                                   "-history", "-use_gpu_aware_mpi", "-mpi_", "-viewer_", "-check_pointer", "-fp_trap",
+                                   "-objects_dump", "-skip_petscrc", "-vecscatter_", "-error_output", "-get_total_flops",
+                                   "-version", "-nox", "-saws", "-display"};
+  for (const char *p : prefixes)
+    if (name.compare(0, std::strlen(p), p) == 0) return true;
+  return false;
+}
+
+bool sameValue(const std::string &a, const std::string &b) {
+  if (a == b) return true;
+  char *ea, *eb;
+  const double x = std::strtod(a.c_str(), &ea), y = std::strtod(b.c_str(), &eb);
+  return !a.empty() && !b.empty() && *ea == 0 && *eb == 0 && x == y;
+}
+
+// -restart PATH: the checkpoint file, or the directory holding checkpoint.h5.
+std::string checkpointFile(const std::string &path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return path + "/checkpoint.h5";
+  return path;
+}
+
+// Before any option is read: the checkpoint's options become this run's, except those the
+// command line changes; changing a physics option is refused.
+PetscErrorCode inheritCheckpointOptions(MPI_Comm comm, const std::string &file) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  int readable = 1;
+  if (rank == 0) {
+    FILE *f = std::fopen(file.c_str(), "rb");
+    readable = f != nullptr;
+    if (f) std::fclose(f);
+  }
+  PetscCallMPI(MPI_Bcast(&readable, 1, MPI_INT, 0, comm));
+  PetscCheck(readable, comm, kInputError, "option -restart: cannot open checkpoint '%s'", file.c_str());
+  std::unique_ptr<Archive> ar;
+  PetscCall(Archive::open(comm, file, false, &ar));
+  bool complete = false;
+  PetscCall(ar->has("run/complete", &complete));
+  PetscCheck(complete, comm, kInputError, "option -restart: '%s' is not a complete Lamina checkpoint", file.c_str());
+  std::string stored;
+  PetscCall(ar->text("run/options", &stored));
+  PetscCall(ar->close());
+  char *all;
+  PetscCall(PetscOptionsGetAll(NULL, &all));
+  const std::map<std::string, std::string> now = parseOptions(all), before = parseOptions(stored);
+  PetscCall(PetscFree(all));
+  for (const auto &[name, value] : now) {
+    if (changeableOnRestart(name)) continue;
+    const auto it = before.find(name);
+    PetscCheck(it != before.end() || value == "false", comm, kInputError,
+               "option %s: not set in the run that wrote the checkpoint (a restart may change solver, output and end options only)", name.c_str());
+    PetscCheck(it == before.end() || sameValue(it->second, value), comm, kInputError,
+               "option %s: the checkpoint was written with '%s', this run has '%s' (a restart may change solver, output and end options only)",
+               name.c_str(), it->second.c_str(), value.c_str());
+  }
+  for (const auto &[name, value] : before)
+    if (!now.count(name) && name != "-restart") PetscCall(PetscOptionsSetValue(NULL, name.c_str(), value.empty() ? NULL : value.c_str()));
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
+void requestStop(int signal) { gStopSignal = signal; }
+
+PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm, bool elastic) {
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(comm, NULL, "Time loop, summary and checkpoint options", NULL);
+  PetscCall(PetscOptionsInt("-max_steps", "Time steps after the first solve", NULL, run.maxSteps, &run.maxSteps, NULL));
+  PetscCall(PetscOptionsReal("-max_time", "End time", NULL, run.maxTime, &run.maxTime, NULL));
+  PetscCall(PetscOptionsReal("-dt", "Fixed time step (0: Courant step)", NULL, dt, &dt, NULL));
+  PetscCall(PetscOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, courant, &courant, NULL));
+  PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, run.dtMax, &run.dtMax, NULL));
+  PetscCall(PetscOptionsReal("-max_shortening", "Shortening box: end the run at this shortening 1 - L/L0", NULL, run.maxShortening, &run.maxShortening, NULL));
+  PetscCall(PetscOptionsReal("-picard_rtol", "Corrector iterations stop when |du| / |u| falls below this", NULL, picardRtol, &picardRtol, NULL));
+  PetscCall(PetscOptionsInt("-picard_max_it", "Largest number of corrector iterations per step (0: predictor only)", NULL, picardMaxIt, &picardMaxIt, NULL));
+  PetscCall(PetscOptionsBool("-picard_monitor", "Print |du| / |u| of every corrector iteration", NULL, picardMonitor, &picardMonitor, NULL));
+  PetscCall(PetscOptionsString("-summary", "Write the JSON run summary to this file (rewritten at every output step)", NULL, summary, summary, sizeof summary, NULL));
+  PetscCall(PetscOptionsInt("-checkpoint_every", "Write a checkpoint every N steps (0: off)", NULL, checkpointEvery, &checkpointEvery, NULL));
+  PetscCall(PetscOptionsReal("-checkpoint_wall", "Write a checkpoint every this many minutes of wall time (0: off)", NULL, checkpointWall, &checkpointWall, NULL));
+  PetscCall(PetscOptionsString("-restart", "Continue from this checkpoint (file, or the directory holding checkpoint.h5)", NULL, restart, restart, sizeof restart, NULL));
+  PetscCall(PetscOptionsBool("-simulation_view", "Print every module's set-up before the first step", NULL, view, &view, NULL));
+  PetscOptionsEnd();
+  PetscCall(requireAtLeast(comm, "-max_steps", run.maxSteps, 0));
+  PetscCheck(dt >= 0 && !PetscIsInfOrNanReal(dt), comm, kInputError, "option -dt must be >= 0 and finite, got %g", (double)dt);
+  PetscCheck(courant > 0 && courant <= 1, comm, kInputError, "option -courant must lie in (0, 1], got %g", (double)courant);
+  PetscCall(requirePositive(comm, "-max_time", run.maxTime));
+  PetscCall(requirePositive(comm, "-picard_rtol", picardRtol));
+  PetscCall(requireAtLeast(comm, "-picard_max_it", picardMaxIt, 0));
+  PetscCall(requirePositive(comm, "-dt_max", run.dtMax));
+  PetscCall(requireAtLeast(comm, "-checkpoint_every", checkpointEvery, 0));
+  PetscCheck(checkpointWall >= 0 && !PetscIsInfOrNanReal(checkpointWall), comm, kInputError,
+             "option -checkpoint_wall must be >= 0 and finite, got %g", (double)checkpointWall);
+  if (run.closingVelocity > 0)
+    PetscCheck(run.maxShortening > 0 && run.maxShortening < 0.9, comm, kInputError, "option -max_shortening must lie in (0, 0.9), got %g",
+               (double)run.maxShortening);
+  (void)elastic;
+  PetscFunctionReturn(0);
+}
+
+Simulation::~Simulation() {
+  VecDestroy(&prescribed_);
+  VecDestroy(&previous_);
+  VecDestroy(&velocityLocal_);
+}
+
+PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  comm_ = comm;
+  wallStart_ = lastCheckpointWall_ = MPI_Wtime();
+  PetscCall(PetscLogStageRegister("Setup", &stageSetup_));
+  PetscCall(PetscLogStageRegister("Assembly", &stageAssembly_));
+  PetscCall(PetscLogStageRegister("Solve", &stageSolve_));
+  PetscCall(PetscLogStageRegister("Particles", &stageParticles_));
+  PetscCall(PetscLogStageRegister("Output", &stageOutput_));
+  PetscCall(PetscLogStageRegister("Checkpoint", &stageCheckpoint_));
+  setupTime_.begin();
+  PetscCall(PetscLogStagePush(stageSetup_));
+  char restart[PETSC_MAX_PATH_LEN] = "";
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-restart", restart, sizeof restart, NULL));
+  if (restart[0]) PetscCall(inheritCheckpointOptions(comm, checkpointFile(restart)));
+
+  PetscBool help;
+  PetscCall(PetscOptionsHasHelp(NULL, &help));
+  char sceneName[64] = "solcx";
+  const std::string available = SceneRegistry::instance().list();
+  PetscOptionsBegin(comm, NULL, "Lamina run options", NULL);
+  PetscCall(PetscOptionsString("-scene", ("Scene: " + available).c_str(), NULL, sceneName, sceneName, sizeof sceneName, NULL));
+  PetscOptionsEnd();
+  scene_ = SceneRegistry::instance().create(sceneName);
+  PetscCheck(scene_, comm, kInputError, "option -scene: unknown scene '%s' (available: %s)", sceneName, available.c_str());
+  if (help) {  // list every scene's options, not just the selected one's
+    for (const auto &e : SceneRegistry::instance().entries())
+      if (e.first != sceneName) PetscCall(e.second.second()->setFromOptions(comm));
+  }
+  PetscCall(scene_->setFromOptions(comm));
+  needs_ = scene_->needs();
+  const SceneDefaults defaults = scene_->defaults();
+  meshOptions_.box = defaults.box;
+  meshOptions_.periodicX = defaults.periodicX ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(meshOptions_.setFromOptions(comm));
+  options_.run = defaults;
+  PetscCall(options_.setFromOptions(comm, needs_.elastic));
+  PetscCall(model_.setFromOptions(comm, defaults.dtElastic, needs_.elastic));
+  PetscCall(quadratureOptions_.setFromOptions(comm));
+  particleOptions_.minimum = defaults.particlesMin;
+  PetscCall(particleOptions_.setFromOptions(comm));
+  PetscCall(stokesOptions_.setFromOptions(comm));
+  PetscCall(outputOptions_.setFromOptions(comm));
+  particles_ = needs_.particles || quadratureOptions_.kind == QuadratureKind::Particles;
+  PetscCall(PetscLogStagePop());
+  setupTime_.end();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::setUp() {
+  PetscFunctionBeginUser;
+  setupTime_.begin();
+  PetscCall(PetscLogStagePush(stageSetup_));
+  element_ = createElementType(meshOptions_.element);
+  PetscCheck(element_, comm_, kInputError, "option -element: unknown element type '%s' (available: q1p0)", meshOptions_.element);
+  // The rotation dof exists only when the scene has couple stresses.
+  const bool multiplier = needs_.cosserat && stokesOptions_.multiplier();
+  PetscCall(mesh_.create(comm_, *element_, meshOptions_.mx, meshOptions_.my, meshOptions_.box, needs_.cosserat ? 3 : 2,
+                         meshOptions_.periodicX, meshOptions_.grading, multiplier ? 1 : 0));
+  PetscCall(scene_->shapeMesh(mesh_));
+  PetscCheck(!(particles_ && mesh_.deformed()), comm_, kInputError,
+             "option -quadrature particles: scene %s deforms its mesh, and particles need a tensor-product mesh", scene_->name());
+  PetscCheck(options_.run.closingVelocity <= 0 || !meshOptions_.periodicX, comm_, kInputError, "option -periodic_x: a shortening box needs side walls");
+  length0_ = meshOptions_.box.x1 - meshOptions_.box.x0;
+  if (needs_.stokes) {
+    stokes_.setPenaltyQuadrature(stokesOptions_.penaltyQuadrature);
+    // Particles as quadrature points put element-scale forcing into the right-hand side: LSC.
+    stokes_.setSchurPreDefault(quadratureOptions_.kind == QuadratureKind::Particles ? SchurPre::Lsc : SchurPre::Mass);
+    PetscCall(stokes_.setup(mesh_, scene_->boundaryConditions(), needs_.compressible));
+  } else {
+    PetscCall(DMCreateGlobalVector(mesh_.pack(), &prescribed_));
+  }
+  const bool restart = options_.restart[0] != 0;
+  if (particles_) {
+    std::vector<ParticleField> fields = needs_.particleFields;
+    if (needs_.elastic) {  // stress history only where the scene is visco-elastic
+      fields.push_back({Particles::kStress, 3, PETSC_REAL});
+      fields.push_back({Particles::kHistory, 3, PETSC_REAL});
+    }
+    PetscCall(swarm_.create(mesh_, fields));
+    swarm_.setDirectorFrozen(particleOptions_.directorFixed);
+    if (!restart) {  // a restart reads the points from the checkpoint
+      PetscCall(swarm_.populate(particleOptions_.layout));
+      PetscCall(scene_->initialiseParticles(swarm_));
+    }
+  }
+  if (needs_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
+  PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
+  if (outputOptions_.every > 0) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
+  if (restart) PetscCall(readCheckpoint());
+  PetscCall(PetscLogStagePop());
+  setupTime_.end();
+  if (options_.view) PetscCall(view(PETSC_VIEWER_STDOUT_(comm_)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::view(PetscViewer viewer) const {
+  PetscFunctionBeginUser;
+  PetscCall(PetscViewerASCIIPrintf(viewer, "scene: %s\n", scene_->name()));
+  PetscCall(mesh_.view(viewer));
+  PetscCall(model_.view(viewer));
+  if (particles_) PetscCall(swarm_.view(viewer));
+  if (outputOptions_.every > 0) PetscCall(output_.view(viewer));
+  if (needs_.stokes) PetscCall(stokes_.view(viewer));
+  PetscFunctionReturn(0);
+}
+
+SceneState Simulation::sceneState(const PetscScalar *velocityLocal) const {
+  return SceneState{mesh_, needs_.stokes ? &stokes_ : nullptr, particles_ ? &swarm_ : nullptr, t_.step, t_.time, velocityLocal,
+                    t_.shortening, &model_};
+}
+
+PetscErrorCode Simulation::updateVelocityLocal(Vec state) {
+  PetscFunctionBeginUser;
+  Vec u, p;
+  PetscCall(DMCompositeGetAccess(mesh_.pack(), state, &u, &p));
+  PetscCall(DMGlobalToLocal(mesh_.nodal(), u, INSERT_VALUES, velocityLocal_));
+  PetscCall(DMCompositeRestoreAccess(mesh_.pack(), state, &u, &p));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::assemble() {
+  PetscFunctionBeginUser;
+  assemblyTime_.begin();
+  PetscCall(PetscLogStagePush(stageAssembly_));
+  const Scene &scene = *scene_;
+  const MaterialModel &model = model_;
+  CoefficientFunction coefficient = [&scene, &model](const MaterialPoint &p, Coefficient &c) { scene.coefficient(p, model, c); };
+  if (particles_) PetscCall(stokes_.assemble(ParticleQuadrature(swarm_, coefficient, quadratureOptions_)));
+  else PetscCall(stokes_.assemble(FunctionQuadrature(mesh_, coefficient)));
+  PetscCall(PetscLogStagePop());
+  assemblyTime_.end();
+  PetscFunctionReturn(0);
+}
+
+// One step's solves. Visco-elastic: predictor with the spin of the previous velocity (beta = 0),
+// then correctors with the spin of the latest iterate (beta = 1) until |du| / |u| < picard_rtol;
+// then the stress update.
+PetscErrorCode Simulation::solveStep() {
+  PetscFunctionBeginUser;
+  PetscCheck(!particles_ || swarm_.weights().minPerElement > 0, comm_, kInputError,
+             "step %" PetscInt_FMT ": an element holds no particle; raise -particles_min or -particles_per_cell_dim", t_.step);
+  const bool elastic = needs_.elastic;
+  const MaterialLookup materials = [this](PetscInt id) -> const Material & { return scene_->material(id); };
+  PetscInt its = 0, picard = 0;
+  PetscReal residual = 0;
+  for (;; ++picard) {
+    if (elastic) {
+      const PetscScalar *vl = nullptr;
+      if (picard > 0 || t_.step > 0) PetscCall(VecGetArrayRead(velocityLocal_, &vl));
+      PetscCall(model_.prepareHistory(materials, swarm_, vl));
+      if (vl) PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
+    }
+    PetscCall(assemble());
+    solveTime_.begin();
+    PetscCall(PetscLogStagePush(stageSolve_));
+    SolveReport report;
+    PetscCall(stokes_.solve(&report));
+    PetscCall(PetscLogStagePop());
+    solveTime_.end();
+    its += report.iterations;
+    residual = report.residual;
+    if (report.reason <= 0) {  // the series and output of the last good step stay
+      PetscCall(writeSummary("failed"));
+      SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": Stokes solve did not converge: %s after %" PetscInt_FMT " iterations (residual %g)",
+              t_.step, KSPConvergedReasons[report.reason], report.iterations, (double)report.residual);
+    }
+    if (!elastic) break;
+    PetscCall(updateVelocityLocal(stokes_.solution()));
+    if (options_.picardMaxIt == 0) break;  // predictor only: the corotation uses the previous step's spin
+    if (picard > 0) {
+      PetscReal du, un;
+      PetscCall(VecAXPY(previous_, -1.0, stokes_.solution()));
+      PetscCall(VecNorm(previous_, NORM_2, &du));
+      PetscCall(VecNorm(stokes_.solution(), NORM_2, &un));
+      if (options_.picardMonitor) PetscCall(PetscPrintf(comm_, "  corrector %" PetscInt_FMT "  |du|/|u| %.3e\n", picard, (double)(du / un)));
+      if (du <= options_.picardRtol * un) break;
+      if (picard >= options_.picardMaxIt) {
+        PetscCall(writeSummary("failed"));
+        SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": visco-elastic corrector did not converge in %" PetscInt_FMT " iterations (|du|/|u| = %g)",
+                t_.step, options_.picardMaxIt, (double)(du / un));
+      }
+    }
+    PetscCall(VecCopy(stokes_.solution(), previous_));
+  }
+  t_.iterations.push_back((long)its);
+  t_.residuals.push_back((double)residual);
+  if (elastic) {
+    t_.picardIterations.push_back((long)picard);
+    const PetscScalar *vl;
+    PetscCall(VecGetArrayRead(velocityLocal_, &vl));
+    PetscCall(model_.updateStress(materials, swarm_, vl, t_.previousDt));
+    PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::nextTimeStep(PetscReal *dt) const {
+  PetscFunctionBeginUser;
+  const RunOptions &o = options_;
+  const PetscScalar *vl;
+  PetscCall(VecGetArrayRead(velocityLocal_, &vl));
+  if (o.dt > 0) *dt = o.dt;
+  else PetscCall(courantStep(mesh_, vl, o.courant, dt));
+  PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
+  *dt = std::min({*dt, o.run.dtMax, o.run.maxTime - t_.time});
+  if (needs_.elastic) *dt = std::min(*dt, model_.dtElastic());  // the advection step never exceeds dt_e
+  // Land on the final shortening exactly.
+  if (o.run.closingVelocity > 0) *dt = std::min(*dt, (o.run.maxShortening - t_.shortening) * length0_ / o.run.closingVelocity);
+  PetscCheck(*dt > 0 && *dt < PETSC_MAX_REAL, comm_, kInputError, "step %" PetscInt_FMT ": no time step (zero velocity and no -dt or -dt_max)", t_.step);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::advance(PetscReal dt) {
+  PetscFunctionBeginUser;
+  particleTime_.begin();
+  PetscCall(PetscLogStagePush(stageParticles_));
+  const PetscScalar *vl;
+  PetscCall(VecGetArrayRead(velocityLocal_, &vl));
+  PetscCall(scene_->observer().advance(sceneState(vl), dt, particleOptions_.advection));
+  if (particles_) PetscCall(swarm_.move(vl, dt, particleOptions_.advection, t_.step + 1));
+  PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
+  if (options_.run.closingVelocity > 0) {  // the walls move by V/2 dt each; the mesh follows (same element shares)
+    const Box &b = mesh_.box();
+    const double half = 0.5 * options_.run.closingVelocity * dt;
+    PetscCall(mesh_.remapX(b.x0 + half, b.x1 - half));
+    t_.shortening = 1 - (mesh_.box().x1 - mesh_.box().x0) / length0_;
+  }
+  if (particles_) {
+    PetscCall(swarm_.relocate(t_.step + 1));
+    PetscCall(swarm_.controlPopulation(particleOptions_.minimum, particleOptions_.maximum, t_.step + 1));
+  }
+  PetscCall(PetscLogStagePop());
+  particleTime_.end();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::writeOutput(bool last) {
+  PetscFunctionBeginUser;
+  if (outputOptions_.every <= 0 || !(t_.step % outputOptions_.every == 0 || last)) PetscFunctionReturn(0);
+  outputTime_.begin();
+  PetscCall(PetscLogStagePush(stageOutput_));
+  PetscCall(output_.write(mesh_, state_, particles_ ? &swarm_ : nullptr, t_.step, t_.time, t_.shortening));
+  PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
+  PetscCall(PetscLogStagePop());
+  outputTime_.end();
+  if (!last) PetscCall(writeSummary("running"));  // the last one follows the run's diagnostics
+  PetscFunctionReturn(0);
+}
+
+// The JSON summary of the run so far; status running | complete | stopped | failed.
+PetscErrorCode Simulation::writeSummary(const char *status) {
+  PetscFunctionBeginUser;
+  if (!options_.summary[0]) PetscFunctionReturn(0);
+  diagnosticsTime_.begin();
+  JsonObject diagnostics;
+  {
+    const PetscScalar *vl;
+    PetscCall(VecGetArrayRead(velocityLocal_, &vl));
+    PetscCall(scene_->observer().diagnostics(sceneState(vl), diagnostics));
+    PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
+  }
+  diagnosticsTime_.end();
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm_, &size));
+  JsonObject s, wall, weights;
+  PetscInt nFinal = 0;
+  if (particles_) PetscCall(swarm_.globalCount(&nFinal));
+  const ParticleCounts &pc = swarm_.counts();
+  s.set("status", status);
+  s.set("scene", scene_->name());
+  s.set("element", element_->name());
+  s.set("ranks", (long)size);
+  s.set("mx", (long)mesh_.mx());
+  s.set("my", (long)mesh_.my());
+  s.set("dofs", (long)(needs_.stokes ? mesh_.globalSize() : 0));
+  s.set("steps", (long)t_.step);
+  s.set("time", (double)t_.time);
+  s.set("shortening", (double)t_.shortening);
+  s.set("times", t_.times);
+  s.set("particles_initial", (long)pc.initial);
+  s.set("particles_final", (long)nFinal);
+  s.set("particles_lost", (long)(pc.expected() - nFinal));
+  s.set("particles_added", (long)pc.added);
+  s.set("particles_removed", (long)pc.removed);
+  s.set("particles_clamped", (long)pc.clamped);
+  s.set("particles_migrated", (long)pc.migrated);
+  if (particles_) {
+    const WeightReport &w = swarm_.weights();
+    weights.set("area_error", (double)w.areaError);
+    weights.set("moment_error", (double)w.momentError);
+    weights.set("fallback_elements", (long)w.fallbacks);
+    weights.set("min_per_element", (long)w.minPerElement);
+    weights.set("max_per_element", (long)w.maxPerElement);
+    s.set("particle_weights", weights);
+  }
+  s.set("stokes_iterations", t_.iterations);
+  if (needs_.elastic) s.set("picard_iterations", t_.picardIterations);
+  s.set("stokes_residuals", t_.residuals);
+  wall.set("setup", setupTime_.seconds);
+  wall.set("assembly", assemblyTime_.seconds);
+  wall.set("solve", solveTime_.seconds);
+  wall.set("particles", particleTime_.seconds);
+  wall.set("diagnostics", diagnosticsTime_.seconds);
+  wall.set("output", outputTime_.seconds);
+  wall.set("checkpoint", checkpointTime_.seconds);
+  wall.set("total", MPI_Wtime() - wallStart_);
+  s.set("wall_seconds", wall);
+  s.set("diagnostics", diagnostics);
+  s.set("output_xdmf", outputOptions_.every > 0 ? output_.xdmfPath() : std::string());
+  s.set("restarted_from", std::string(options_.restart));
+  PetscCall(writeFileAtomically(comm_, options_.summary, s.render() + "\n"));
+  PetscFunctionReturn(0);
+}
+
+std::string Simulation::checkpointPath() const { return std::string(outputOptions_.directory) + "/checkpoint/checkpoint.h5"; }
+
+// Collective: a signal on any rank, the step count or the wall time since the last checkpoint.
+PetscErrorCode Simulation::checkpointDue(bool *due, int *signal) {
+  PetscFunctionBeginUser;
+  int local[2] = {(int)gStopSignal, (int)(options_.checkpointWall > 0 && MPI_Wtime() - lastCheckpointWall_ >= 60 * options_.checkpointWall)},
+      global[2];
+  PetscCallMPI(MPI_Allreduce(local, global, 2, MPI_INT, MPI_MAX, comm_));
+  *signal = global[0];
+  *due = global[0] || global[1] || (options_.checkpointEvery > 0 && t_.step % options_.checkpointEvery == 0);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::archive(Archive &ar) {
+  PetscFunctionBeginUser;
+  std::string scene = scene_->name();
+  PetscCall(ar.text("run/scene", &scene));
+  PetscCheck(scene == scene_->name(), comm_, kInputError, "option -restart: the checkpoint is of scene %s, not %s", scene.c_str(), scene_->name());
+  PetscCall(ar.integer("run/step", &t_.step));
+  PetscCall(ar.real("run/time", &t_.time));
+  PetscCall(ar.real("run/shortening", &t_.shortening));
+  PetscCall(ar.real("run/previous_dt", &t_.previousDt));
+  PetscCall(ar.integers("run/stokes_iterations", &t_.iterations));
+  PetscCall(ar.integers("run/picard_iterations", &t_.picardIterations));
+  PetscCall(ar.reals("run/stokes_residuals", &t_.residuals));
+  PetscCall(ar.reals("run/times", &t_.times));
+  PetscCall(mesh_.archive(ar));
+  if (needs_.stokes) PetscCall(stokes_.archive(ar));
+  if (particles_) PetscCall(swarm_.archive(ar));
+  PetscCall(output_.archive(ar));
+  PetscCall(scene_->observer().archive(ar));
+  PetscFunctionReturn(0);
+}
+
+// Written under a temporary name and renamed when complete: the previous checkpoint stays
+// usable until then, and a killed write leaves no complete-looking file.
+PetscErrorCode Simulation::writeCheckpoint() {
+  PetscFunctionBeginUser;
+  checkpointTime_.begin();
+  PetscCall(PetscLogStagePush(stageCheckpoint_));
+  const std::string path = checkpointPath(), tmp = path + ".tmp";
+  PetscCall(makeDirectory(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
+  std::unique_ptr<Archive> ar;
+  PetscCall(Archive::open(comm_, tmp, true, &ar));
+  char *all;
+  PetscCall(PetscOptionsGetAll(NULL, &all));
+  std::string options = all;
+  PetscCall(PetscFree(all));
+  PetscCall(ar->text("run/options", &options));
+  PetscCall(archive(*ar));
+  bool complete = true;
+  PetscCall(ar->flag("run/complete", &complete));
+  PetscCall(ar->close());
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  int ok = 1;
+  if (rank == 0) ok = std::rename(tmp.c_str(), path.c_str()) == 0;
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm_));
+  PetscCheck(ok, comm_, PETSC_ERR_FILE_WRITE, "cannot rename %s to %s", tmp.c_str(), path.c_str());
+  lastCheckpointWall_ = MPI_Wtime();
+  PetscCall(PetscLogStagePop());
+  checkpointTime_.end();
+  PetscCall(PetscPrintf(comm_, "checkpoint: step %" PetscInt_FMT " written to %s (%.2f s)\n", t_.step, path.c_str(), lastCheckpointWall_ - checkpointTime_.start));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::readCheckpoint() {
+  PetscFunctionBeginUser;
+  std::unique_ptr<Archive> ar;
+  PetscCall(Archive::open(comm_, checkpointFile(options_.restart), false, &ar));
+  PetscCall(archive(*ar));
+  PetscCall(ar->close());
+  if (needs_.stokes) PetscCall(updateVelocityLocal(stokes_.solution()));
+  PetscCall(PetscPrintf(comm_, "restart: step %" PetscInt_FMT ", time %.6e from %s\n", t_.step, (double)t_.time, options_.restart));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::run(bool *stopped) {
+  PetscFunctionBeginUser;
+  *stopped = false;
+  const RunOptions &o = options_;
+  for (;;) {
+    if (needs_.stokes) {
+      PetscCall(solveStep());
+      state_ = stokes_.solution();
+    } else {
+      PetscCall(fillPrescribedVelocity(mesh_, *scene_, t_.time, prescribed_));
+      state_ = prescribed_;
+    }
+    PetscCall(updateVelocityLocal(state_));
+    t_.times.push_back((double)t_.time);
+    diagnosticsTime_.begin();
+    {
+      const PetscScalar *vl;
+      PetscCall(VecGetArrayRead(velocityLocal_, &vl));
+      PetscCall(scene_->observer().observe(sceneState(vl)));
+      PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
+    }
+    diagnosticsTime_.end();
+    const bool last = t_.step >= o.run.maxSteps || t_.time >= o.run.maxTime * (1 - 1e-12) ||
+                      (o.run.closingVelocity > 0 && t_.shortening >= o.run.maxShortening * (1 - 1e-12));
+    PetscCall(writeOutput(last));
+    const PetscReal solveShortening = t_.shortening;
+    PetscReal dt = 0;
+    if (!last) {
+      PetscCall(nextTimeStep(&dt));
+      PetscCall(advance(dt));
+    }
+    PetscInt nParticles = 0;
+    if (particles_) PetscCall(swarm_.globalCount(&nParticles));
+    char corrector[32] = "";
+    if (needs_.elastic) PetscCall(PetscSNPrintf(corrector, sizeof corrector, "  picard %ld", t_.picardIterations.back()));
+    PetscCall(PetscPrintf(comm_, "step %4" PetscInt_FMT "  time %.6e  shortening %.4f  dt %.3e  its %3ld  residual %.3e  particles %" PetscInt_FMT
+                                 "%s  wall %.2f s\n",
+                          t_.step, (double)t_.time, (double)solveShortening, (double)dt, needs_.stokes ? t_.iterations.back() : 0L,
+                          needs_.stokes ? t_.residuals.back() : 0.0, nParticles, corrector, MPI_Wtime() - wallStart_));
+    if (last) break;
+    t_.previousDt = dt;
+    t_.time += dt;
+    ++t_.step;
+    // The top of the next step is what a checkpoint holds.
+    bool due;
+    int signal;
+    PetscCall(checkpointDue(&due, &signal));
+    if (due) PetscCall(writeCheckpoint());
+    if (signal) {
+      PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
+      PetscCall(writeSummary("stopped"));
+      PetscCall(PetscPrintf(comm_, "lamina: stopped by signal %d before step %" PetscInt_FMT "; continue with -restart %s\n", signal, t_.step,
+                            checkpointPath().c_str()));
+      *stopped = true;
+      PetscFunctionReturn(0);
+    }
+  }
+  if (outputOptions_.every > 0) PetscCall(PetscPrintf(comm_, "output: %s\n", output_.xdmfPath().c_str()));
+  PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
+  PetscCall(writeSummary("complete"));
+  PetscFunctionReturn(0);
+}
+
+} // namespace lamina

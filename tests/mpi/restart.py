@@ -1,0 +1,153 @@
+"""Checkpoint and restart (issue 12): a restarted run continues bit for bit on the same rank
+count and to solver tolerance on another; SIGTERM checkpoints and stops; a checkpoint killed
+while being written leaves the previous one usable; physics changes are refused."""
+import json
+import os
+import signal
+import subprocess
+import tempfile
+import time
+
+import h5py
+import numpy as np
+
+from lamina_test import ENV, LAMINA, SOURCE, check, command, finish
+
+FOLD = ["-scene", "fold", "-mx", 64, "-my", 32, "-output_every", 10]
+PAPER = os.path.join(SOURCE, "input", "paper")
+
+
+def launch(args, ranks, out):
+    full = [str(a) for a in args] + ["-output_dir", out, "-summary", os.path.join(out, "s.json")]
+    return subprocess.Popen(command(full, ranks), env=ENV, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True)
+
+
+def lamina(args, ranks, out):
+    p = launch(args, ranks, out)
+    text, _ = p.communicate()
+    return p.returncode, text
+
+
+def datasets(path):
+    out = {}
+    with h5py.File(path) as f:
+        f.visititems(lambda n, o: out.__setitem__(n, np.asarray(o[()], float)) if isinstance(o, h5py.Dataset) else None)
+    return out
+
+
+def identical(a, b):
+    """Every dataset of two output files equal to the bit; the names that differ."""
+    da, db = datasets(a), datasets(b)
+    return [k for k in da if k not in db or da[k].shape != db[k].shape or not np.array_equal(da[k], db[k])]
+
+
+def summary(out):
+    with open(os.path.join(out, "s.json")) as f:
+        return json.load(f)
+
+
+def continuation(name, args, steps, ranks, tmp):
+    """args to `steps` straight, and to steps/2 + checkpoint + restart to steps: same bits."""
+    half = steps // 2
+    straight, split = os.path.join(tmp, name + "_straight"), os.path.join(tmp, name + "_split")
+    rc0, _ = lamina(args + ["-max_steps", steps], ranks, straight)
+    rc1, _ = lamina(args + ["-max_steps", half, "-checkpoint_every", half], ranks, split)
+    rc2, text = lamina(["-restart", os.path.join(split, "checkpoint"), "-max_steps", steps], ranks, split)
+    ok = rc0 == rc1 == rc2 == 0
+    last = max(f for f in os.listdir(straight) if f.endswith(".h5"))
+    diff = identical(os.path.join(straight, last), os.path.join(split, last)) if ok else ["(a run failed)"]
+    s0, s2 = summary(straight), summary(split) if ok else {}
+    strip = lambda d: {k: v for k, v in d.items() if k != "csv"}  # the series file's path differs
+    same_series = ok and s0["stokes_iterations"] == s2["stokes_iterations"] and strip(s0["diagnostics"]) == strip(s2["diagnostics"])
+    check(ok and not diff and same_series,
+          f"{name}, {ranks} rank(s): {steps} steps straight = {half} + checkpoint + restart, every field and particle bit-identical"
+          f" (differing: {diff or 'none'}), same iterations and diagnostics: {same_series}")
+    return straight, split
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    # Bit-identical continuation on the same rank count.
+    for ranks in (1, 2):
+        continuation(f"fold case 1 64 x 32 on {ranks}", FOLD, 20, ranks, tmp)
+    continuation("case 3 (visco-elastic) 64 x 32", ["-options_file", os.path.join(PAPER, "case3_q2.opts"), "-mx", 64, "-my", 32,
+                                                    "-output_every", 3], 6, 1, tmp)
+    continuation("fig6b (couple stresses) 64 x 32", ["-options_file", os.path.join(PAPER, "fig6b.opts"), "-mx", 64, "-my", 32,
+                                                     "-output_every", 3], 6, 2, tmp)
+
+    # Another rank count: a 2-rank checkpoint continued on 1 and 3 ranks, to solver tolerance. At
+    # rtol 1e-12 the pressure of straight runs on 2 and 3 ranks already differs by 1e-8
+    # (doc/verification.md); 1e-13 leaves room to see an error of the restart itself.
+    tight = FOLD + ["-stokes_ksp_rtol", "1e-13"]
+    straight, split = continuation("fold case 1 64 x 32 at rtol 1e-13", tight, 20, 2, tmp)
+    ref = datasets(os.path.join(straight, "fold_00020.h5"))
+    for ranks in (1, 3):
+        out = os.path.join(tmp, f"ranks{ranks}")
+        rc1, _ = lamina(tight + ["-max_steps", 10, "-checkpoint_every", 10], 2, out)
+        rc2, _ = lamina(["-restart", os.path.join(out, "checkpoint"), "-max_steps", 20], ranks, out)
+        if rc1 or rc2:
+            check(False, f"2-rank checkpoint restarted on {ranks} rank(s) runs (rc {rc1}, {rc2})")
+            continue
+        got, s = datasets(os.path.join(out, "fold_00020.h5")), summary(out)
+        rel = {k: np.linalg.norm(got[k] - ref[k]) / np.linalg.norm(ref[k]) for k in ("fields/velocity", "fields/pressure")}
+        check(max(rel.values()) < 1e-8 and s["particles_lost"] == 0 and s["particles_final"] == summary(straight)["particles_final"],
+              f"2-rank checkpoint continued on {ranks} rank(s): velocity {rel['fields/velocity']:.1e}, pressure "
+              f"{rel['fields/pressure']:.1e} relative to the straight run (< 1e-8), particles {s['particles_final']}, lost {s['particles_lost']}")
+
+    # SIGTERM mid-run: finish the step, checkpoint, keep series and summary, exit 3; the restart
+    # reaches the straight run's end state.
+    out = os.path.join(tmp, "sigterm")
+    p = launch(FOLD + ["-max_steps", 20, "-output_every", 2], 1, out)
+    csv = os.path.join(out, "fold_series.csv")
+    while p.poll() is None and not os.path.exists(os.path.join(out, "fold_00004.h5")):
+        time.sleep(0.01)
+    # As a batch system does: the signal goes to the ranks (the processes mpiexec started).
+    ranks = subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True, text=True).stdout.split()
+    for pid in ranks:
+        os.kill(int(pid), signal.SIGTERM)
+    text, _ = p.communicate()
+    s = summary(out) if os.path.exists(os.path.join(out, "s.json")) else {}
+    rows = len(open(csv).read().splitlines()) - 1 if os.path.exists(csv) else 0
+    check(p.returncode == 3 and "-restart" in text and s.get("status") == "stopped" and rows == s["steps"] and
+          os.path.exists(os.path.join(out, "checkpoint", "checkpoint.h5")),
+          f"SIGTERM at step {s.get('steps')}: exit {p.returncode}, checkpoint written, summary '{s.get('status')}', "
+          f"series {rows} rows, one line saying how to restart")
+    rc, _ = lamina(["-restart", os.path.join(out, "checkpoint"), "-max_steps", 20, "-output_every", 10], 1, out)
+    fold_straight = os.path.join(tmp, "fold case 1 64 x 32 on 1_straight")
+    diff = identical(os.path.join(fold_straight, "fold_00020.h5"), os.path.join(out, "fold_00020.h5")) if rc == 0 else ["(failed)"]
+    check(rc == 0 and not diff and summary(out)["status"] == "complete",
+          f"restart after SIGTERM reaches the straight run's step 20 bit for bit (differing: {diff or 'none'})")
+
+    # SIGKILL while a checkpoint is being written: the previous one restarts cleanly.
+    out = os.path.join(tmp, "sigkill")
+    ckpt = os.path.join(out, "checkpoint", "checkpoint.h5")
+    p = launch(FOLD + ["-max_steps", 200, "-checkpoint_every", 1, "-output_every", 0], 1, out)
+    while p.poll() is None and not os.path.exists(ckpt):
+        time.sleep(0.001)
+    while p.poll() is None and not os.path.exists(ckpt + ".tmp"):
+        time.sleep(0.0005)
+    os.killpg(p.pid, signal.SIGKILL)
+    p.communicate()
+    killed_mid_write = os.path.exists(ckpt + ".tmp")
+    rc, text = lamina(["-restart", os.path.join(out, "checkpoint"), "-max_steps", 24, "-checkpoint_every", 0], 1, out)
+    s = summary(out) if rc == 0 else {}
+    check(killed_mid_write and rc == 0 and s.get("status") == "complete" and s.get("particles_lost") == 0,
+          f"SIGKILL during a checkpoint write (partial file left: {killed_mid_write}): the previous checkpoint restarts and "
+          f"the run completes (rc {rc}, particles lost {s.get('particles_lost')})")
+
+    # A restart that changes the physics is refused with one line naming the option; a file that
+    # is not a checkpoint too.
+    out = os.path.join(tmp, "physics")
+    lamina(FOLD + ["-max_steps", 2, "-checkpoint_every", 2], 1, out)
+    rc, text = lamina(["-restart", os.path.join(out, "checkpoint"), "-fold_q", 4, "-max_steps", 4], 1, out)
+    lines = [l for l in text.splitlines() if "error" in l]
+    check(rc != 0 and len(lines) == 1 and "-fold_q" in lines[0], f"changed physics option refused: {lines}")
+    rc, text = lamina(["-restart", os.path.join(out, "checkpoint"), "-stokes_ksp_rtol", "1e-10", "-max_steps", 4], 1, out)
+    check(rc == 0, "solver and end options may change on restart")
+    rc, text = lamina(["-restart", os.path.join(out, "fold_00000.h5")], 1, out)
+    lines = [l for l in text.splitlines() if "error" in l]
+    check(rc != 0 and len(lines) == 1 and "-restart" in lines[0], f"an output file is not a checkpoint: {lines}")
+    rc, text = lamina(["-restart", "/nonexistent/checkpoint.h5"], 1, out)
+    lines = [l for l in text.splitlines() if "error" in l]
+    check(rc != 0 and len(lines) == 1 and "-restart" in lines[0], f"missing checkpoint: {lines}")
+finish()

@@ -1,0 +1,221 @@
+// Element kernels against closed forms on one Q1 element [0, 2] x [0, 1] (no MPI).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "lamina/kernels.hpp"
+#include "lamina/rheology.hpp"
+
+using namespace lamina;
+using namespace lamina::kernels;
+
+namespace {
+
+const double kX[4][2] = {{0, 0}, {2, 0}, {0, 1}, {2, 1}};  // node a = ia + 2 ja
+const double kArea = 2.0;
+
+struct Fixture {
+  std::unique_ptr<ElementType> el = createElementType("q1p0");
+  // Integrates body(g, w, Np) over the element with the 2 x 2 Gauss rule.
+  void integrate(const std::function<void(const PointGeometry &, double, const double *)> &body) const {
+    for (const ReferencePoint &r : gaussRule(2)) {
+      PointGeometry g;
+      mapPoint(*el, kX, r.xi, g);
+      double Np[kMaxPressureDofs];
+      el->pressureBasis(r.xi, Np);
+      body(g, r.weight * g.detJ, Np);
+    }
+  }
+};
+
+// Element vector of a velocity field u(x) (and phi3(x) when dofs == 3) at the nodes.
+std::vector<double> nodal(const ElementSystem &es, const std::function<void(const double *, double *)> &u) {
+  std::vector<double> v(es.n(), 0.0);
+  for (int a = 0; a < es.nen; ++a) {
+    double val[3] = {0, 0, 0};
+    u(kX[a], val);
+    for (int s = 0; s < es.dofs; ++s) v[es.vel(a, s)] = val[s];
+  }
+  return v;
+}
+
+double quadratic(const ElementSystem &es, const std::vector<double> &u, const std::vector<double> &v) {
+  double s = 0;
+  for (int i = 0; i < es.n(); ++i)
+    for (int j = 0; j < es.n(); ++j) s += u[i] * es.e(i, j) * v[j];
+  return s;
+}
+
+Coefficient layered(double eta, double etaS, double angle) {
+  Coefficient c{};
+  const double n[2] = {std::sin(angle), std::cos(angle)};
+  rheology::layeredViscous(eta, etaS, n, c.C);
+  c.eta = eta;
+  return c;
+}
+
+} // namespace
+
+TEST(Kernels, ViscousEnergyOfALinearFieldIsItsStressPower) {
+  Fixture f;
+  const Coefficient c = layered(10, 1, 0.3);
+  ElementSystem es(4, 2, 1, 1);
+  f.integrate([&](const PointGeometry &g, double w, const double *Np) { addViscousPressure(g, c, Np, w, es); });
+  const double L[2][2] = {{0.7, -0.4}, {1.3, -0.2}};  // v = L x
+  const auto u = nodal(es, [&](const double *x, double *v) { v[0] = L[0][0] * x[0] + L[0][1] * x[1], v[1] = L[1][0] * x[0] + L[1][1] * x[1]; });
+  const double D[3] = {L[0][0], L[1][1], L[0][1] + L[1][0]};
+  double power = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) power += D[i] * c.C[i][j] * D[j];
+  std::vector<double> uOnly = u;
+  uOnly[es.pressure(0)] = 0;
+  EXPECT_NEAR(quadratic(es, uOnly, uOnly), kArea * power, 1e-12 * kArea * power);
+  // The pressure row is -(1, div v): -area (L11 + L22).
+  double gu = 0;
+  for (int i = 0; i < es.nu(); ++i) gu += es.e(es.pressure(0), i) * u[i];
+  EXPECT_NEAR(gu, -kArea * (L[0][0] + L[1][1]), 1e-13);
+}
+
+TEST(Kernels, RigidRotationCostsNothing) {
+  Fixture f;
+  for (double angle : {0.0, 0.4, 1.2}) {
+    const Coefficient c = layered(1000, 1, angle);
+    ElementSystem es(4, 2, 1, 1);
+    f.integrate([&](const PointGeometry &g, double w, const double *Np) { addViscousPressure(g, c, Np, w, es); });
+    const auto u = nodal(es, [](const double *x, double *v) { v[0] = -x[1], v[1] = x[0]; });
+    for (int i = 0; i < es.nu(); ++i) {
+      double r = 0;
+      for (int j = 0; j < es.nu(); ++j) r += es.e(i, j) * u[j];
+      EXPECT_NEAR(r, 0.0, 1e-11) << "angle " << angle << " row " << i;
+    }
+  }
+}
+
+TEST(Kernels, ForcesAreBodyForceAndMinusHistoryStressPower) {
+  Fixture f;
+  Coefficient c = layered(1, 1, 0);
+  c.f[0] = 0.5, c.f[1] = -2;
+  c.history[0] = 0.3, c.history[1] = -0.1, c.history[2] = 0.7;
+  ElementSystem es(4, 2, 1, 1);
+  f.integrate([&](const PointGeometry &g, double w, const double *) { addForces(g, c, w, es); });
+  double fx = 0, fy = 0;
+  for (int a = 0; a < 4; ++a) fx += es.F[es.vel(a, 0)], fy += es.F[es.vel(a, 1)];
+  // Constant velocity: only the body force does work; f_x and f_y times the area... minus the
+  // history force, which does no work on a translation.
+  EXPECT_NEAR(fx, 0.5 * kArea, 1e-13);
+  EXPECT_NEAR(fy, -2 * kArea, 1e-13);
+  // A linear field with zero translation at the centroid: F . u = -area sigma_h . D.
+  const double L[2][2] = {{0.2, 0.5}, {-0.3, 0.1}};
+  const auto u = nodal(es, [&](const double *x, double *v) {
+    const double dx = x[0] - 1, dy = x[1] - 0.5;
+    v[0] = L[0][0] * dx + L[0][1] * dy, v[1] = L[1][0] * dx + L[1][1] * dy;
+  });
+  double work = 0;
+  for (int i = 0; i < es.nu(); ++i) work += es.F[i] * u[i];
+  const double D[3] = {L[0][0], L[1][1], L[0][1] + L[1][0]};
+  const double history = c.history[0] * D[0] + c.history[1] * D[1] + c.history[2] * D[2];
+  EXPECT_NEAR(work, -kArea * history, 1e-13);
+}
+
+TEST(Kernels, PressureBlockAndSchurScaling) {
+  Fixture f;
+  Coefficient c = layered(4, 4, 0);
+  c.invKappa = 0.25;
+  ElementSystem es(4, 2, 1, 1);
+  f.integrate([&](const PointGeometry &, double w, const double *Np) { addPressureBlock(c, Np, w, es); });
+  EXPECT_NEAR(es.e(es.pressure(0), es.pressure(0)), -kArea * 0.25, 1e-14);
+  EXPECT_NEAR(es.S[0], -kArea * (1.0 / 4 + 0.25), 1e-14);
+}
+
+TEST(Kernels, RelativeSpinOfRigidRotationAndOfLayerShear) {
+  Fixture f;
+  ElementSystem es(4, 3, 1, 2);
+  const double up[2] = {0, 1};
+  PointGeometry g;
+  const double centre[2] = {0.1, -0.3};
+  mapPoint(*f.el, kX, centre, g);
+  double r[kMaxDofs];
+  relativeSpinRow(g, up, es, r);
+  auto spin = [&](const std::function<void(const double *, double *)> &field) {
+    const auto u = nodal(es, field);
+    double s = 0;
+    for (int i = 0; i < es.nu(); ++i) s += r[i] * u[i];
+    return s;
+  };
+  // Rigid rotation at rate w with phi3 = w: the director and the rotation field turn together.
+  EXPECT_NEAR(spin([](const double *x, double *v) { v[0] = -0.8 * x[1], v[1] = 0.8 * x[0], v[2] = 0.8; }), 0.0, 1e-14);
+  // Shear along the layering does not turn the layer normal; shear across it turns it at -rate.
+  EXPECT_NEAR(spin([](const double *x, double *v) { v[0] = 1.5 * x[1], v[1] = 0, v[2] = 0; }), 0.0, 1e-14);
+  EXPECT_NEAR(spin([](const double *x, double *v) { v[0] = 0, v[1] = 1.5 * x[0], v[2] = 0; }), -1.5, 1e-14);
+}
+
+TEST(Kernels, MixedPenaltyEliminatesToThePlainPenalty) {
+  Fixture f;
+  const double P = 37, w = 0.6, nd[2] = {0.28, 0.96};
+  PointGeometry g;
+  const double xi[2] = {0, 0};
+  mapPoint(*f.el, kX, xi, g);
+  ElementSystem plain(4, 3, 1, 1), mixed(4, 3, 1, 2);
+  double r[kMaxDofs];
+  relativeSpinRow(g, nd, plain, r);
+  addPenalty(r, P, w, false, 1.0, plain);
+  relativeSpinRow(g, nd, mixed, r);
+  addPenalty(r, P, w, true, 2.0, mixed);
+  const int l = mixed.multiplier();
+  for (int i = 0; i < plain.nu(); ++i)
+    for (int j = 0; j < plain.nu(); ++j) {
+      const double schur = mixed.e(i, j) - mixed.e(i, l) * mixed.e(l, j) / mixed.e(l, l);
+      EXPECT_NEAR(schur, plain.e(i, j), 1e-12 * P) << i << " " << j;
+    }
+  EXPECT_NEAR(mixed.S[mixed.np * mixed.nc + mixed.np], -w * (1 / (2 * P) + 1 / 2.0), 1e-15);
+}
+
+TEST(Kernels, BendingCostsTheRotationGradientAlongTheLayer) {
+  Fixture f;
+  const double B = 3, up[2] = {0, 1};  // layers along x
+  ElementSystem es(4, 3, 1, 1);
+  f.integrate([&](const PointGeometry &g, double w, const double *) { addBending(g, B, up, w, es); });
+  const auto constant = nodal(es, [](const double *, double *v) { v[2] = 1; });
+  const auto along = nodal(es, [](const double *x, double *v) { v[2] = 0.5 * x[0]; });
+  const auto across = nodal(es, [](const double *x, double *v) { v[2] = x[1]; });
+  EXPECT_NEAR(quadratic(es, constant, constant), 0.0, 1e-13);
+  EXPECT_NEAR(quadratic(es, along, along), B * 0.25 * kArea, 1e-13);
+  EXPECT_NEAR(quadratic(es, across, across), 0.0, 1e-13);
+}
+
+TEST(Kernels, TractionIntegratesToTheEdgeForce) {
+  Fixture f;
+  ElementSystem es(4, 2, 1, 1);
+  const double t[2] = {0.4, -1.1}, gp = 1 / std::sqrt(3.0), len = 2;  // bottom edge, length 2
+  for (double s : {-gp, gp}) {
+    PointGeometry g;
+    const double xi[2] = {s, -1};
+    mapPoint(*f.el, kX, xi, g);
+    addTraction(g, t, 0.5 * len, es);
+  }
+  double fx = 0, fy = 0;
+  for (int a = 0; a < 4; ++a) fx += es.F[es.vel(a, 0)], fy += es.F[es.vel(a, 1)];
+  EXPECT_NEAR(fx, t[0] * len, 1e-14);
+  EXPECT_NEAR(fy, t[1] * len, 1e-14);
+  EXPECT_NEAR(es.F[es.vel(2, 0)], 0.0, 1e-15);  // the top nodes carry nothing
+}
+
+TEST(Kernels, DirichletEliminationKeepsSymmetryAndTheDiagonal) {
+  Fixture f;
+  const Coefficient c = layered(5, 1, 0.2);
+  ElementSystem es(4, 2, 1, 1);
+  f.integrate([&](const PointGeometry &g, double w, const double *Np) { addViscousPressure(g, c, Np, w, es); });
+  bool fixed[kMaxDofs] = {false};
+  double values[kMaxDofs] = {0};
+  fixed[es.vel(0, 0)] = fixed[es.vel(3, 1)] = true;
+  values[es.vel(0, 0)] = 0.7, values[es.vel(3, 1)] = -0.2;
+  const double k00 = es.e(0, 0);
+  eliminateDirichlet(fixed, values, es);
+  for (int i = 0; i < es.n(); ++i)
+    for (int j = 0; j < es.n(); ++j) EXPECT_DOUBLE_EQ(es.e(i, j), es.e(j, i));
+  EXPECT_DOUBLE_EQ(es.e(0, 0), k00);
+  EXPECT_DOUBLE_EQ(es.F[0], k00 * 0.7);
+  for (int j = 1; j < es.n(); ++j) EXPECT_EQ(es.e(0, j), 0.0);
+}
