@@ -35,8 +35,8 @@ def run(args, ranks=2):
 
 # Fig. 7
 P = [10.0 ** e for e in range(-2, 7)]
-one = [run(["-director_fixed", "-cosserat_penalty_bar", p])["V_bar"] for p in P]
-full = [run(["-director_fixed", "-cosserat_penalty_bar", p, "-cosserat_penalty_quadrature", "full"])["V_bar"] for p in P]
+one = [run(["-director_fixed", "-cosserat_shear_penalty_bar", p])["V_bar"] for p in P]
+full = [run(["-director_fixed", "-cosserat_shear_penalty_bar", p, "-cosserat_penalty_quadrature", "full"])["V_bar"] for p in P]
 fine = [10.0 ** (e / 10) for e in range(-20, 61)]
 closed = []
 for p in fine:
@@ -56,7 +56,7 @@ plt.tight_layout()
 plt.savefig(os.path.join(out_dir, "cosserat_fig7.png"), dpi=100)
 
 # Figs 8, 9
-d = run(["-cosserat_eta_ratio", 100, "-cosserat_penalty_bar", 1e3, "-max_steps", 100000, "-max_time", 60, "-dt_max", 0.5])
+d = run(["-cosserat_shear_eta_ratio", 100, "-cosserat_shear_penalty_bar", 1e3, "-max_steps", 100000, "-max_time", 60, "-dt_max", 0.5])
 fig, ax = plt.subplots(1, 3, figsize=(13, 4))
 ax[0].plot(d["strain"], d["sin_phi0"], "b-")
 ax[0].set_xlabel("shear strain of the layer")

@@ -22,7 +22,7 @@ for name, opts in cases:
         s = os.path.join(tmp, "s.json")
         t0 = time.perf_counter()
         subprocess.run(["mpiexec", "-n", "2", LAMINA, "-scene", "rayleigh_taylor", "-mx", "64", "-my", "64",
-                        "-output_every", "0", "-stokes_ksp_rtol", "1e-6", "-rt_end_time", "240", "-summary", s] + opts,
+                        "-output_every", "0", "-stokes_ksp_rtol", "1e-6", "-rayleigh_taylor_end_time", "240", "-summary", s] + opts,
                        env=ENV, check=True, capture_output=True)
         wall = time.perf_counter() - t0
         d = json.load(open(s))

@@ -1,5 +1,5 @@
 // Uniaxial shortening of a compressible layer (bulk viscosity) under an incompressible one:
-// unit box, the left wall pushes in at -compress_V, the right wall is fixed, top and bottom are
+// unit box, the left wall pushes in at -compressible_layer_V, the right wall is fixed, top and bottom are
 // free slip, so the box loses area that only the compressible layer can give up. Materials from
 // -materials / -mat_<k>_* (defaults: 0 compressible below y = 1/2, 1 incompressible above).
 // Diagnostics: per element, the continuity residual |int div v + int p / kappa| in the
@@ -19,12 +19,12 @@ public:
   const char *name() const override { return "compressible_layer"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
-    PetscOptionsBegin(comm, "compress_", "Compressible layer options", NULL);
+    PetscOptionsBegin(comm, "compressible_layer_", "Compressible layer options", NULL);
     PetscCall(PetscOptionsReal("-V", "Inward velocity of the left wall", NULL, V_, &V_, NULL));
     PetscCall(PetscOptionsReal("-interface", "Height of the layer interface", NULL, interface_, &interface_, NULL));
     PetscOptionsEnd();
-    PetscCall(requirePositive(comm, "-compress_V", V_));
-    PetscCheck(interface_ > 0 && interface_ < 1, comm, kInputError, "option -compress_interface must lie in (0, 1), got %g", (double)interface_);
+    PetscCall(requirePositive(comm, "-compressible_layer_V", V_));
+    PetscCheck(interface_ > 0 && interface_ < 1, comm, kInputError, "option -compressible_layer_interface must lie in (0, 1), got %g", (double)interface_);
     Material lower, upper;
     lower.name = "compressible";
     lower.bulkViscosity = 1.0;

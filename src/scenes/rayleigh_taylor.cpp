@@ -19,14 +19,14 @@ public:
   const char *name() const override { return "rayleigh_taylor"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
-    PetscOptionsBegin(comm, "rt_", "Rayleigh-Taylor (van Keken 1997) options", NULL);
+    PetscOptionsBegin(comm, "rayleigh_taylor_", "Rayleigh-Taylor (van Keken 1997) options", NULL);
     PetscCall(PetscOptionsReal("-amplitude", "Interface perturbation amplitude", NULL, amplitude_, &amplitude_, NULL));
     PetscCall(PetscOptionsReal("-end_time", "Run until this time", NULL, endTime_, &endTime_, NULL));
     PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, dtMax_, &dtMax_, NULL));
     PetscOptionsEnd();
-    PetscCall(requireFinite(comm, "-rt_amplitude", amplitude_));
-    PetscCall(requirePositive(comm, "-rt_end_time", endTime_));
-    PetscCall(requirePositive(comm, "-rt_dt_max", dtMax_));
+    PetscCall(requireFinite(comm, "-rayleigh_taylor_amplitude", amplitude_));
+    PetscCall(requirePositive(comm, "-rayleigh_taylor_end_time", endTime_));
+    PetscCall(requirePositive(comm, "-rayleigh_taylor_dt_max", dtMax_));
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {

@@ -74,14 +74,14 @@ public:
   const char *name() const override { return "ve_buildup"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
-    PetscOptionsBegin(comm, "ve_", "Visco-elastic stress build-up options", NULL);
+    PetscOptionsBegin(comm, "ve_buildup_", "Visco-elastic stress build-up options", NULL);
     PetscCall(PetscOptionsReal("-rate", "Pure-shear rate D_xx = -D_yy", NULL, rate_, &rate_, NULL));
     PetscCall(PetscOptionsReal("-eta", "Viscosity", NULL, m_.eta, &m_.eta, NULL));
     PetscCall(PetscOptionsReal("-mu", "Shear modulus", NULL, m_.mu, &m_.mu, NULL));
     PetscOptionsEnd();
-    PetscCall(requirePositive(comm, "-ve_rate", rate_));
-    PetscCall(requirePositive(comm, "-ve_eta", m_.eta));
-    PetscCall(requirePositive(comm, "-ve_mu", m_.mu));
+    PetscCall(requirePositive(comm, "-ve_buildup_rate", rate_));
+    PetscCall(requirePositive(comm, "-ve_buildup_eta", m_.eta));
+    PetscCall(requirePositive(comm, "-ve_buildup_mu", m_.mu));
     m_.etaS = m_.eta;
     PetscFunctionReturn(0);
   }

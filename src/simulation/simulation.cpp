@@ -371,7 +371,8 @@ PetscErrorCode Simulation::solveStep() {
     solveTime_.end();
     its += report.iterations;
     residual = report.residual;
-    if (report.reason <= 0) {  // the series and output of the last good step stay
+    if (report.reason <= 0) {  // the output, series and summary keep the last good step
+      PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
       PetscCall(writeSummary("failed"));
       SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": Stokes solve did not converge: %s after %" PetscInt_FMT " iterations (residual %g)",
               t_.step, KSPConvergedReasons[report.reason], report.iterations, (double)report.residual);
@@ -387,6 +388,7 @@ PetscErrorCode Simulation::solveStep() {
       if (options_.picardMonitor) PetscCall(PetscPrintf(comm_, "  corrector %" PetscInt_FMT "  |du|/|u| %.3e\n", picard, (double)(du / un)));
       if (du <= options_.picardRtol * un) break;
       if (picard >= options_.picardMaxIt) {
+        PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
         PetscCall(writeSummary("failed"));
         SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": visco-elastic corrector did not converge in %" PetscInt_FMT " iterations (|du|/|u| = %g)",
                 t_.step, options_.picardMaxIt, (double)(du / un));

@@ -28,7 +28,7 @@ cases = [
     (["-scene", "solcx", "-x1", "-1"], "-x1"),
     (["-scene", "rotation", "-particles_per_cell_dim", "0"], "-particles_per_cell_dim"),
     (["-scene", "rotation", "-courant", "2"], "-courant"),
-    (["-scene", "rayleigh_taylor", "-rt_end_time", "-5"], "-rt_end_time"),
+    (["-scene", "rayleigh_taylor", "-rayleigh_taylor_end_time", "-5"], "-rayleigh_taylor_end_time"),
     (["-scene", "compressible_layer", "-mat_1_eta_s", "5"], "-mat_1_eta_s"),
     (["-scene", "compressible_layer", "-mat_0_eta", "-1"], "-mat_0_eta"),
     (["-scene", "compressible_layer", "-mat_0_bulk_viscosity", "nan"], "-mat_0_bulk_viscosity"),

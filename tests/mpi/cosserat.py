@@ -14,8 +14,8 @@ base = ["-scene", "cosserat_shear", "-mx", 8, "-my", 12, "-director_fixed", "-op
 full_values = []
 for e in range(-2, 7):
     P = 10.0 ** e
-    one = run(base + ["-cosserat_penalty_bar", P, "-cosserat_penalty_quadrature", "one_point"])["diagnostics"]
-    full = run(base + ["-cosserat_penalty_bar", P, "-cosserat_penalty_quadrature", "full"])["diagnostics"]
+    one = run(base + ["-cosserat_shear_penalty_bar", P, "-cosserat_penalty_quadrature", "one_point"])["diagnostics"]
+    full = run(base + ["-cosserat_shear_penalty_bar", P, "-cosserat_penalty_quadrature", "full"])["diagnostics"]
     full_values.append(full["V_bar"])
     print(f"P_bar 1e{e:+d}: closed {one['V_bar_closed_form']:.6f}  one-point {one['V_bar']:.6f}  full {full['V_bar']:.6f}")
     check(abs(one["V_bar"] - one["V_bar_closed_form"]) < 1e-3, f"P_bar 1e{e}: one-point within 1e-3 ({abs(one['V_bar'] - one['V_bar_closed_form']):.1e})")
@@ -25,14 +25,14 @@ for e in range(-2, 7):
 check(all(b < a for a, b in zip(full_values[2:], full_values[3:])) and full_values[-1] < 1e-3,
       f"full integration locks: V_bar falls to {full_values[-1]:.1e} as P_bar grows")
 check(full_values[4] < 0.5 * 0.7697, "full integration departs from the closed form at P_bar = 100")
-r = run(base + ["-cosserat_eta_ratio", 100, "-cosserat_penalty_bar", 1e4])["diagnostics"]
+r = run(base + ["-cosserat_shear_eta_ratio", 100, "-cosserat_shear_penalty_bar", 1e4])["diagnostics"]
 print(f"eta/eta_s = 100: one-point {r['V_bar']:.6f}, closed {r['V_bar_closed_form']:.6f}")
 check(abs(r["V_bar"] - r["V_bar_closed_form"]) < 2e-3, f"eta/eta_s = 100: one-point within 2e-3 ({abs(r['V_bar'] - r['V_bar_closed_form']):.1e})")
-two = run(base + ["-cosserat_eta_ratio", 100, "-cosserat_penalty_bar", 1e4], ranks=2)["diagnostics"]
+two = run(base + ["-cosserat_shear_eta_ratio", 100, "-cosserat_shear_penalty_bar", 1e4], ranks=2)["diagnostics"]
 check(abs(two["V_bar"] - r["V_bar"]) < 1e-8, f"1 vs 2 ranks agree ({abs(two['V_bar'] - r['V_bar']):.1e})")
 plain = run(["-scene", "aniso_shear", "-mx", 8, "-my", 12, "-director_fixed"])
-cos = run(base + ["-cosserat_penalty_bar", 1])
-pen = run(base + ["-cosserat_penalty_bar", 1, "-cosserat_penalty_form", "penalty"])
+cos = run(base + ["-cosserat_shear_penalty_bar", 1])
+pen = run(base + ["-cosserat_shear_penalty_bar", 1, "-cosserat_penalty_form", "penalty"])
 check(plain["dofs"] == 8 * 13 * 2 + 8 * 12, f"dofs without couple stresses: {plain['dofs']} (plain Stokes)")
 check(pen["dofs"] == 8 * 13 * 3 + 8 * 12 and cos["dofs"] == 8 * 13 * 3 + 8 * 12 * 2,
       f"dofs with the rotation: {pen['dofs']} (penalty form), {cos['dofs']} (mixed: + one multiplier per element)")
@@ -40,7 +40,7 @@ check(abs(pen["diagnostics"]["V_bar"] - cos["diagnostics"]["V_bar"]) < 1e-9, "pe
 # Rotating director (Figs 8, 9): the layers rotate with the shear, the layer stiffens and V_bar
 # falls; at the start and at large strain the uniform-director approximation (D.5) holds.
 evolving = [a for a in base if a != "-director_fixed"]
-d = run(evolving + ["-cosserat_eta_ratio", 100, "-cosserat_penalty_bar", 1e3, "-max_steps", 100000, "-max_time", 40,
+d = run(evolving + ["-cosserat_shear_eta_ratio", 100, "-cosserat_shear_penalty_bar", 1e3, "-max_steps", 100000, "-max_time", 40,
                 "-dt_max", 1] + ["-stokes_ksp_rtol", "1e-8"], ranks=2)["diagnostics"]
 sp, vb, un = d["sin_phi0"], d["V_bar_series"], d["V_bar_uniform_director"]
 check(all(b < a for a, b in zip(sp, sp[1:])) and sp[-1] < -0.5, f"director rotates: sin(phi0) 0 -> {sp[-1]:.3f}")
@@ -51,7 +51,7 @@ check(abs(vb[0] - un[0]) / un[0] < 0.01 and abs(vb[-1] - un[-1]) / un[-1] < 0.05
 for ranks in (1, 2):
     its = {}
     for e in (0, 2, 4, 6, 8):
-        r = run(["-scene", "cosserat_shear", "-mx", 8, "-my", 12, "-director_fixed", "-cosserat_penalty_bar", 10.0 ** e,
+        r = run(["-scene", "cosserat_shear", "-mx", 8, "-my", 12, "-director_fixed", "-cosserat_shear_penalty_bar", 10.0 ** e,
                  "-stokes_ksp_rtol", "1e-8"], ranks=ranks)
         its[e] = r["stokes_iterations"][0]
         check(abs(r["diagnostics"]["V_bar"] - r["diagnostics"]["V_bar_closed_form"]) < 1e-3,
@@ -59,7 +59,7 @@ for ranks in (1, 2):
     check(max(its.values()) <= 100, f"[{ranks}] AMG iterations bounded over P_bar 1 ... 1e8: {its}")
 # The nested (velocity | rotation) BoomerAMG preset at the largest penalty.
 nested = os.path.join(SOURCE, "input", "solvers", "cosserat_fieldsplit.opts")
-r = run(["-scene", "cosserat_shear", "-mx", 8, "-my", 12, "-director_fixed", "-cosserat_penalty_bar", 1e8, "-options_file", nested], ranks=2)
+r = run(["-scene", "cosserat_shear", "-mx", 8, "-my", 12, "-director_fixed", "-cosserat_shear_penalty_bar", 1e8, "-options_file", nested], ranks=2)
 check(abs(r["diagnostics"]["V_bar"] - r["diagnostics"]["V_bar_closed_form"]) < 1e-3 and r["stokes_iterations"][0] <= 100,
       f"nested AMG preset, P_bar 1e8: {r['stokes_iterations'][0]} iterations")
 finish()

@@ -11,7 +11,7 @@ from lamina_test import LAMINA, command, ENV, check, finish
 
 small = ["-scene", "mms", "-mx", 6, "-my", 5, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
 # A particle run too: time loop, migration, population control, particle output.
-particles = ["-scene", "rayleigh_taylor", "-mx", 8, "-my", 8, "-rt_end_time", 30, "-particles_max", 12,
+particles = ["-scene", "rayleigh_taylor", "-mx", 8, "-my", 8, "-rayleigh_taylor_end_time", 30, "-particles_max", 12,
              "-output_every", 2, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
 # The fold scene with every physics switched on (layered, Maxwell, couple stresses, shortening
 # box, tracers, CSV), and the deformed-mesh fletcher scene.

@@ -40,7 +40,7 @@ if report:
     check(np.allclose(pr.get("range", [0, 0]), [p.min(), p.max()], rtol=1e-12), "cell pressure range matches HDF5")
 # Particles: a Polyvertex grid beside the mesh in every step, one vertex cell per particle.
 out = "pv_particles"
-report = paraview_report(["-scene", "rayleigh_taylor", "-mx", 16, "-my", 16, "-rt_end_time", 20, "-output_every", 5], out,
+report = paraview_report(["-scene", "rayleigh_taylor", "-mx", 16, "-my", 16, "-rayleigh_taylor_end_time", 20, "-output_every", 5], out,
                          "rayleigh_taylor")
 if report:
     grids = {b["class"]: b for b in report["blocks"]}

@@ -3,7 +3,7 @@
 every element keeps >= particles_min particles, and thinning caps the count when asked."""
 from lamina_test import run, check, finish
 
-r = run(["-scene", "rayleigh_taylor", "-mx", 64, "-my", 64, "-stokes_ksp_rtol", "1e-6", "-rt_end_time", 240], ranks=2)
+r = run(["-scene", "rayleigh_taylor", "-mx", 64, "-my", 64, "-stokes_ksp_rtol", "1e-6", "-rayleigh_taylor_end_time", 240], ranks=2)
 d = r["diagnostics"]
 ev, et = d["vrms_max"] / 3.0916e-3 - 1, d["t_vrms_max"] / 208.99 - 1
 print(f"vrms_max {d['vrms_max']:.5e} ({ev:+.2%}), t {d['t_vrms_max']:.2f} ({et:+.2%}), steps {r['steps']}, "
@@ -14,7 +14,7 @@ check(abs(et) < 0.03, f"t_vrms_max within 3% ({et:+.2%})")
 check(r["particles_lost"] == 0, "no particle lost")
 check(r["particles_final"] == r["particles_initial"] + r["particles_added"] - r["particles_removed"], "count bookkeeping")
 check(r["particle_weights"]["min_per_element"] >= 4, "population control keeps >= 4 particles per element")
-t = run(["-scene", "rayleigh_taylor", "-mx", 16, "-my", 16, "-rt_end_time", 250, "-particles_max", 20], ranks=2)
+t = run(["-scene", "rayleigh_taylor", "-mx", 16, "-my", 16, "-rayleigh_taylor_end_time", 250, "-particles_max", 20], ranks=2)
 check(t["particle_weights"]["max_per_element"] <= 20 and t["particles_removed"] > 0,
       f"thinning: max {t['particle_weights']['max_per_element']} per element, {t['particles_removed']} removed")
 finish()

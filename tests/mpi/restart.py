@@ -135,6 +135,17 @@ with tempfile.TemporaryDirectory() as tmp:
           f"SIGKILL during a checkpoint write (partial file left: {killed_mid_write}): the previous checkpoint restarts and "
           f"the run completes (rc {rc}, particles lost {s.get('particles_lost')})")
 
+    # A solver failure mid-run names the step; the summary says failed and the series keeps every
+    # good step (at most 27 iterations: fold 64 x 32 needs 27 at first, 28 from step 9).
+    out = os.path.join(tmp, "failure")
+    rc, text = lamina(FOLD + ["-max_steps", 40, "-output_every", 5, "-stokes_ksp_max_it", 27], 1, out)
+    lines = [l for l in text.splitlines() if "error" in l]
+    s = summary(out) if os.path.exists(os.path.join(out, "s.json")) else {}
+    rows = len(open(os.path.join(out, "fold_series.csv")).read().splitlines()) - 1 if s else 0
+    check(rc != 0 and len(lines) == 1 and f"step {s.get('steps')}: Stokes solve did not converge: DIVERGED_ITS" in lines[0] and
+          s.get("status") == "failed" and rows == s.get("steps"),
+          f"solver failure at step {s.get('steps')}: {lines}, summary '{s.get('status')}', series {rows} rows (every good step)")
+
     # A restart that changes the physics is refused with one line naming the option; a file that
     # is not a checkpoint too.
     out = os.path.join(tmp, "physics")

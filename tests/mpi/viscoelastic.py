@@ -18,8 +18,8 @@ eta, mu, rate = 1.0, 1.0, 0.01
 exp_errors, dts = [], [0.2, 0.1, 0.05, 0.025]
 for dt in dts:
     steps = int(round(2.0 / dt))
-    g = run(["-scene", "ve_buildup", "-mx", 4, "-my", 4, "-dt_elastic", dt, "-max_steps", steps, "-ve_eta", eta, "-ve_mu", mu,
-             "-ve_rate", rate, "-stokes_ksp_rtol", "1e-12"])["diagnostics"]
+    g = run(["-scene", "ve_buildup", "-mx", 4, "-my", 4, "-dt_elastic", dt, "-max_steps", steps, "-ve_buildup_eta", eta, "-ve_buildup_mu", mu,
+             "-ve_buildup_rate", rate, "-stokes_ksp_rtol", "1e-12"])["diagnostics"]
     limit, r = g["viscous_limit"], g["r"]
     disc = max(abs(s - limit * (1 - r ** n)) / limit for n, s in enumerate(g["sigma_xx"]))
     cont = max(abs(s - limit * (1 - math.exp(-mu * t / eta))) / limit for t, s in zip(g["time"], g["sigma_xx"]))

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "lamina/material_model.hpp"
 #include "lamina/rheology.hpp"
 
 using namespace lamina::rheology;
@@ -70,4 +71,36 @@ TEST(Maxwell, DirectorSpinSpecialCases) {
   EXPECT_NEAR(continuumSpin(L), 0.5 * g, 1e-15);
   EXPECT_NEAR(directorSpin(L, n01), 0, 1e-15);    // W^n = 0
   EXPECT_NEAR(directorSpin(L, n10), g, 1e-15);    // W^n = 2 W
+}
+
+// The material model's one entry point: the Maxwell effective viscosities per mode in the layered
+// C, the history stress passed through, and the updated stress C D + history.
+TEST(MaterialModel, EntryPointGivesEffectiveTensorHistoryAndStress) {
+  lamina::Material m;
+  m.eta = 100, m.etaS = 10, m.mu = 50;  // mu_s follows eta_s / eta: the same relaxation time
+  const double dtE = 0.5, n[2] = {0.6, 0.8}, history[3] = {0.3, -0.2, 0.1}, D[3] = {0.4, -0.4, 0.25};
+  const lamina::MaterialResponse r = lamina::evaluateMaterial(m, n, history, D, dtE);
+  double etaEff, chi, etaSEff, chiS;
+  maxwellFactors(m.eta, m.mu, dtE, &etaEff, &chi);
+  maxwellFactors(m.etaS, m.mu * m.etaS / m.eta, dtE, &etaSEff, &chiS);
+  EXPECT_NEAR(etaEff, 100 * 0.5 / (2 + 0.5), 1e-13);
+  Matrix3 C;
+  layeredViscous(etaEff, etaSEff, n, C);
+  for (int i = 0; i < 3; ++i) {
+    double s = history[i];
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(r.C[i][j], C[i][j], 1e-13);
+      s += C[i][j] * D[j];
+    }
+    EXPECT_NEAR(r.history[i], history[i], 0.0);
+    EXPECT_NEAR(r.stress[i], s, 1e-13);
+  }
+  EXPECT_NEAR(r.eta, etaEff, 1e-13);
+  // Purely viscous (mu = 0) or no elastic step: the raw viscosities, whatever dt_e is.
+  m.mu = 0;
+  const lamina::MaterialResponse v = lamina::evaluateMaterial(m, n, nullptr, D, dtE);
+  layeredViscous(m.eta, m.etaS, n, C);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(v.C[i][j], C[i][j], 1e-13);
+  EXPECT_EQ(v.history[0], 0.0);
 }
