@@ -594,12 +594,14 @@ PetscErrorCode Simulation::writeCheckpoint() {
 
 PetscErrorCode Simulation::readCheckpoint() {
   PetscFunctionBeginUser;
+  const double start = MPI_Wtime();
   std::unique_ptr<Archive> ar;
   PetscCall(Archive::open(comm_, checkpointFile(options_.restart), false, &ar));
   PetscCall(archive(*ar));
   PetscCall(ar->close());
   if (needs_.stokes) PetscCall(updateVelocityLocal(stokes_.solution()));
-  PetscCall(PetscPrintf(comm_, "restart: step %" PetscInt_FMT ", time %.6e from %s\n", t_.step, (double)t_.time, options_.restart));
+  PetscCall(PetscPrintf(comm_, "restart: step %" PetscInt_FMT ", time %.6e from %s (%.2f s)\n", t_.step, (double)t_.time, options_.restart,
+                        MPI_Wtime() - start));
   PetscFunctionReturn(0);
 }
 
