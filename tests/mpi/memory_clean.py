@@ -1,5 +1,5 @@
 """No leaks: -malloc_debug -malloc_dump reports nothing left allocated by PETSc at exit, on 1 and
-2 ranks, and valgrind memcheck finds no invalid accesses and no definitely-lost blocks in
+2 ranks (checkpoint write and restart included), and valgrind memcheck finds no invalid accesses and no definitely-lost blocks in
 Lamina's code on a small run (PETSc/MPI/HDF5 internals are outside Lamina's control)."""
 import os
 import re
@@ -21,9 +21,14 @@ fold = ["-scene", "fold", "-mx", 16, "-my", 10, "-max_steps", 2, "-fold_De", 1, 
 # The couple-stress fold with the default iterative solver (the rotation Schur preconditioner).
 fold_iterative = ["-scene", "fold", "-mx", 16, "-my", 10, "-max_steps", 2, "-mat_2_thickness", 0.024,
                   "-output_every", 0, "-summary", "mem_fold_s.json"]
+# Checkpoint writing (fold, 2 steps, a checkpoint each) and the restart that reads it.
+checkpoint = ["-scene", "fold", "-mx", 16, "-my", 10, "-max_steps", 2, "-checkpoint_every", 1, "-output_every", 1,
+              "-output_dir", "mem_ckpt", "-summary", "mem_ckpt/s.json"]
+restart = ["-restart", "mem_ckpt/checkpoint", "-max_steps", 4, "-checkpoint_every", 0]
 fletcher = ["-scene", "fletcher", "-mx", 8, "-my", 16, "-fletcher_layer_elements", 4, "-output_dir", "mem_out", "-summary", "mem_out/s.json"]
 for ranks in (1, 2):
-    for args in (small, particles, fold, fold_iterative, fletcher):
+    shutil.rmtree("mem_ckpt", ignore_errors=True)
+    for args in (small, particles, fold, fold_iterative, fletcher, checkpoint, restart):
         shutil.rmtree("mem_out", ignore_errors=True)
         proc = subprocess.run(command(args + ["-malloc_debug", "-malloc_dump"], ranks), env=ENV, capture_output=True,
                               text=True)
@@ -34,7 +39,8 @@ if not shutil.which("valgrind"):
     finish()
     sys.exit(0)
 text = ""
-for args in (particles, fold_iterative):
+shutil.rmtree("mem_ckpt", ignore_errors=True)
+for args in (particles, fold_iterative, checkpoint, restart):
     shutil.rmtree("mem_out", ignore_errors=True)
     os.makedirs("mem_out", exist_ok=True)
     log = os.path.abspath("valgrind.log")
