@@ -39,6 +39,10 @@ struct MeshOptions {
 
 class Archive;
 
+// Whether a DMDA of M x N nodes with this ghost width can be split over the communicator's
+// ranks; one line naming -mx/-my when not.
+PetscErrorCode checkDecomposition(MPI_Comm comm, PetscInt M, PetscInt N, PetscInt width, bool periodicX);
+
 class Mesh {
 public:
   Mesh() = default;

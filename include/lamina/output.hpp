@@ -12,6 +12,7 @@ namespace lamina {
 struct OutputOptions {
   char directory[PETSC_MAX_PATH_LEN] = "output";
   PetscInt every = 1;  // 0: none
+  PetscBool overwrite = PETSC_FALSE;  // a fresh run may replace an earlier run's checkpoint
   PetscErrorCode setFromOptions(MPI_Comm comm);
 };
 
@@ -21,9 +22,13 @@ class Archive;
 // run keeps it).
 struct SeriesFile {
   std::string path, text;
+  std::string option;  // the option that named the path (for errors)
 };
 // Rewrites each series file (atomically; rank 0's text).
 PetscErrorCode writeSeriesFiles(MPI_Comm comm, const std::vector<SeriesFile> &series);
+// Rank 0 creates and removes path (a probe before the first solve); one line naming the option
+// when it cannot.
+PetscErrorCode requireCreatable(MPI_Comm comm, const std::string &path, const std::string &option);
 
 class OutputWriter {
 public:
@@ -35,6 +40,13 @@ public:
   // The steps written so far, so that a restarted run's XDMF lists them too.
   PetscErrorCode archive(Archive &ar);
   PetscErrorCode view(PetscViewer viewer) const;
+  // The directory holds one run: takes its lock (a second concurrent run is refused, a lock
+  // left by a dead process on this host is taken over) and removes the files of an earlier run
+  // (a restart keeps the steps its checkpoint lists; a checkpoint of another run is kept unless
+  // overwrite). Call after archive() on a restart.
+  PetscErrorCode claim(bool restart, bool overwrite);
+  // Free space for about `bytes` per output step (twice that is required).
+  PetscErrorCode requireSpace(double bytes) const;
   const std::string &directory() const { return directory_; }
   std::string xdmfPath() const;
   const std::vector<std::string> &files() const { return files_; }
@@ -55,6 +67,7 @@ private:
   std::vector<double> times_;
   std::vector<PetscInt> particleCounts_;  // per written step (0: no particles)
   bool hasDirector_ = false, hasStress_ = false;
+  bool locked_ = false;  // rank 0 holds DIR/.lamina.lock
 };
 
 } // namespace lamina

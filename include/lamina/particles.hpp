@@ -106,6 +106,8 @@ public:
   // run's ranks (any rank count) and keeps the checkpoint's counts.
   PetscErrorCode archive(Archive &ar);
   PetscErrorCode view(PetscViewer viewer) const;
+  // Every real field of every point finite; else one line naming the step and the field.
+  PetscErrorCode checkFinite(PetscInt step) const;
 
   DM swarm() const { return swarm_; }
   const Mesh &mesh() const { return *mesh_; }

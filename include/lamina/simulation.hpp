@@ -23,7 +23,7 @@ void requestStop(int signal);
 
 // Time-loop options: -max_steps, -max_time, -dt, -courant, -dt_max, -max_shortening,
 // -picard_rtol, -picard_max_it, -picard_monitor, -summary, -checkpoint_every, -checkpoint_wall,
-// -restart, -simulation_view.
+// -restart, -simulation_view, -allow_unused_options.
 struct RunOptions {
   SceneDefaults run;  // the scene's run controls, overridden by the options
   PetscReal dt = 0, courant = 0.25;
@@ -35,6 +35,7 @@ struct RunOptions {
   PetscReal checkpointWall = 0;     // minutes of wall time between checkpoints (0: off)
   char restart[PETSC_MAX_PATH_LEN] = "";
   PetscBool view = PETSC_FALSE;
+  PetscBool allowUnused = PETSC_FALSE;
   PetscErrorCode setFromOptions(MPI_Comm comm, bool elastic);
 };
 
@@ -60,6 +61,8 @@ public:
   PetscErrorCode setUp();
   // The time loop to the end of the run (or to a stop signal: *stopped = true).
   PetscErrorCode run(bool *stopped);
+  // -help (every option listed, nothing computed) or -list_options (the registry, one per line).
+  bool helpOnly() const { return help_ || listOptions_; }
   PetscErrorCode view(PetscViewer viewer) const;
 
 private:
@@ -71,6 +74,7 @@ private:
   PetscErrorCode writeOutput(bool last);
   PetscErrorCode writeSummary(const char *status);
   PetscErrorCode checkpointDue(bool *due, int *signal);
+  PetscErrorCode preflight();
   PetscErrorCode writeCheckpoint();
   PetscErrorCode readCheckpoint();
   PetscErrorCode archive(Archive &ar);
@@ -78,6 +82,8 @@ private:
   std::string checkpointPath() const;
 
   MPI_Comm comm_ = MPI_COMM_NULL;
+  bool help_ = false, listOptions_ = false;
+  bool solverOptionsChecked_ = false;  // unused -stokes_* options, after the first solve
   double wallStart_ = 0, lastCheckpointWall_ = 0;
   RunOptions options_;
   MeshOptions meshOptions_;

@@ -78,6 +78,11 @@ struct SolveReport {
   PetscInt iterations = 0;
   PetscReal residual = 0;
   KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
+  // Judged by Lamina, whatever the KSP says: the true residual |b - A x| / |b| (|b - A x| when
+  // b = 0), the tolerance it must meet, and whether x is finite.
+  PetscReal trueResidual = 0, tolerance = 0;
+  bool finite = true;
+  bool accurate() const { return finite && trueResidual <= 10 * tolerance; }
 };
 
 class StokesSystem {

@@ -2,10 +2,21 @@
 
 #include <petscviewerhdf5.h>
 
-#include <cstdio>
-#include <vector>
-#include <sstream>
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <vector>
 
 #include "lamina/archive.hpp"
 #include "lamina/log.hpp"
@@ -17,8 +28,9 @@ namespace lamina {
 PetscErrorCode OutputOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, NULL, "Output options", NULL);
-  PetscCall(PetscOptionsString("-output_dir", "Directory for HDF5 + XDMF output", NULL, directory, directory, sizeof directory, NULL));
-  PetscCall(PetscOptionsInt("-output_every", "Write output every N steps (0: none)", NULL, every, &every, NULL));
+  PetscCall(LaminaOptionsString("-output_dir", "Directory for HDF5 + XDMF output", NULL, directory, directory, sizeof directory, NULL));
+  PetscCall(LaminaOptionsInt("-output_every", "Write output every N steps (0: none)", NULL, every, &every, NULL));
+  PetscCall(LaminaOptionsBool("-overwrite", "Start a fresh run in a directory that holds an earlier run's checkpoint", NULL, overwrite, &overwrite, NULL));
   PetscOptionsEnd();
   PetscCall(requireAtLeast(comm, "-output_every", every, 0));
   PetscFunctionReturn(0);
@@ -79,7 +91,112 @@ PetscErrorCode OutputWriter::setup(MPI_Comm comm, const std::string &directory, 
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode requireCreatable(MPI_Comm comm, const std::string &path, const std::string &option) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  int ok = 1;
+  if (rank == 0) {
+    const std::string probe = path + ".tmp";
+    FILE *f = std::fopen(probe.c_str(), "w");
+    ok = f != nullptr;
+    if (f) std::fclose(f), std::remove(probe.c_str());
+  }
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
+  PetscCheck(ok, comm, PETSC_ERR_USER_INPUT, "option %s: cannot create '%s'", option.c_str(), path.c_str());
+  PetscFunctionReturn(0);
+}
+
+namespace {
+std::string hostName() {
+  char host[256] = "";
+  gethostname(host, sizeof host - 1);
+  return host;
+}
+} // namespace
+
+PetscErrorCode OutputWriter::claim(bool restart, bool overwrite) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  const std::string lock = directory_ + "/.lamina.lock";
+  // 0: ok, 1: not writable, 2: in use, 3: a checkpoint of another run
+  int status = 0;
+  char holder[512] = "";
+  if (rank == 0) {
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      const int fd = open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+      if (fd >= 0) {
+        const std::string me = hostName() + " " + std::to_string((long)getpid()) + " " + std::to_string((long)std::time(nullptr)) + "\n";
+        status = ::write(fd, me.c_str(), me.size()) == (ssize_t)me.size() ? 0 : 1;
+        close(fd);
+        locked_ = status == 0;
+        break;
+      }
+      if (errno != EEXIST) {
+        status = 1;
+        break;
+      }
+      std::ifstream in(lock);
+      std::string host;
+      long pid = 0;
+      in >> host >> pid;
+      if (host == hostName() && pid > 0 && kill((pid_t)pid, 0) != 0 && errno == ESRCH) {
+        std::remove(lock.c_str());  // left by a process that no longer exists
+        continue;
+      }
+      std::snprintf(holder, sizeof holder, "host %s, pid %ld", host.c_str(), pid);
+      status = 2;
+      break;
+    }
+    if (status == 0 && !restart && !overwrite) {
+      struct stat st;
+      if (stat((directory_ + "/checkpoint/checkpoint.h5").c_str(), &st) == 0) status = 3;
+    }
+    if (status == 0) {  // the files of an earlier run (or, on a restart, steps after its checkpoint)
+      static const std::regex ours("^(.+_[0-9]{5}\\.h5|.+\\.h5\\.tmp|.+\\.xdmf|.+_series\\.csv)$");
+      std::vector<std::string> keep;
+      if (restart)
+        for (const std::string &f : files_) keep.push_back(f);
+      if (restart) keep.push_back(scene_ + ".xdmf");
+      if (DIR *d = opendir(directory_.c_str())) {
+        while (dirent *e = readdir(d)) {
+          const std::string name = e->d_name;
+          if (!std::regex_match(name, ours) || std::find(keep.begin(), keep.end(), name) != keep.end()) continue;
+          if (restart && name.size() > 4 && name.compare(name.size() - 4, 4, ".csv") == 0) continue;  // rewritten from the series
+          std::remove((directory_ + "/" + name).c_str());
+        }
+        closedir(d);
+      }
+      if (!restart && overwrite) std::remove((directory_ + "/checkpoint/checkpoint.h5").c_str());
+    }
+  }
+  PetscCallMPI(MPI_Bcast(&status, 1, MPI_INT, 0, comm_));
+  PetscCallMPI(MPI_Bcast(holder, sizeof holder, MPI_CHAR, 0, comm_));
+  PetscCheck(status != 1, comm_, PETSC_ERR_USER_INPUT, "option -output_dir: cannot write to '%s'", directory_.c_str());
+  PetscCheck(status != 2, comm_, PETSC_ERR_USER_INPUT, "option -output_dir: '%s' is in use by another run (%s); remove %s if that run is gone",
+             directory_.c_str(), holder, lock.c_str());
+  PetscCheck(status != 3, comm_, PETSC_ERR_USER_INPUT,
+             "option -output_dir: '%s' holds the checkpoint of an earlier run; continue it with -restart %s/checkpoint, or -overwrite",
+             directory_.c_str(), directory_.c_str());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputWriter::requireSpace(double bytes) const {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  double available = 1e300;
+  struct statvfs fs;
+  if (rank == 0 && statvfs(directory_.c_str(), &fs) == 0) available = (double)fs.f_bavail * (double)fs.f_frsize;
+  PetscCallMPI(MPI_Bcast(&available, 1, MPI_DOUBLE, 0, comm_));
+  PetscCheck(available >= 2 * bytes, comm_, PETSC_ERR_USER_INPUT,
+             "option -output_dir: '%s' has %.0f MB free, one output step needs about %.0f MB", directory_.c_str(), available / 1e6, bytes / 1e6);
+  PetscFunctionReturn(0);
+}
+
 OutputWriter::~OutputWriter() {
+  if (locked_) std::remove((directory_ + "/.lamina.lock").c_str());
   DMDestroy(&grid_);
   DMDestroy(&scalarGrid_);
   DMDestroy(&pressureGrid_);

@@ -66,8 +66,8 @@ PetscErrorCode MaterialModel::setFromOptions(MPI_Comm comm, PetscReal dtElasticD
   const char *rates[] = {"director", "jaumann"};
   PetscInt rate = stressRate_ == StressRate::Jaumann ? 1 : 0;
   PetscOptionsBegin(comm, NULL, "Material model (visco-elasticity) options", NULL);
-  PetscCall(PetscOptionsReal("-dt_elastic", "Elastic time step of the Maxwell update (visco-elastic scenes)", NULL, dtElastic_, &dtElastic_, NULL));
-  PetscCall(PetscOptionsEList("-stress_rate", "Corotational stress rate: director spin W^n or continuum spin W", NULL, rates, 2, rates[rate], &rate, NULL));
+  PetscCall(LaminaOptionsReal("-dt_elastic", "Elastic time step of the Maxwell update (visco-elastic scenes)", NULL, dtElastic_, &dtElastic_, NULL));
+  PetscCall(LaminaOptionsEList("-stress_rate", "Corotational stress rate: director spin W^n or continuum spin W", NULL, rates, 2, rates[rate], &rate, NULL));
   PetscOptionsEnd();
   stressRate_ = rate == 1 ? StressRate::Jaumann : StressRate::Director;
   if (elastic) PetscCall(requirePositive(comm, "-dt_elastic", dtElastic_));

@@ -8,7 +8,7 @@ PetscErrorCode MaterialTable::setFromOptions(MPI_Comm comm, const std::vector<Ma
   PetscFunctionBeginUser;
   PetscInt n = (PetscInt)defaults.size();
   PetscOptionsBegin(comm, NULL, "Materials", NULL);
-  PetscCall(PetscOptionsInt("-materials", "Number of materials", NULL, n, &n, NULL));
+  PetscCall(LaminaOptionsInt("-materials", "Number of materials", NULL, n, &n, NULL));
   PetscOptionsEnd();
   PetscCall(requireAtLeast(comm, "-materials", n, 1));
   materials_.assign(n, Material{});
@@ -22,14 +22,14 @@ PetscErrorCode MaterialTable::setFromOptions(MPI_Comm comm, const std::vector<Ma
     PetscReal etaS = m.etaS;
     PetscBool etaSSet;
     PetscOptionsBegin(comm, prefix, "Material properties", NULL);
-    PetscCall(PetscOptionsString("-name", "Name", NULL, name, name, sizeof name, NULL));
-    PetscCall(PetscOptionsReal("-eta", "Normal viscosity", NULL, m.eta, &m.eta, NULL));
-    PetscCall(PetscOptionsReal("-eta_s", "Layer-parallel shear viscosity (= eta: isotropic)", NULL, etaS, &etaS, &etaSSet));
-    PetscCall(PetscOptionsReal("-density", "Density (gravity acts in -y)", NULL, m.density, &m.density, NULL));
-    PetscCall(PetscOptionsReal("-bulk_viscosity", "Bulk viscosity kappa: div v = -p/kappa (0: incompressible)", NULL, m.bulkViscosity, &m.bulkViscosity, NULL));
-    PetscCall(PetscOptionsReal("-mu", "Shear modulus (visco-elasticity)", NULL, m.mu, &m.mu, NULL));
-    PetscCall(PetscOptionsReal("-mu_s", "Layer-parallel shear modulus", NULL, m.muS, &m.muS, NULL));
-    PetscCall(PetscOptionsReal("-thickness", "Layer thickness of the couple-stress model", NULL, m.thickness, &m.thickness, NULL));
+    PetscCall(LaminaOptionsString("-name", "Name", NULL, name, name, sizeof name, NULL));
+    PetscCall(LaminaOptionsReal("-eta", "Normal viscosity", NULL, m.eta, &m.eta, NULL));
+    PetscCall(LaminaOptionsReal("-eta_s", "Layer-parallel shear viscosity (= eta: isotropic)", NULL, etaS, &etaS, &etaSSet));
+    PetscCall(LaminaOptionsReal("-density", "Density (gravity acts in -y)", NULL, m.density, &m.density, NULL));
+    PetscCall(LaminaOptionsReal("-bulk_viscosity", "Bulk viscosity kappa: div v = -p/kappa (0: incompressible)", NULL, m.bulkViscosity, &m.bulkViscosity, NULL));
+    PetscCall(LaminaOptionsReal("-mu", "Shear modulus (visco-elasticity)", NULL, m.mu, &m.mu, NULL));
+    PetscCall(LaminaOptionsReal("-mu_s", "Layer-parallel shear modulus", NULL, m.muS, &m.muS, NULL));
+    PetscCall(LaminaOptionsReal("-thickness", "Layer thickness of the couple-stress model", NULL, m.thickness, &m.thickness, NULL));
     PetscOptionsEnd();
     m.name = name;
     // An isotropic default follows eta unless eta_s is given.

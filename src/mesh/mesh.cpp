@@ -11,16 +11,16 @@ namespace lamina {
 PetscErrorCode MeshOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, NULL, "Mesh options", NULL);
-  PetscCall(PetscOptionsString("-element", "Element type (q1p0)", NULL, element, element, sizeof element, NULL));
-  PetscCall(PetscOptionsInt("-mx", "Elements in x", NULL, mx, &mx, NULL));
-  PetscCall(PetscOptionsInt("-my", "Elements in y", NULL, my, &my, NULL));
-  PetscCall(PetscOptionsReal("-x0", "Box left", NULL, box.x0, &box.x0, NULL));
-  PetscCall(PetscOptionsReal("-x1", "Box right", NULL, box.x1, &box.x1, NULL));
-  PetscCall(PetscOptionsReal("-y0", "Box bottom", NULL, box.y0, &box.y0, NULL));
-  PetscCall(PetscOptionsReal("-y1", "Box top", NULL, box.y1, &box.y1, NULL));
-  PetscCall(PetscOptionsBool("-periodic_x", "Periodic in x", NULL, periodicX, &periodicX, NULL));
-  PetscCall(PetscOptionsReal("-grid_ratio_x", "Last / first element width (geometric grading; 1 = uniform)", NULL, grading.ratioX, &grading.ratioX, NULL));
-  PetscCall(PetscOptionsReal("-grid_ratio_y", "Last / first element height (geometric grading; 1 = uniform)", NULL, grading.ratioY, &grading.ratioY, NULL));
+  PetscCall(LaminaOptionsString("-element", "Element type (q1p0)", NULL, element, element, sizeof element, NULL));
+  PetscCall(LaminaOptionsInt("-mx", "Elements in x", NULL, mx, &mx, NULL));
+  PetscCall(LaminaOptionsInt("-my", "Elements in y", NULL, my, &my, NULL));
+  PetscCall(LaminaOptionsReal("-x0", "Box left", NULL, box.x0, &box.x0, NULL));
+  PetscCall(LaminaOptionsReal("-x1", "Box right", NULL, box.x1, &box.x1, NULL));
+  PetscCall(LaminaOptionsReal("-y0", "Box bottom", NULL, box.y0, &box.y0, NULL));
+  PetscCall(LaminaOptionsReal("-y1", "Box top", NULL, box.y1, &box.y1, NULL));
+  PetscCall(LaminaOptionsBool("-periodic_x", "Periodic in x", NULL, periodicX, &periodicX, NULL));
+  PetscCall(LaminaOptionsReal("-grid_ratio_x", "Last / first element width (geometric grading; 1 = uniform)", NULL, grading.ratioX, &grading.ratioX, NULL));
+  PetscCall(LaminaOptionsReal("-grid_ratio_y", "Last / first element height (geometric grading; 1 = uniform)", NULL, grading.ratioY, &grading.ratioY, NULL));
   PetscOptionsEnd();
   PetscCall(requireAtLeast(comm, "-mx", mx, 1));
   PetscCall(requireAtLeast(comm, "-my", my, 1));
@@ -30,6 +30,38 @@ PetscErrorCode MeshOptions::setFromOptions(MPI_Comm comm) {
     PetscCall(requireFinite(comm, name, v));
   PetscCheck(box.x1 > box.x0, comm, kInputError, "options -x0/-x1: need x1 > x0, got %g, %g", (double)box.x0, (double)box.x1);
   PetscCheck(box.y1 > box.y0, comm, kInputError, "options -y0/-y1: need y1 > y0, got %g, %g", (double)box.y0, (double)box.y1);
+  PetscFunctionReturn(0);
+}
+
+// DMDA refuses a process grid that leaves a rank fewer nodes than the ghost width, from the rank
+// concerned alone and with a traceback. Its choice for PETSC_DECIDE is known (the squarest
+// m x n = size with m rounded from sqrt(M size / N), then the larger count along the longer
+// axis; M/m or M/m + 1 nodes per rank), so the mesh checks it first, on every rank at once.
+PetscErrorCode checkDecomposition(MPI_Comm comm, PetscInt M, PetscInt N, PetscInt width, bool periodicX) {
+  PetscFunctionBeginUser;
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscInt m = (PetscInt)(0.5 + std::sqrt((double)M * size / (double)N)), n = 1, mSet = PETSC_DECIDE, nSet = PETSC_DECIDE;
+  // A process grid given on the command line (the nodal DMDA's -nodal_da_processors_x/_y).
+  PetscCall(PetscOptionsGetInt(NULL, "nodal_", "-da_processors_x", &mSet, NULL));
+  PetscCall(PetscOptionsGetInt(NULL, "nodal_", "-da_processors_y", &nSet, NULL));
+  if (mSet > 0 || nSet > 0) {
+    m = mSet > 0 ? mSet : size / nSet;
+    n = nSet > 0 ? nSet : size / mSet;
+    if (m < 1 || n < 1 || m * n != size) PetscFunctionReturn(0);  // DMDA's own message then
+  } else {
+    if (m < 1) m = 1;
+    for (; m > 0; --m) {
+      n = size / m;
+      if (m * n == size) break;
+    }
+    if (M > N && m < n) std::swap(m, n);
+  }
+  const bool xTooFine = (m > 1 || periodicX) && M / m < width, yTooFine = n > 1 && N / n < width;
+  PetscCheck(!xTooFine && !yTooFine, comm, kInputError,
+             "options -mx/-my: the mesh cannot be split over %d ranks (a %" PetscInt_FMT " x %" PetscInt_FMT " process grid leaves a rank fewer than %" PetscInt_FMT
+             " node %s); use fewer ranks or more elements",
+             size, m, n, width, xTooFine ? "columns" : "rows");
   PetscFunctionReturn(0);
 }
 
@@ -126,6 +158,7 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
 
   // Ghost width 2 * order: the elements an owned element touches plus one more layer, so that
   // particles that leave the owned elements within a step can still be interpolated.
+  PetscCall(checkDecomposition(comm, nodesX(), nodesY(), 2 * p, periodicX));
   PetscCall(DMDACreate2d(comm, periodicX ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE, DM_BOUNDARY_NONE,
                          DMDA_STENCIL_BOX, nodesX(), nodesY(), PETSC_DECIDE, PETSC_DECIDE, nodalDofs, 2 * p,
                          NULL, NULL, &nodal_));

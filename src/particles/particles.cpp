@@ -44,13 +44,13 @@ PetscErrorCode ParticleOptions::setFromOptions(MPI_Comm comm) {
   const char *schemes[] = {"rk2", "rk4"};
   PetscInt scheme = advection == AdvectionScheme::RK4 ? 1 : 0;
   PetscOptionsBegin(comm, NULL, "Particle options", NULL);
-  PetscCall(PetscOptionsInt("-particles_per_cell_dim", "Particles per element per direction", NULL, layout.perCellDim, &layout.perCellDim, NULL));
-  PetscCall(PetscOptionsReal("-particles_jitter", "Random displacement of the initial particles (fraction of a sub-cell)", NULL, layout.jitter, &layout.jitter, NULL));
-  PetscCall(PetscOptionsInt("-particles_seed", "Seed of the jitter", NULL, layout.seed, &layout.seed, NULL));
-  PetscCall(PetscOptionsInt("-particles_min", "Refill elements with fewer particles (0: off)", NULL, minimum, &minimum, NULL));
-  PetscCall(PetscOptionsInt("-particles_max", "Thin elements with more particles (0: off)", NULL, maximum, &maximum, NULL));
-  PetscCall(PetscOptionsEList("-advection", "Particle advection scheme", NULL, schemes, 2, schemes[scheme], &scheme, NULL));
-  PetscCall(PetscOptionsBool("-director_fixed", "Freeze the particles' directors (no evolution, paper eq. 1)", NULL, directorFixed, &directorFixed, NULL));
+  PetscCall(LaminaOptionsInt("-particles_per_cell_dim", "Particles per element per direction", NULL, layout.perCellDim, &layout.perCellDim, NULL));
+  PetscCall(LaminaOptionsReal("-particles_jitter", "Random displacement of the initial particles (fraction of a sub-cell)", NULL, layout.jitter, &layout.jitter, NULL));
+  PetscCall(LaminaOptionsInt("-particles_seed", "Seed of the jitter", NULL, layout.seed, &layout.seed, NULL));
+  PetscCall(LaminaOptionsInt("-particles_min", "Refill elements with fewer particles (0: off)", NULL, minimum, &minimum, NULL));
+  PetscCall(LaminaOptionsInt("-particles_max", "Thin elements with more particles (0: off)", NULL, maximum, &maximum, NULL));
+  PetscCall(LaminaOptionsEList("-advection", "Particle advection scheme", NULL, schemes, 2, schemes[scheme], &scheme, NULL));
+  PetscCall(LaminaOptionsBool("-director_fixed", "Freeze the particles' directors (no evolution, paper eq. 1)", NULL, directorFixed, &directorFixed, NULL));
   PetscOptionsEnd();
   advection = scheme == 1 ? AdvectionScheme::RK4 : AdvectionScheme::RK2;
   PetscCall(requireAtLeast(comm, "-particles_per_cell_dim", layout.perCellDim, 1));
@@ -109,6 +109,31 @@ PetscErrorCode Particles::archive(Archive &ar) {
     PetscCall(relocate(0));
     counts_ = c;  // moving the points onto this run's ranks is not part of the physics
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Particles::checkFinite(PetscInt step) const {
+  PetscFunctionBeginUser;
+  std::vector<std::string> names = {kPosition, kXi, kWeight};
+  names.insert(names.end(), extraFields_.begin(), extraFields_.end());
+  int bad = -1;  // the first field holding a non-finite value
+  for (size_t f = 0; f < names.size() && bad < 0; ++f) {
+    PetscInt bs;
+    PetscDataType type;
+    void *data;
+    PetscCall(DMSwarmGetField(swarm_, names[f].c_str(), &bs, &type, &data));
+    if (type == PETSC_REAL)
+      for (PetscInt k = 0; k < localCount() * bs; ++k)
+        if (!std::isfinite(((PetscReal *)data)[k])) {
+          bad = (int)f;
+          break;
+        }
+    PetscCall(DMSwarmRestoreField(swarm_, names[f].c_str(), &bs, &type, &data));
+  }
+  int first = bad < 0 ? (int)names.size() : bad, global;
+  PetscCallMPI(MPI_Allreduce(&first, &global, 1, MPI_INT, MPI_MIN, mesh_->comm()));
+  PetscCheck(global == (int)names.size(), mesh_->comm(), PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": particle field '%s' holds NaN or Inf", step,
+             names[global].c_str());
   PetscFunctionReturn(0);
 }
 

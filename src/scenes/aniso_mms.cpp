@@ -20,7 +20,7 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "aniso_mms_", "Layered manufactured solution options", NULL);
-    PetscCall(PetscOptionsReal("-ratio", "eta / eta_s", NULL, ratio_, &ratio_, NULL));
+    PetscCall(LaminaOptionsReal("-ratio", "eta / eta_s", NULL, ratio_, &ratio_, NULL));
     PetscOptionsEnd();
     PetscCheck(!PetscIsInfOrNanReal(ratio_) && ratio_ >= 1, comm, kInputError, "option -aniso_mms_ratio must be >= 1, got %g", (double)ratio_);
     PetscFunctionReturn(0);

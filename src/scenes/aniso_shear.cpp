@@ -20,11 +20,11 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "aniso_shear_", "Layered simple shear options", NULL);
-    PetscCall(PetscOptionsReal("-rate", "Shear rate (top velocity / height)", NULL, rate_, &rate_, NULL));
-    PetscCall(PetscOptionsReal("-theta", "Director angle from the y axis [degrees]", NULL, thetaDeg_, &thetaDeg_, NULL));
-    PetscCall(PetscOptionsReal("-eta", "Normal viscosity", NULL, eta_, &eta_, NULL));
-    PetscCall(PetscOptionsReal("-eta_s", "Layer-parallel shear viscosity", NULL, etaS_, &etaS_, NULL));
-    PetscCall(PetscOptionsReal("-height", "Slab height", NULL, height_, &height_, NULL));
+    PetscCall(LaminaOptionsReal("-rate", "Shear rate (top velocity / height)", NULL, rate_, &rate_, NULL));
+    PetscCall(LaminaOptionsReal("-theta", "Director angle from the y axis [degrees]", NULL, thetaDeg_, &thetaDeg_, NULL));
+    PetscCall(LaminaOptionsReal("-eta", "Normal viscosity", NULL, eta_, &eta_, NULL));
+    PetscCall(LaminaOptionsReal("-eta_s", "Layer-parallel shear viscosity", NULL, etaS_, &etaS_, NULL));
+    PetscCall(LaminaOptionsReal("-height", "Slab height", NULL, height_, &height_, NULL));
     PetscOptionsEnd();
     PetscCall(requirePositive(comm, "-aniso_shear_rate", rate_));
     PetscCall(requireFinite(comm, "-aniso_shear_theta", thetaDeg_));

@@ -20,8 +20,8 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "compressible_layer_", "Compressible layer options", NULL);
-    PetscCall(PetscOptionsReal("-V", "Inward velocity of the left wall", NULL, V_, &V_, NULL));
-    PetscCall(PetscOptionsReal("-interface", "Height of the layer interface", NULL, interface_, &interface_, NULL));
+    PetscCall(LaminaOptionsReal("-V", "Inward velocity of the left wall", NULL, V_, &V_, NULL));
+    PetscCall(LaminaOptionsReal("-interface", "Height of the layer interface", NULL, interface_, &interface_, NULL));
     PetscOptionsEnd();
     PetscCall(requirePositive(comm, "-compressible_layer_V", V_));
     PetscCheck(interface_ > 0 && interface_ < 1, comm, kInputError, "option -compressible_layer_interface must lie in (0, 1), got %g", (double)interface_);

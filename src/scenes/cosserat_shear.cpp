@@ -19,11 +19,11 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "cosserat_shear_", "Cosserat simple shear options", NULL);
-    PetscCall(PetscOptionsReal("-tau", "Shear traction on the top", NULL, tau_, &tau_, NULL));
-    PetscCall(PetscOptionsReal("-eta_ratio", "eta / eta_s", NULL, ratio_, &ratio_, NULL));
-    PetscCall(PetscOptionsReal("-thickness_ratio", "Layer thickness / height, t / h", NULL, thickness_, &thickness_, NULL));
-    PetscCall(PetscOptionsReal("-penalty_bar", "Penalty P / eta_s", NULL, penaltyBar_, &penaltyBar_, NULL));
-    PetscCall(PetscOptionsReal("-director_angle", "Initial director angle from the x axis [degrees]", NULL, angle_, &angle_, NULL));
+    PetscCall(LaminaOptionsReal("-tau", "Shear traction on the top", NULL, tau_, &tau_, NULL));
+    PetscCall(LaminaOptionsReal("-eta_ratio", "eta / eta_s", NULL, ratio_, &ratio_, NULL));
+    PetscCall(LaminaOptionsReal("-thickness_ratio", "Layer thickness / height, t / h", NULL, thickness_, &thickness_, NULL));
+    PetscCall(LaminaOptionsReal("-penalty_bar", "Penalty P / eta_s", NULL, penaltyBar_, &penaltyBar_, NULL));
+    PetscCall(LaminaOptionsReal("-director_angle", "Initial director angle from the x axis [degrees]", NULL, angle_, &angle_, NULL));
     PetscOptionsEnd();
     PetscCall(requirePositive(comm, "-cosserat_shear_tau", tau_));
     PetscCheck(!PetscIsInfOrNanReal(ratio_) && ratio_ >= 1, comm, kInputError, "option -cosserat_shear_eta_ratio must be >= 1, got %g", (double)ratio_);

@@ -30,19 +30,20 @@ public:
   const char *name() const override { return "fletcher"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
+    PetscBool etaSSet = PETSC_FALSE;
     PetscOptionsBegin(comm, "fletcher_", "Fletcher single-layer growth rate options", NULL);
-    PetscCall(PetscOptionsReal("-R", "Layer / matrix viscosity", NULL, R_, &R_, NULL));
-    PetscCall(PetscOptionsReal("-lambda", "Wavelength in units of the layer thickness H", NULL, lambda_, &lambda_, NULL));
-    PetscCall(PetscOptionsReal("-amplitude", "Interface perturbation in units of H", NULL, amplitude_, &amplitude_, NULL));
-    PetscCall(PetscOptionsReal("-depth", "Matrix above and below the layer centre, in wavelengths", NULL, depth_, &depth_, NULL));
-    PetscCall(PetscOptionsReal("-eta_s", "Layer-parallel shear viscosity of a layered layer (default R: isotropic); its layering follows the interfaces", NULL, etaS_, &etaS_, NULL));
-    PetscCall(PetscOptionsInt("-layer_elements", "Elements across the layer (-my minus these is split evenly outside)", NULL, layerElements_, &layerElements_, NULL));
+    PetscCall(LaminaOptionsReal("-R", "Layer / matrix viscosity", NULL, R_, &R_, NULL));
+    PetscCall(LaminaOptionsReal("-lambda", "Wavelength in units of the layer thickness H", NULL, lambda_, &lambda_, NULL));
+    PetscCall(LaminaOptionsReal("-amplitude", "Interface perturbation in units of H", NULL, amplitude_, &amplitude_, NULL));
+    PetscCall(LaminaOptionsReal("-depth", "Matrix above and below the layer centre, in wavelengths", NULL, depth_, &depth_, NULL));
+    PetscCall(LaminaOptionsReal("-eta_s", "Layer-parallel shear viscosity of a layered layer (default R: isotropic); its layering follows the interfaces", NULL, etaS_, &etaS_, &etaSSet));
+    PetscCall(LaminaOptionsInt("-layer_elements", "Elements across the layer (-my minus these is split evenly outside)", NULL, layerElements_, &layerElements_, NULL));
     PetscOptionsEnd();
     for (const auto &[opt, v] : {std::pair{"-fletcher_R", R_}, {"-fletcher_lambda", lambda_}, {"-fletcher_amplitude", amplitude_}, {"-fletcher_depth", depth_}})
       PetscCall(requirePositive(comm, opt, v));
     PetscCall(requireAtLeast(comm, "-fletcher_layer_elements", layerElements_, 1));
-    if (etaS_ <= 0) etaS_ = R_;
-    PetscCheck(!PetscIsInfOrNanReal(etaS_) && etaS_ <= R_, comm, kInputError, "option -fletcher_eta_s must lie in (0, R], got %g", (double)etaS_);
+    if (!etaSSet) etaS_ = R_;
+    PetscCheck(etaS_ > 0 && etaS_ <= R_, comm, kInputError, "option -fletcher_eta_s must lie in (0, R], got %g", (double)etaS_);
     PetscCheck(halfDepth() > 0.5 + amplitude_, comm, kInputError, "option -fletcher_depth: the walls must lie outside the layer");
     PetscFunctionReturn(0);
   }

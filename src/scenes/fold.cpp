@@ -31,24 +31,26 @@ public:
     PetscReal De = 0;
     char csv[PETSC_MAX_PATH_LEN] = "";
     PetscOptionsBegin(comm, "fold_", "Folding experiment options (paper Fig. 1)", NULL);
-    PetscCall(PetscOptionsReal("-V", "Total closing velocity of the side walls (half on each side)", NULL, V_, &V_, NULL));
-    PetscCall(PetscOptionsReal("-length", "Initial box length L", NULL, length_, &length_, NULL));
-    PetscCall(PetscOptionsReal("-height", "Box height", NULL, height_, &height_, NULL));
-    PetscCall(PetscOptionsReal("-h", "Thickness of the anisotropic layer (material 2)", NULL, h_, &h_, NULL));
-    PetscCall(PetscOptionsReal("-matrix_thickness", "Incompressible matrix (material 1) on each side of the layer", NULL, matrix_, &matrix_, NULL));
-    PetscCall(PetscOptionsReal("-q", "Perturbation wavenumber in units of pi", NULL, qOverPi_, &qOverPi_, NULL));
-    PetscCall(PetscOptionsReal("-amplitude", "Perturbation amplitude in units of h", NULL, amplitude_, &amplitude_, NULL));
-    PetscCall(PetscOptionsEList("-perturb", "What carries the perturbation", NULL, perturbNames, 3, perturbNames[perturb], &perturb, NULL));
-    PetscCall(PetscOptionsReal("-De", "Deborah number eta V / (mu L) of the layer: sets -mat_2_mu (0: keep it)", NULL, De, &De, NULL));
-    PetscCall(PetscOptionsReal("-penalty", "Couple stresses: penalty P / eta_s on the relative spin in the layer", NULL, penalty_, &penalty_, NULL));
-    PetscCall(PetscOptionsInt("-tracer_points", "Points per tracer line", NULL, tracerPoints_, &tracerPoints_, NULL));
-    PetscCall(PetscOptionsInt("-modes", "Cosine modes of the mid-line spectrum", NULL, modes_, &modes_, NULL));
-    PetscCall(PetscOptionsString("-csv", "Series CSV (default: <output_dir>/fold_series.csv when output is on)", NULL, csv, csv, sizeof csv, NULL));
+    PetscCall(LaminaOptionsReal("-V", "Total closing velocity of the side walls (half on each side)", NULL, V_, &V_, NULL));
+    PetscCall(LaminaOptionsReal("-length", "Initial box length L", NULL, length_, &length_, NULL));
+    PetscCall(LaminaOptionsReal("-height", "Box height", NULL, height_, &height_, NULL));
+    PetscCall(LaminaOptionsReal("-h", "Thickness of the anisotropic layer (material 2)", NULL, h_, &h_, NULL));
+    PetscCall(LaminaOptionsReal("-matrix_thickness", "Incompressible matrix (material 1) on each side of the layer", NULL, matrix_, &matrix_, NULL));
+    PetscCall(LaminaOptionsReal("-q", "Perturbation wavenumber in units of pi", NULL, qOverPi_, &qOverPi_, NULL));
+    PetscCall(LaminaOptionsReal("-amplitude", "Perturbation amplitude in units of h", NULL, amplitude_, &amplitude_, NULL));
+    PetscCall(LaminaOptionsEList("-perturb", "What carries the perturbation", NULL, perturbNames, 3, perturbNames[perturb], &perturb, NULL));
+    PetscCall(LaminaOptionsReal("-De", "Deborah number eta V / (mu L) of the layer: sets -mat_2_mu (0: keep it)", NULL, De, &De, NULL));
+    PetscCall(LaminaOptionsReal("-penalty", "Couple stresses: penalty P / eta_s on the relative spin in the layer", NULL, penalty_, &penalty_, NULL));
+    PetscCall(LaminaOptionsInt("-tracer_points", "Points per tracer line", NULL, tracerPoints_, &tracerPoints_, NULL));
+    PetscCall(LaminaOptionsInt("-modes", "Cosine modes of the mid-line spectrum", NULL, modes_, &modes_, NULL));
+    PetscCall(LaminaOptionsString("-csv", "Series CSV (default: <output_dir>/fold_series.csv when output is on)", NULL, csv, csv, sizeof csv, NULL));
     PetscOptionsEnd();
     perturb_ = (Perturb)perturb;
     for (const auto &[opt, v] : {std::pair{"-fold_V", V_}, {"-fold_length", length_}, {"-fold_height", height_}, {"-fold_h", h_},
                                  {"-fold_matrix_thickness", matrix_}, {"-fold_q", qOverPi_}, {"-fold_penalty", penalty_}})
       PetscCall(requirePositive(comm, opt, v));
+    PetscCheck(qOverPi_ * length_ <= 1e6, comm, kInputError, "option -fold_q must be at most %g (1e6 half-wavelengths along the box), got %g",
+               1e6 / (double)length_, (double)qOverPi_);
     PetscCheck(amplitude_ >= 0 && amplitude_ < 1, comm, kInputError, "option -fold_amplitude must lie in [0, 1), got %g", (double)amplitude_);
     PetscCheck(!PetscIsInfOrNanReal(De) && De >= 0, comm, kInputError, "option -fold_De must be >= 0 and finite, got %g", (double)De);
     PetscCheck(h_ + 2 * matrix_ < height_, comm, kInputError, "options -fold_h/-fold_matrix_thickness: the layers (%g) do not fit in -fold_height %g",
@@ -57,8 +59,9 @@ public:
     PetscCall(requireAtLeast(comm, "-fold_modes", modes_, 1));
     PetscInt outputEvery = 1;  // the app's option: the CSV joins the HDF5 output by default
     PetscCall(PetscOptionsGetInt(NULL, NULL, "-output_every", &outputEvery, NULL));
-    if (csv[0]) csv_ = csv;
+    if (csv[0]) csv_ = csv, csvOption_ = "-fold_csv";
     else if (outputEvery > 0) {
+      csvOption_ = "-output_dir";
       char dir[PETSC_MAX_PATH_LEN] = "output";
       PetscCall(PetscOptionsGetString(NULL, NULL, "-output_dir", dir, sizeof dir, NULL));
       csv_ = std::string(dir) + "/fold_series.csv";
@@ -211,7 +214,7 @@ public:
   }
   std::vector<SeriesFile> seriesFiles() const override {
     if (csv_.empty()) return {};
-    return {{csv_, csvText()}};
+    return {{csv_, csvText(), csvOption_}};
   }
   PetscErrorCode archive(Archive &ar) override {
     PetscFunctionBeginUser;
@@ -253,7 +256,7 @@ private:
   PetscReal penalty_ = 1000;
   Perturb perturb_ = kBoth;
   PetscInt tracerPoints_ = 801, modes_ = 40;
-  std::string csv_;
+  std::string csv_, csvOption_;
   MaterialTable materials_;
   mutable TracerLines tracers_;  // seeded with the particles, then advanced step by step
   std::vector<double> shortening_, times_, growth_;

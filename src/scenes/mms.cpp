@@ -17,7 +17,7 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "mms_", "Manufactured solution (Donea-Huerta) options", NULL);
-    PetscCall(PetscOptionsReal("-eta_ratio", "Viscosity ratio across the box, eta = R^((x+y)/2)", NULL, ratio_, &ratio_, NULL));
+    PetscCall(LaminaOptionsReal("-eta_ratio", "Viscosity ratio across the box, eta = R^((x+y)/2)", NULL, ratio_, &ratio_, NULL));
     PetscOptionsEnd();
     PetscCall(requirePositive(comm, "-mms_eta_ratio", ratio_));
     beta_ = 0.5 * std::log(ratio_);

@@ -20,9 +20,9 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "rayleigh_taylor_", "Rayleigh-Taylor (van Keken 1997) options", NULL);
-    PetscCall(PetscOptionsReal("-amplitude", "Interface perturbation amplitude", NULL, amplitude_, &amplitude_, NULL));
-    PetscCall(PetscOptionsReal("-end_time", "Run until this time", NULL, endTime_, &endTime_, NULL));
-    PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, dtMax_, &dtMax_, NULL));
+    PetscCall(LaminaOptionsReal("-amplitude", "Interface perturbation amplitude", NULL, amplitude_, &amplitude_, NULL));
+    PetscCall(LaminaOptionsReal("-end_time", "Run until this time", NULL, endTime_, &endTime_, NULL));
+    PetscCall(LaminaOptionsReal("-dt_max", "Largest time step", NULL, dtMax_, &dtMax_, NULL));
     PetscOptionsEnd();
     PetscCall(requireFinite(comm, "-rayleigh_taylor_amplitude", amplitude_));
     PetscCall(requirePositive(comm, "-rayleigh_taylor_end_time", endTime_));

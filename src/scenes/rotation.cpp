@@ -21,11 +21,11 @@ public:
     const char *flows[] = {"rigid", "shear"};
     PetscInt flow = shear_ ? 1 : 0;
     PetscOptionsBegin(comm, "rotation_", "Rotation (advection test) options", NULL);
-    PetscCall(PetscOptionsEList("-flow", "Prescribed flow: rigid rotation or periodic simple shear", NULL, flows, 2, flows[flow], &flow, NULL));
-    PetscCall(PetscOptionsReal("-omega", "Angular velocity of the rigid rotation", NULL, omega_, &omega_, NULL));
-    PetscCall(PetscOptionsReal("-radius", "Particles kept within this radius of the centre (rigid)", NULL, radius_, &radius_, NULL));
-    PetscCall(PetscOptionsReal("-rate", "Shear rate of the shear flow v_x = rate (y - 1/2)", NULL, rate_, &rate_, NULL));
-    PetscCall(PetscOptionsReal("-revolutions", "Run time in revolutions (rigid) or box-width wraps of the top particles (shear)", NULL, revolutions_, &revolutions_, NULL));
+    PetscCall(LaminaOptionsEList("-flow", "Prescribed flow: rigid rotation or periodic simple shear", NULL, flows, 2, flows[flow], &flow, NULL));
+    PetscCall(LaminaOptionsReal("-omega", "Angular velocity of the rigid rotation", NULL, omega_, &omega_, NULL));
+    PetscCall(LaminaOptionsReal("-radius", "Particles kept within this radius of the centre (rigid)", NULL, radius_, &radius_, NULL));
+    PetscCall(LaminaOptionsReal("-rate", "Shear rate of the shear flow v_x = rate (y - 1/2)", NULL, rate_, &rate_, NULL));
+    PetscCall(LaminaOptionsReal("-revolutions", "Run time in revolutions (rigid) or box-width wraps of the top particles (shear)", NULL, revolutions_, &revolutions_, NULL));
     PetscOptionsEnd();
     shear_ = flow == 1;
     PetscCall(requireFinite(comm, "-rotation_omega", omega_));
@@ -33,6 +33,9 @@ public:
     PetscCall(requirePositive(comm, "-rotation_radius", radius_));
     PetscCall(requirePositive(comm, "-rotation_rate", rate_));
     PetscCall(requirePositive(comm, "-rotation_revolutions", revolutions_));
+    const double period = shear_ ? 2.0 / rate_ : 2 * M_PI / std::fabs(omega_);
+    PetscCheck(std::isfinite(revolutions_ * period) && revolutions_ <= 1e6, comm, kInputError,
+               "option -rotation_revolutions must be at most 1e6 (the end time is revolutions x period), got %g", (double)revolutions_);
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {

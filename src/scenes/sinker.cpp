@@ -16,11 +16,11 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "sinker_", "Sinker options", NULL);
-    PetscCall(PetscOptionsReal("-eta0", "Viscosity of the surrounding fluid", NULL, eta0_, &eta0_, NULL));
-    PetscCall(PetscOptionsReal("-eta1", "Viscosity of the block", NULL, eta1_, &eta1_, NULL));
-    PetscCall(PetscOptionsReal("-drho", "Density excess of the block", NULL, drho_, &drho_, NULL));
-    PetscCall(PetscOptionsReal("-size", "Side of the square block (centred in the box)", NULL, size_, &size_, NULL));
-    PetscCall(PetscOptionsReal("-gravity", "Gravity (acts in -y)", NULL, gravity_, &gravity_, NULL));
+    PetscCall(LaminaOptionsReal("-eta0", "Viscosity of the surrounding fluid", NULL, eta0_, &eta0_, NULL));
+    PetscCall(LaminaOptionsReal("-eta1", "Viscosity of the block", NULL, eta1_, &eta1_, NULL));
+    PetscCall(LaminaOptionsReal("-drho", "Density excess of the block", NULL, drho_, &drho_, NULL));
+    PetscCall(LaminaOptionsReal("-size", "Side of the square block (centred in the box)", NULL, size_, &size_, NULL));
+    PetscCall(LaminaOptionsReal("-gravity", "Gravity (acts in -y)", NULL, gravity_, &gravity_, NULL));
     PetscOptionsEnd();
     PetscCall(requirePositive(comm, "-sinker_eta0", eta0_));
     PetscCall(requirePositive(comm, "-sinker_eta1", eta1_));

@@ -17,10 +17,10 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "solcx_", "SolCx options", NULL);
-    PetscCall(PetscOptionsReal("-eta0", "Viscosity for x < xc", NULL, eta0_, &eta0_, NULL));
-    PetscCall(PetscOptionsReal("-eta1", "Viscosity for x >= xc", NULL, eta1_, &eta1_, NULL));
-    PetscCall(PetscOptionsReal("-xc", "Position of the viscosity jump", NULL, xc_, &xc_, NULL));
-    PetscCall(PetscOptionsInt("-nz", "Vertical wavenumber of the forcing sin(nz pi y) cos(pi x)", NULL, nz_, &nz_, NULL));
+    PetscCall(LaminaOptionsReal("-eta0", "Viscosity for x < xc", NULL, eta0_, &eta0_, NULL));
+    PetscCall(LaminaOptionsReal("-eta1", "Viscosity for x >= xc", NULL, eta1_, &eta1_, NULL));
+    PetscCall(LaminaOptionsReal("-xc", "Position of the viscosity jump", NULL, xc_, &xc_, NULL));
+    PetscCall(LaminaOptionsInt("-nz", "Vertical wavenumber of the forcing sin(nz pi y) cos(pi x)", NULL, nz_, &nz_, NULL));
     PetscOptionsEnd();
     PetscCall(requirePositive(comm, "-solcx_eta0", eta0_));
     PetscCall(requirePositive(comm, "-solcx_eta1", eta1_));

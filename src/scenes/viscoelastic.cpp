@@ -75,9 +75,9 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "ve_buildup_", "Visco-elastic stress build-up options", NULL);
-    PetscCall(PetscOptionsReal("-rate", "Pure-shear rate D_xx = -D_yy", NULL, rate_, &rate_, NULL));
-    PetscCall(PetscOptionsReal("-eta", "Viscosity", NULL, m_.eta, &m_.eta, NULL));
-    PetscCall(PetscOptionsReal("-mu", "Shear modulus", NULL, m_.mu, &m_.mu, NULL));
+    PetscCall(LaminaOptionsReal("-rate", "Pure-shear rate D_xx = -D_yy", NULL, rate_, &rate_, NULL));
+    PetscCall(LaminaOptionsReal("-eta", "Viscosity", NULL, m_.eta, &m_.eta, NULL));
+    PetscCall(LaminaOptionsReal("-mu", "Shear modulus", NULL, m_.mu, &m_.mu, NULL));
     PetscOptionsEnd();
     PetscCall(requirePositive(comm, "-ve_buildup_rate", rate_));
     PetscCall(requirePositive(comm, "-ve_buildup_eta", m_.eta));
@@ -123,13 +123,13 @@ public:
     PetscFunctionBeginUser;
     PetscReal etaS = -1, muS = -1;
     PetscOptionsBegin(comm, "ve_shear_", "Visco-elastic simple shear options", NULL);
-    PetscCall(PetscOptionsReal("-V", "Top velocity", NULL, V_, &V_, NULL));
-    PetscCall(PetscOptionsReal("-h", "Height", NULL, h_, &h_, NULL));
-    PetscCall(PetscOptionsReal("-theta", "Director angle from the y axis [degrees]", NULL, thetaDeg_, &thetaDeg_, NULL));
-    PetscCall(PetscOptionsReal("-eta", "Normal viscosity", NULL, m_.eta, &m_.eta, NULL));
-    PetscCall(PetscOptionsReal("-eta_s", "Layer-parallel shear viscosity (default eta)", NULL, etaS, &etaS, NULL));
-    PetscCall(PetscOptionsReal("-mu", "Shear modulus", NULL, m_.mu, &m_.mu, NULL));
-    PetscCall(PetscOptionsReal("-mu_s", "Layer-parallel shear modulus (default mu eta_s / eta)", NULL, muS, &muS, NULL));
+    PetscCall(LaminaOptionsReal("-V", "Top velocity", NULL, V_, &V_, NULL));
+    PetscCall(LaminaOptionsReal("-h", "Height", NULL, h_, &h_, NULL));
+    PetscCall(LaminaOptionsReal("-theta", "Director angle from the y axis [degrees]", NULL, thetaDeg_, &thetaDeg_, NULL));
+    PetscCall(LaminaOptionsReal("-eta", "Normal viscosity", NULL, m_.eta, &m_.eta, NULL));
+    PetscCall(LaminaOptionsReal("-eta_s", "Layer-parallel shear viscosity (default eta)", NULL, etaS, &etaS, NULL));
+    PetscCall(LaminaOptionsReal("-mu", "Shear modulus", NULL, m_.mu, &m_.mu, NULL));
+    PetscCall(LaminaOptionsReal("-mu_s", "Layer-parallel shear modulus (default mu eta_s / eta)", NULL, muS, &muS, NULL));
     PetscOptionsEnd();
     m_.etaS = etaS > 0 ? etaS : m_.eta;
     m_.muS = muS > 0 ? muS : m_.mu * m_.etaS / m_.eta;

@@ -3,6 +3,8 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <string>
+#include <sys/stat.h>
 
 #include "lamina/options.hpp"
 #include "lamina/simulation.hpp"
@@ -42,23 +44,29 @@ PetscErrorCode run(MPI_Comm comm, bool *stopped) {
   Simulation simulation;
   PetscCall(simulation.setFromOptions(comm));
   PetscCall(simulation.setUp());
-  PetscCall(simulation.run(stopped));
+  if (!simulation.helpOnly()) PetscCall(simulation.run(stopped));
   PetscFunctionReturn(0);
 }
 
-// PETSc reads -options_file inside PetscInitialize with a multi-line error; check it first.
-bool optionsFilesReadable(int argc, char **argv, int rank) {
+// PETSc reads -options_file inside PetscInitialize, with a multi-line error, and a rank whose
+// file is missing while the others' is not (MPMD launches) hangs there: check every rank's
+// files first and agree, so that every rank exits and the failing rank says why.
+std::string optionsFileProblem(int argc, char **argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "-options_file") != 0) continue;
     const char *path = i + 1 < argc ? argv[i + 1] : nullptr;
-    FILE *f = path ? std::fopen(path, "r") : nullptr;
-    if (!f) {
-      if (rank == 0) std::fprintf(stderr, "lamina: error: option -options_file: cannot open '%s'\n", path ? path : "(missing name)");
-      return false;
-    }
+    if (!path) return "no file name given";
+    struct stat st;
+    if (stat(path, &st) != 0) return std::string("cannot open '") + path + "'";
+    if (S_ISDIR(st.st_mode)) return std::string("'") + path + "' is a directory";
+    FILE *f = std::fopen(path, "rb");
+    if (!f) return std::string("cannot open '") + path + "'";
+    char buffer[4096];
+    const size_t n = std::fread(buffer, 1, sizeof buffer, f);
     std::fclose(f);
+    if (std::memchr(buffer, 0, n)) return std::string("'") + path + "' is not a text file";
   }
-  return true;
+  return "";
 }
 
 } // namespace
@@ -67,7 +75,13 @@ int runApplication(int argc, char **argv) {
   MPI_Init(&argc, &argv);
   int rank;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  if (!optionsFilesReadable(argc, argv, rank)) {
+  const std::string problem = optionsFileProblem(argc, argv);
+  int size, first = 0;  // the lowest failing rank says why
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  int mine = problem.empty() ? size : rank;
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (first == rank) std::fprintf(stderr, "lamina: error: option -options_file: %s\n", problem.c_str());
+  if (first < size) {
     MPI_Finalize();
     return 1;
   }

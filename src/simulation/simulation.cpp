@@ -170,23 +170,26 @@ void requestStop(int signal) { gStopSignal = signal; }
 
 PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm, bool elastic) {
   PetscFunctionBeginUser;
+  PetscBool stepsSet = PETSC_FALSE, timeSet = PETSC_FALSE;
   PetscOptionsBegin(comm, NULL, "Time loop, summary and checkpoint options", NULL);
-  PetscCall(PetscOptionsInt("-max_steps", "Time steps after the first solve", NULL, run.maxSteps, &run.maxSteps, NULL));
-  PetscCall(PetscOptionsReal("-max_time", "End time", NULL, run.maxTime, &run.maxTime, NULL));
-  PetscCall(PetscOptionsReal("-dt", "Fixed time step (0: Courant step)", NULL, dt, &dt, NULL));
-  PetscCall(PetscOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, courant, &courant, NULL));
-  PetscCall(PetscOptionsReal("-dt_max", "Largest time step", NULL, run.dtMax, &run.dtMax, NULL));
-  PetscCall(PetscOptionsReal("-max_shortening", "Shortening box: end the run at this shortening 1 - L/L0", NULL, run.maxShortening, &run.maxShortening, NULL));
-  PetscCall(PetscOptionsReal("-picard_rtol", "Corrector iterations stop when |du| / |u| falls below this", NULL, picardRtol, &picardRtol, NULL));
-  PetscCall(PetscOptionsInt("-picard_max_it", "Largest number of corrector iterations per step (0: predictor only)", NULL, picardMaxIt, &picardMaxIt, NULL));
-  PetscCall(PetscOptionsBool("-picard_monitor", "Print |du| / |u| of every corrector iteration", NULL, picardMonitor, &picardMonitor, NULL));
-  PetscCall(PetscOptionsString("-summary", "Write the JSON run summary to this file (rewritten at every output step)", NULL, summary, summary, sizeof summary, NULL));
-  PetscCall(PetscOptionsInt("-checkpoint_every", "Write a checkpoint every N steps (0: off)", NULL, checkpointEvery, &checkpointEvery, NULL));
-  PetscCall(PetscOptionsReal("-checkpoint_wall", "Write a checkpoint every this many minutes of wall time (0: off)", NULL, checkpointWall, &checkpointWall, NULL));
-  PetscCall(PetscOptionsString("-restart", "Continue from this checkpoint (file, or the directory holding checkpoint.h5)", NULL, restart, restart, sizeof restart, NULL));
-  PetscCall(PetscOptionsBool("-simulation_view", "Print every module's set-up before the first step", NULL, view, &view, NULL));
+  PetscCall(LaminaOptionsInt("-max_steps", "Time steps after the first solve (with -max_time alone: unlimited)", NULL, run.maxSteps, &run.maxSteps, &stepsSet));
+  PetscCall(LaminaOptionsReal("-max_time", "End time", NULL, run.maxTime, &run.maxTime, &timeSet));
+  PetscCall(LaminaOptionsReal("-dt", "Fixed time step (0: Courant step)", NULL, dt, &dt, NULL));
+  PetscCall(LaminaOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, courant, &courant, NULL));
+  PetscCall(LaminaOptionsReal("-dt_max", "Largest time step", NULL, run.dtMax, &run.dtMax, NULL));
+  PetscCall(LaminaOptionsReal("-max_shortening", "Shortening box: end the run at this shortening 1 - L/L0", NULL, run.maxShortening, &run.maxShortening, NULL));
+  PetscCall(LaminaOptionsReal("-picard_rtol", "Corrector iterations stop when |du| / |u| falls below this", NULL, picardRtol, &picardRtol, NULL));
+  PetscCall(LaminaOptionsInt("-picard_max_it", "Largest number of corrector iterations per step (0: predictor only)", NULL, picardMaxIt, &picardMaxIt, NULL));
+  PetscCall(LaminaOptionsBool("-picard_monitor", "Print |du| / |u| of every corrector iteration", NULL, picardMonitor, &picardMonitor, NULL));
+  PetscCall(LaminaOptionsString("-summary", "Write the JSON run summary to this file (rewritten at every output step)", NULL, summary, summary, sizeof summary, NULL));
+  PetscCall(LaminaOptionsInt("-checkpoint_every", "Write a checkpoint every N steps (0: off)", NULL, checkpointEvery, &checkpointEvery, NULL));
+  PetscCall(LaminaOptionsReal("-checkpoint_wall", "Write a checkpoint every this many minutes of wall time (0: off)", NULL, checkpointWall, &checkpointWall, NULL));
+  PetscCall(LaminaOptionsString("-restart", "Continue from this checkpoint (file, or the directory holding checkpoint.h5)", NULL, restart, restart, sizeof restart, NULL));
+  PetscCall(LaminaOptionsBool("-simulation_view", "Print every module's set-up before the first step", NULL, view, &view, NULL));
+  PetscCall(LaminaOptionsBool("-allow_unused_options", "Warn about options nobody read instead of stopping", NULL, allowUnused, &allowUnused, NULL));
   PetscOptionsEnd();
   PetscCall(requireAtLeast(comm, "-max_steps", run.maxSteps, 0));
+  if (timeSet && !stepsSet) run.maxSteps = PETSC_MAX_INT;  // the end time alone ends the run
   PetscCheck(dt >= 0 && !PetscIsInfOrNanReal(dt), comm, kInputError, "option -dt must be >= 0 and finite, got %g", (double)dt);
   PetscCheck(courant > 0 && courant <= 1, comm, kInputError, "option -courant must lie in (0, 1], got %g", (double)courant);
   PetscCall(requirePositive(comm, "-max_time", run.maxTime));
@@ -225,16 +228,18 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
   PetscCall(PetscOptionsGetString(NULL, NULL, "-restart", restart, sizeof restart, NULL));
   if (restart[0]) PetscCall(inheritCheckpointOptions(comm, checkpointFile(restart)));
 
-  PetscBool help;
+  PetscBool help, list = PETSC_FALSE;
   PetscCall(PetscOptionsHasHelp(NULL, &help));
+  PetscCall(PetscOptionsGetBool(NULL, NULL, "-list_options", &list, NULL));
+  help_ = help, listOptions_ = list;
   char sceneName[64] = "solcx";
   const std::string available = SceneRegistry::instance().list();
   PetscOptionsBegin(comm, NULL, "Lamina run options", NULL);
-  PetscCall(PetscOptionsString("-scene", ("Scene: " + available).c_str(), NULL, sceneName, sceneName, sizeof sceneName, NULL));
+  PetscCall(LaminaOptionsString("-scene", ("Scene: " + available).c_str(), NULL, sceneName, sceneName, sizeof sceneName, NULL));
   PetscOptionsEnd();
   scene_ = SceneRegistry::instance().create(sceneName);
   PetscCheck(scene_, comm, kInputError, "option -scene: unknown scene '%s' (available: %s)", sceneName, available.c_str());
-  if (help) {  // list every scene's options, not just the selected one's
+  if (help || list) {  // every scene's options, not just the selected one's
     for (const auto &e : SceneRegistry::instance().entries())
       if (e.first != sceneName) PetscCall(e.second.second()->setFromOptions(comm));
   }
@@ -260,6 +265,14 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
 
 PetscErrorCode Simulation::setUp() {
   PetscFunctionBeginUser;
+  if (listOptions_) {  // the registry, for the fuzz test and for scripts
+    for (const OptionInfo &o : registeredOptions()) {
+      std::string choices;
+      for (const std::string &c : o.choices) choices += " " + c;
+      PetscCall(PetscPrintf(comm_, "%s %s%s\n", o.name.c_str(), o.type.c_str(), choices.c_str()));
+    }
+    PetscFunctionReturn(0);
+  }
   setupTime_.begin();
   PetscCall(PetscLogStagePush(stageSetup_));
   element_ = createElementType(meshOptions_.element);
@@ -273,6 +286,18 @@ PetscErrorCode Simulation::setUp() {
              "option -quadrature particles: scene %s deforms its mesh, and particles need a tensor-product mesh", scene_->name());
   PetscCheck(options_.run.closingVelocity <= 0 || !meshOptions_.periodicX, comm_, kInputError, "option -periodic_x: a shortening box needs side walls");
   length0_ = meshOptions_.box.x1 - meshOptions_.box.x0;
+  if (help_) {  // the Stokes solver lists its PETSc options (nested ones at KSPSetUp); no solve, no files
+    if (needs_.stokes) {
+      PetscCall(stokes_.setup(mesh_, scene_->boundaryConditions(), needs_.compressible));
+      const Scene &scene = *scene_;
+      const MaterialModel &model = model_;
+      PetscCall(stokes_.assemble(FunctionQuadrature(mesh_, [&scene, &model](const MaterialPoint &p, Coefficient &c) { scene.coefficient(p, model, c); })));
+      PetscCall(KSPSetUp(stokes_.ksp()));
+    }
+    PetscCall(PetscLogStagePop());
+    setupTime_.end();
+    PetscFunctionReturn(0);
+  }
   if (needs_.stokes) {
     stokes_.setPenaltyQuadrature(stokesOptions_.penaltyQuadrature);
     // Particles as quadrature points put element-scale forcing into the right-hand side: LSC.
@@ -293,15 +318,21 @@ PetscErrorCode Simulation::setUp() {
     if (!restart) {  // a restart reads the points from the checkpoint
       PetscCall(swarm_.populate(particleOptions_.layout));
       PetscCall(scene_->initialiseParticles(swarm_));
+      PetscCall(swarm_.checkFinite(0));
     }
   }
   if (needs_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
-  if (outputOptions_.every > 0) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
+  const bool checkpoints = options_.checkpointEvery > 0 || options_.checkpointWall > 0;
+  if (outputOptions_.every > 0 || checkpoints) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
   if (restart) PetscCall(readCheckpoint());
+  PetscCall(preflight());
   PetscCall(PetscLogStagePop());
   setupTime_.end();
   if (options_.view) PetscCall(view(PETSC_VIEWER_STDOUT_(comm_)));
+  // Every option but the solver's must have been read by now (those of nested solvers are read
+  // in the first solve, and checked after it).
+  PetscCall(checkUnusedOptions(comm_, false, options_.allowUnused));
   PetscFunctionReturn(0);
 }
 
@@ -371,11 +402,17 @@ PetscErrorCode Simulation::solveStep() {
     solveTime_.end();
     its += report.iterations;
     residual = report.residual;
-    if (report.reason <= 0) {  // the output, series and summary keep the last good step
+    if (report.reason <= 0 || !report.accurate()) {  // the output, series and summary keep the last good step
       PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
       PetscCall(writeSummary("failed"));
-      SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": Stokes solve did not converge: %s after %" PetscInt_FMT " iterations (residual %g)",
-              t_.step, KSPConvergedReasons[report.reason], report.iterations, (double)report.residual);
+      PetscCheck(report.finite, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the Stokes solution holds NaN or Inf (%s after %" PetscInt_FMT " iterations)",
+                 t_.step, KSPConvergedReasons[report.reason], report.iterations);
+      PetscCheck(report.reason > 0, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": Stokes solve did not converge: %s after %" PetscInt_FMT " iterations (residual %g)",
+                 t_.step, KSPConvergedReasons[report.reason], report.iterations, (double)report.residual);
+      SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED,
+              "step %" PetscInt_FMT ": Stokes solve inaccurate: true residual |b - Ax|/|b| = %.3g exceeds 10 x the tolerance %.3g (the KSP reported %s after %" PetscInt_FMT
+              " iterations; a preonly or richardson KSP needs an exact preconditioner)",
+              t_.step, (double)report.trueResidual, (double)report.tolerance, KSPConvergedReasons[report.reason], report.iterations);
     }
     if (!elastic) break;
     PetscCall(updateVelocityLocal(stokes_.solution()));
@@ -413,8 +450,18 @@ PetscErrorCode Simulation::nextTimeStep(PetscReal *dt) const {
   const RunOptions &o = options_;
   const PetscScalar *vl;
   PetscCall(VecGetArrayRead(velocityLocal_, &vl));
-  if (o.dt > 0) *dt = o.dt;
-  else PetscCall(courantStep(mesh_, vl, o.courant, dt));
+  if (o.dt > 0) {
+    // A fixed step is the user's choice up to Courant number 2 (warned above 1): beyond that
+    // particles cross elements unseen and walls clamp them.
+    PetscReal unit;
+    PetscCall(courantStep(mesh_, vl, 1.0, &unit));
+    const double courant = unit < PETSC_MAX_REAL ? o.dt / unit : 0;
+    if (courant > 2) PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
+    PetscCheck(courant <= 2, comm_, kInputError, "option -dt: step %" PetscInt_FMT ": -dt %g gives Courant number %.3g (at most 2; the Courant step is -courant %g)",
+               t_.step, (double)o.dt, courant, (double)o.courant);
+    if (courant > 1) PetscCall(PetscPrintf(comm_, "lamina: warning: step %" PetscInt_FMT ": -dt %g gives Courant number %.3g (> 1)\n", t_.step, (double)o.dt, courant));
+    *dt = o.dt;
+  } else PetscCall(courantStep(mesh_, vl, o.courant, dt));
   PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
   *dt = std::min({*dt, o.run.dtMax, o.run.maxTime - t_.time});
   if (needs_.elastic) *dt = std::min(*dt, model_.dtElastic());  // the advection step never exceeds dt_e
@@ -440,8 +487,13 @@ PetscErrorCode Simulation::advance(PetscReal dt) {
     t_.shortening = 1 - (mesh_.box().x1 - mesh_.box().x0) / length0_;
   }
   if (particles_) {
+    const PetscInt clamped = swarm_.counts().clamped;
     PetscCall(swarm_.relocate(t_.step + 1));
     PetscCall(swarm_.controlPopulation(particleOptions_.minimum, particleOptions_.maximum, t_.step + 1));
+    PetscCall(swarm_.checkFinite(t_.step + 1));
+    if (swarm_.counts().clamped > clamped)
+      PetscCall(PetscPrintf(comm_, "lamina: warning: step %" PetscInt_FMT ": %" PetscInt_FMT " particles pushed through a wall were put back on it (time step too long?)\n",
+                            t_.step, swarm_.counts().clamped - clamped));
   }
   PetscCall(PetscLogStagePop());
   particleTime_.end();
@@ -523,6 +575,33 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   s.set("output_xdmf", outputOptions_.every > 0 ? output_.xdmfPath() : std::string());
   s.set("restarted_from", std::string(options_.restart));
   PetscCall(writeFileAtomically(comm_, options_.summary, s.render() + "\n"));
+  PetscFunctionReturn(0);
+}
+
+// Before the first solve: everything the run will write can be written (the output directory,
+// held by this run alone and cleared of an earlier run's files, with room for a step; the
+// summary, the series files, the checkpoint), so that no path problem appears hours later.
+PetscErrorCode Simulation::preflight() {
+  PetscFunctionBeginUser;
+  const bool checkpoints = options_.checkpointEvery > 0 || options_.checkpointWall > 0;
+  if (outputOptions_.every > 0 || checkpoints) PetscCall(output_.claim(options_.restart[0] != 0, outputOptions_.overwrite));
+  if (outputOptions_.every > 0) {
+    PetscInt n = 0;
+    if (particles_) PetscCall(swarm_.globalCount(&n));
+    const double nodes = (double)mesh_.nodesX() * mesh_.nodesY(), cells = (double)mesh_.mx() * mesh_.my();
+    PetscCall(output_.requireSpace(8.0 * (4 * nodes + 2 * cells + 10.0 * n)));
+  }
+  if (checkpoints) {
+    PetscCall(makeDirectory(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
+    PetscCall(requireCreatable(comm_, checkpointPath(), "-output_dir"));
+  }
+  for (const SeriesFile &f : scene_->observer().seriesFiles()) PetscCall(requireCreatable(comm_, f.path, f.option));
+  if (options_.summary[0]) {
+    PetscCall(requireCreatable(comm_, options_.summary, "-summary"));
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+    if (rank == 0) std::remove(options_.summary);  // an earlier run's summary must not pass for this one's
+  }
   PetscFunctionReturn(0);
 }
 
@@ -618,6 +697,8 @@ PetscErrorCode Simulation::run(bool *stopped) {
       state_ = prescribed_;
     }
     PetscCall(updateVelocityLocal(state_));
+    if (!solverOptionsChecked_) PetscCall(checkUnusedOptions(comm_, true, options_.allowUnused));
+    solverOptionsChecked_ = true;
     t_.times.push_back((double)t_.time);
     diagnosticsTime_.begin();
     {

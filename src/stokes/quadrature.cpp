@@ -1,5 +1,7 @@
 #include "lamina/quadrature.hpp"
 
+#include "lamina/options.hpp"
+
 #include <cmath>
 
 namespace lamina {
@@ -11,8 +13,8 @@ PetscErrorCode QuadratureOptions::setFromOptions(MPI_Comm comm) {
   // particles as quadrature points need LSC on the Schur block (doc/performance.md).
   PetscInt k = kind == QuadratureKind::Particles ? 1 : 0, p = property == GaussProperty::Nearest ? 1 : 0;
   PetscOptionsBegin(comm, NULL, "Assembly quadrature options", NULL);
-  PetscCall(PetscOptionsEList("-quadrature", "Assembly quadrature: Gauss points or the particles", NULL, kinds, 2, kinds[k], &k, NULL));
-  PetscCall(PetscOptionsEList("-gauss_property", "With -quadrature gauss and particles: element average or nearest particle", NULL, properties, 2,
+  PetscCall(LaminaOptionsEList("-quadrature", "Assembly quadrature: Gauss points or the particles", NULL, kinds, 2, kinds[k], &k, NULL));
+  PetscCall(LaminaOptionsEList("-gauss_property", "With -quadrature gauss and particles: element average or nearest particle", NULL, properties, 2,
                               properties[p], &p, NULL));
   PetscOptionsEnd();
   kind = k == 1 ? QuadratureKind::Particles : QuadratureKind::Gauss;

@@ -79,9 +79,9 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   const char *pres[] = {"mass", "lsc"};
   PetscInt pre = (PetscInt)schurPre_;
   PetscOptionsBegin(mesh.comm(), "stokes_", "Lamina Stokes solver layout", NULL);
-  PetscCall(PetscOptionsEList("-rotation_block", "Cosserat rotation in the outer fieldsplit: with the pressure and multiplier (schur) or with the velocity", NULL,
+  PetscCall(LaminaOptionsEList("-rotation_block", "Cosserat rotation in the outer fieldsplit: with the pressure and multiplier (schur) or with the velocity", NULL,
                               blocks, 2, blocks[block], &block, NULL));
-  PetscCall(PetscOptionsEList("-schur_pre", "Schur preconditioner of the p split: viscosity-scaled mass matrix or LSC (default lsc with -quadrature particles)",
+  PetscCall(LaminaOptionsEList("-schur_pre", "Schur preconditioner of the p split: viscosity-scaled mass matrix or LSC (default lsc with -quadrature particles)",
                               NULL, pres, 2, pres[pre], &pre, &schurPreSet_));
   PetscOptionsEnd();
   rotationBlock_ = (RotationBlock)block;
@@ -480,8 +480,8 @@ PetscErrorCode StokesOptions::setFromOptions(MPI_Comm comm) {
   const char *rules[] = {"one_point", "full"}, *forms[] = {"mixed", "penalty"};
   PetscInt rule = penaltyQuadrature == PenaltyQuadrature::Full ? 1 : 0, form = penaltyForm == PenaltyForm::Penalty ? 1 : 0;
   PetscOptionsBegin(comm, NULL, "Stokes discretisation options", NULL);
-  PetscCall(PetscOptionsEList("-cosserat_penalty_quadrature", "Cosserat penalty terms: element centre or full rule", NULL, rules, 2, rules[rule], &rule, NULL));
-  PetscCall(PetscOptionsEList("-cosserat_penalty_form", "One-point penalty: mixed (a multiplier per element) or a plain penalty stiffness", NULL,
+  PetscCall(LaminaOptionsEList("-cosserat_penalty_quadrature", "Cosserat penalty terms: element centre or full rule", NULL, rules, 2, rules[rule], &rule, NULL));
+  PetscCall(LaminaOptionsEList("-cosserat_penalty_form", "One-point penalty: mixed (a multiplier per element) or a plain penalty stiffness", NULL,
                               forms, 2, forms[form], &form, NULL));
   PetscOptionsEnd();
   penaltyQuadrature = rule == 1 ? PenaltyQuadrature::Full : PenaltyQuadrature::OnePoint;
@@ -514,6 +514,19 @@ PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscCall(KSPGetIterationNumber(ksp_, &report->iterations));
   PetscCall(KSPGetResidualNorm(ksp_, &report->residual));
   PetscCall(KSPGetConvergedReason(ksp_, &report->reason));
+  PetscReal xnorm, bnorm, rnorm, rtol, atol;
+  PetscCall(VecNorm(x_, NORM_2, &xnorm));
+  report->finite = !PetscIsInfOrNanReal(xnorm);
+  Vec r;
+  PetscCall(VecDuplicate(b_, &r));
+  PetscCall(MatMult(A_, x_, r));
+  PetscCall(VecAYPX(r, -1.0, b_));
+  PetscCall(VecNorm(r, NORM_2, &rnorm));
+  PetscCall(VecNorm(b_, NORM_2, &bnorm));
+  PetscCall(VecDestroy(&r));
+  PetscCall(KSPGetTolerances(ksp_, &rtol, &atol, NULL, NULL));
+  report->trueResidual = bnorm > 0 ? rnorm / bnorm : rnorm;
+  report->tolerance = bnorm > 0 ? std::max(rtol, atol / bnorm) : std::max(atol, rtol);
   if (report->reason <= 0) PetscFunctionReturn(0);
   if (nullspace_) {
     PetscCall(MatNullSpaceRemove(nullspace_, x_));
