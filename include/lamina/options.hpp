@@ -14,6 +14,8 @@ namespace lamina {
 
 // Error code for bad user input: reported as one line by main, without a PETSc traceback.
 constexpr PetscErrorCode kInputError = PETSC_ERR_USER_INPUT;
+// Largest magnitude a real option may have (viscosities in Pa s stay below 1e30).
+constexpr double kLargestReal = 1e50;
 
 PetscErrorCode requirePositive(MPI_Comm comm, const char *option, PetscReal value);
 PetscErrorCode requireFinite(MPI_Comm comm, const char *option, PetscReal value);

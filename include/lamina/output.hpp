@@ -21,11 +21,15 @@ class Archive;
 // A series file an observer keeps up to date (written at every output step, so that a stopped
 // run keeps it).
 struct SeriesFile {
-  std::string path, text;
-  std::string option;  // the option that named the path (for errors)
+  std::string name;    // file name in the output directory (with output on)
+  std::string path;    // an explicit path instead (the observer's option), or empty
+  std::string text;
+  std::string option;  // the option that sets `path`
 };
-// Rewrites each series file (atomically; rank 0's text).
-PetscErrorCode writeSeriesFiles(MPI_Comm comm, const std::vector<SeriesFile> &series);
+// Where a series file goes: its explicit path, else DIR/name when output is on, else nowhere ("").
+std::string seriesPath(const SeriesFile &f, const std::string &directory, bool output);
+// Rewrites each series file that has a place (atomically; rank 0's text).
+PetscErrorCode writeSeriesFiles(MPI_Comm comm, const std::vector<SeriesFile> &series, const std::string &directory, bool output);
 // Rank 0 creates and removes path (a probe before the first solve); one line naming the option
 // when it cannot.
 PetscErrorCode requireCreatable(MPI_Comm comm, const std::string &path, const std::string &option);

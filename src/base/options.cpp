@@ -149,6 +149,9 @@ PetscErrorCode optionReal(PetscOptionItems *items, const char opt[], const char 
     PetscCheck(!raw.empty(), items->comm, kInputError, "option %s: no value given (expected a real number)", name.c_str());
     PetscCheck(end && *end == 0, items->comm, kInputError, "option %s: expected a real number, got '%s'", name.c_str(), raw.c_str());
     PetscCheck(std::isfinite(v), items->comm, kInputError, "option %s: expected a finite real number, got '%s'", name.c_str(), raw.c_str());
+    // No physical input comes near this; beyond it products of two values can overflow.
+    PetscCheck(std::fabs(v) <= kLargestReal, items->comm, kInputError, "option %s: %s is out of range (|value| <= %g)", name.c_str(), raw.c_str(),
+               kLargestReal);
   }
   PetscCall(PetscOptionsReal_Private(items, opt, text, man, current, value, set));
   PetscFunctionReturn(0);

@@ -36,9 +36,17 @@ PetscErrorCode OutputOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode writeSeriesFiles(MPI_Comm comm, const std::vector<SeriesFile> &series) {
+std::string seriesPath(const SeriesFile &f, const std::string &directory, bool output) {
+  if (!f.path.empty()) return f.path;
+  return output ? directory + "/" + f.name : std::string();
+}
+
+PetscErrorCode writeSeriesFiles(MPI_Comm comm, const std::vector<SeriesFile> &series, const std::string &directory, bool output) {
   PetscFunctionBeginUser;
-  for (const SeriesFile &f : series) PetscCall(writeFileAtomically(comm, f.path, f.text));
+  for (const SeriesFile &f : series) {
+    const std::string path = seriesPath(f, directory, output);
+    if (!path.empty()) PetscCall(writeFileAtomically(comm, path, f.text));
+  }
   PetscFunctionReturn(0);
 }
 

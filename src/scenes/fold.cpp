@@ -57,15 +57,7 @@ public:
                (double)(h_ + 2 * matrix_), (double)height_);
     PetscCall(requireAtLeast(comm, "-fold_tracer_points", tracerPoints_, 3));
     PetscCall(requireAtLeast(comm, "-fold_modes", modes_, 1));
-    PetscInt outputEvery = 1;  // the app's option: the CSV joins the HDF5 output by default
-    PetscCall(PetscOptionsGetInt(NULL, NULL, "-output_every", &outputEvery, NULL));
-    if (csv[0]) csv_ = csv, csvOption_ = "-fold_csv";
-    else if (outputEvery > 0) {
-      csvOption_ = "-output_dir";
-      char dir[PETSC_MAX_PATH_LEN] = "output";
-      PetscCall(PetscOptionsGetString(NULL, NULL, "-output_dir", dir, sizeof dir, NULL));
-      csv_ = std::string(dir) + "/fold_series.csv";
-    }
+    csv_ = csv;  // empty: fold_series.csv beside the HDF5 output, when there is output
     // Defaults: case 1 of the paper (eta/eta_M = 10, eta/eta_s = 10, viscous).
     Material outer, matrix, layer;
     outer.name = "compressible_matrix";
@@ -209,12 +201,11 @@ public:
     out.set("dominant_modes_final", top);
     out.set("spectrum", spectrum);
     out.set("growth_rate", growth_);
-    out.set("csv", csv_);
+    out.set("csv", csv_.empty() ? std::string("fold_series.csv") : csv_);
     PetscFunctionReturn(0);
   }
   std::vector<SeriesFile> seriesFiles() const override {
-    if (csv_.empty()) return {};
-    return {{csv_, csvText(), csvOption_}};
+    return {{"fold_series.csv", csv_, csvText(), "-fold_csv"}};
   }
   PetscErrorCode archive(Archive &ar) override {
     PetscFunctionBeginUser;
@@ -256,7 +247,7 @@ private:
   PetscReal penalty_ = 1000;
   Perturb perturb_ = kBoth;
   PetscInt tracerPoints_ = 801, modes_ = 40;
-  std::string csv_, csvOption_;
+  std::string csv_;
   MaterialTable materials_;
   mutable TracerLines tracers_;  // seeded with the particles, then advanced step by step
   std::vector<double> shortening_, times_, growth_;

@@ -266,6 +266,7 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
 PetscErrorCode Simulation::setUp() {
   PetscFunctionBeginUser;
   if (listOptions_) {  // the registry, for the fuzz test and for scripts
+    for (const auto &e : SceneRegistry::instance().entries()) PetscCall(PetscPrintf(comm_, "scene %s\n", e.first.c_str()));
     for (const OptionInfo &o : registeredOptions()) {
       std::string choices;
       for (const std::string &c : o.choices) choices += " " + c;
@@ -403,7 +404,7 @@ PetscErrorCode Simulation::solveStep() {
     its += report.iterations;
     residual = report.residual;
     if (report.reason <= 0 || !report.accurate()) {  // the output, series and summary keep the last good step
-      PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
+      PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
       PetscCall(writeSummary("failed"));
       PetscCheck(report.finite, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the Stokes solution holds NaN or Inf (%s after %" PetscInt_FMT " iterations)",
                  t_.step, KSPConvergedReasons[report.reason], report.iterations);
@@ -425,7 +426,7 @@ PetscErrorCode Simulation::solveStep() {
       if (options_.picardMonitor) PetscCall(PetscPrintf(comm_, "  corrector %" PetscInt_FMT "  |du|/|u| %.3e\n", picard, (double)(du / un)));
       if (du <= options_.picardRtol * un) break;
       if (picard >= options_.picardMaxIt) {
-        PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
+        PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
         PetscCall(writeSummary("failed"));
         SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": visco-elastic corrector did not converge in %" PetscInt_FMT " iterations (|du|/|u| = %g)",
                 t_.step, options_.picardMaxIt, (double)(du / un));
@@ -506,7 +507,7 @@ PetscErrorCode Simulation::writeOutput(bool last) {
   outputTime_.begin();
   PetscCall(PetscLogStagePush(stageOutput_));
   PetscCall(output_.write(mesh_, state_, particles_ ? &swarm_ : nullptr, t_.step, t_.time, t_.shortening));
-  PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
+  PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
   PetscCall(PetscLogStagePop());
   outputTime_.end();
   if (!last) PetscCall(writeSummary("running"));  // the last one follows the run's diagnostics
@@ -595,7 +596,10 @@ PetscErrorCode Simulation::preflight() {
     PetscCall(makeDirectory(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
     PetscCall(requireCreatable(comm_, checkpointPath(), "-output_dir"));
   }
-  for (const SeriesFile &f : scene_->observer().seriesFiles()) PetscCall(requireCreatable(comm_, f.path, f.option));
+  for (const SeriesFile &f : scene_->observer().seriesFiles()) {
+    const std::string path = seriesPath(f, outputOptions_.directory, outputOptions_.every > 0);
+    if (!path.empty()) PetscCall(requireCreatable(comm_, path, f.path.empty() ? "-output_dir" : f.option));
+  }
   if (options_.summary[0]) {
     PetscCall(requireCreatable(comm_, options_.summary, "-summary"));
     PetscMPIInt rank;
@@ -735,7 +739,7 @@ PetscErrorCode Simulation::run(bool *stopped) {
     PetscCall(checkpointDue(&due, &signal));
     if (due) PetscCall(writeCheckpoint());
     if (signal) {
-      PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
+      PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
       PetscCall(writeSummary("stopped"));
       PetscCall(PetscPrintf(comm_, "lamina: stopped by signal %d before step %" PetscInt_FMT "; continue with -restart %s\n", signal, t_.step,
                             checkpointPath().c_str()));
@@ -744,7 +748,7 @@ PetscErrorCode Simulation::run(bool *stopped) {
     }
   }
   if (outputOptions_.every > 0) PetscCall(PetscPrintf(comm_, "output: %s\n", output_.xdmfPath().c_str()));
-  PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles()));
+  PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
   PetscCall(writeSummary("complete"));
   PetscFunctionReturn(0);
 }
