@@ -48,12 +48,17 @@ def one(option, value, ranks):
                                                                          "-output_dir", out, option, value]
         # One rank: the binary alone (an MPI singleton, without mpiexec's start-up).
         cmd = ([LAMINA] if ranks == 1 else ["mpiexec", "-n", str(ranks), LAMINA]) + args
-        t0 = time.time()
-        try:
-            p = subprocess.run(cmd, env=SINGLETON if ranks == 1 else ENV, capture_output=True, text=True, timeout=TIMEOUT)
-        except subprocess.TimeoutExpired:
-            return f"hang (> {TIMEOUT} s): {' '.join(args)}"
-        text = p.stdout + p.stderr
+        for attempt in range(3):
+            try:
+                p = subprocess.run(cmd, env=SINGLETON if ranks == 1 else ENV, capture_output=True, text=True, timeout=TIMEOUT)
+            except subprocess.TimeoutExpired:
+                return f"hang (> {TIMEOUT} s): {' '.join(args)}"
+            text = p.stdout + p.stderr
+            # Open MPI's start-up itself failed (seen once in a few thousand concurrent singleton
+            # launches): before Lamina ran, so launch again; counted and printed.
+            if "orte_init failed" not in text and "MPI_INIT failed" not in text:
+                break
+            relaunches.append(f"{option} {value!r} [{ranks}]")
         errors = [l for l in text.splitlines() if "lamina: error:" in l]
         files = ([f for f in os.listdir(out)] if os.path.isdir(out) else []) + (["s.json"] if os.path.exists(os.path.join(tmp, "s.json")) else [])
         if "PETSC ERROR" in text or "Traceback" in text:
@@ -65,12 +70,13 @@ def one(option, value, ranks):
                 return f"non-finite output: {option} {value!r}"
             return None
         if len(errors) != 1 or option not in errors[0]:
-            return f"not one line naming {option} for {value!r} [{ranks}]: {errors or text[-300:]}"
+            return f"not one line naming {option} for {value!r} [{ranks}], rc {p.returncode}: {errors or text[-1500:]}"
         if [f for f in files if f.endswith(".h5") or f == "s.json"]:
             return f"files left by a refused run: {option} {value!r}: {files}"
         return None
 
 
+relaunches = []
 jobs = [(o, v, 1) for o in options if o not in skip for v in VALUES]
 # Two ranks: the options every scene reads, with the values that stop the run at different
 # places (parsing, an empty value, a range check): all ranks must agree and exit.
@@ -83,7 +89,7 @@ t1 = time.time()
 with ThreadPoolExecutor(max_workers=4) as pool:
     problems += [r for r in pool.map(lambda j: one(*j), [j for j in jobs if j[2] == 2]) if r]
 elapsed = time.time() - t0
-print(f"1 rank {t1 - t0:.0f} s, 2 ranks {time.time() - t1:.0f} s")
+print(f"1 rank {t1 - t0:.0f} s, 2 ranks {time.time() - t1:.0f} s; MPI start-up failures relaunched: {len(relaunches)} {relaunches[:5]}")
 for p in problems[:20]:
     print("   ", p)
 n1 = sum(1 for j in jobs if j[2] == 1)
