@@ -40,6 +40,11 @@ PetscErrorCode optionString(PetscOptionItems *items, const char opt[], const cha
 PetscErrorCode optionEList(PetscOptionItems *items, const char opt[], const char text[], const char man[], const char *const *list,
                            PetscInt ntext, const char current[], PetscInt *value, PetscBool *set);
 
+// PETSc parses its solvers' options itself, with a traceback that does not name the option:
+// every option under `prefix` whose name ends in a numeric setting PETSc's KSP/PC read
+// (_rtol, _atol, _max_it, _restart, _threshold, ...) is checked here first, with the same rules.
+PetscErrorCode checkSolverNumbers(MPI_Comm comm, const char *prefix);
+
 // Options nobody read (PetscOptionsLeft): one line naming each, with the closest registered
 // option where one is near; solverToo: also -stokes_* (PETSc reads the nested solvers' options
 // only when they are set up, i.e. in the first solve). allowUnused turns the error into a warning.

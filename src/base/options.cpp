@@ -33,6 +33,7 @@ PetscErrorCode requireAtLeast(MPI_Comm comm, const char *option, PetscInt value,
 #include <cstring>
 #include <regex>
 #include <set>
+#include <sstream>
 
 namespace lamina {
 
@@ -228,6 +229,47 @@ PetscErrorCode optionEList(PetscOptionItems *items, const char opt[], const char
     PetscCheck(ok, items->comm, kInputError, "option %s: unknown value '%s' (accepted: %s)", name.c_str(), raw.c_str(), accepted.c_str());
   }
   PetscCall(PetscOptionsEList_Private(items, opt, text, man, list, ntext, current, value, set));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode checkSolverNumbers(MPI_Comm comm, const char *prefix) {
+  PetscFunctionBeginUser;
+  static const char *reals[] = {"_rtol", "_atol", "_divtol", "_threshold", "_strong_threshold", "_trunc_factor", "_relax_weight_all",
+                                "_outer_relax_weight_all", "_scale"};
+  static const char *ints[] = {"_max_it", "_restart", "_P_max", "_agg_nl", "_agg_num_paths", "_grid_sweeps_all", "_max_levels", "_levels",
+                               "_icntl_14", "_max_iter"};
+  char *all;
+  PetscCall(PetscOptionsGetAll(NULL, &all));
+  std::istringstream in(all);
+  PetscCall(PetscFree(all));
+  std::vector<std::string> tokens;
+  for (std::string t; in >> t;) tokens.push_back(t);
+  const std::string start = std::string("-") + prefix;
+  auto endsWith = [](const std::string &s, const char *e) {
+    const size_t n = std::strlen(e);
+    return s.size() >= n && s.compare(s.size() - n, n, e) == 0;
+  };
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    const std::string &name = tokens[i];
+    if (name.compare(0, start.size(), start) != 0) continue;
+    const std::string value = i + 1 < tokens.size() && !(tokens[i + 1].size() > 1 && tokens[i + 1][0] == '-' && std::isalpha((unsigned char)tokens[i + 1][1]))
+                                  ? tokens[i + 1] : "";
+    for (const char *e : reals)
+      if (endsWith(name, e)) {
+        char *end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        PetscCheck(!value.empty() && end && *end == 0 && std::isfinite(v), comm, kInputError, "option %s: expected a finite real number, got '%s'",
+                   name.c_str(), value.c_str());
+      }
+    for (const char *e : ints)
+      if (endsWith(name, e)) {
+        char *end = nullptr;
+        errno = 0;
+        const long long v = std::strtoll(value.c_str(), &end, 10);
+        PetscCheck(!value.empty() && end && *end == 0 && errno != ERANGE && v >= PETSC_MIN_INT && v <= PETSC_MAX_INT, comm, kInputError,
+                   "option %s: expected an integer, got '%s'", name.c_str(), value.c_str());
+      }
+  }
   PetscFunctionReturn(0);
 }
 

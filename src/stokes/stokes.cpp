@@ -420,6 +420,7 @@ PetscErrorCode StokesSystem::createSplitISs() {
 
 PetscErrorCode StokesSystem::configureSolver() {
   PetscFunctionBeginUser;
+  PetscCall(checkSolverNumbers(mesh_->comm(), "stokes_"));
   PetscCall(KSPCreate(mesh_->comm(), &ksp_));
   PetscCall(KSPSetOptionsPrefix(ksp_, "stokes_"));
   PetscCall(KSPSetOperators(ksp_, A_, A_));

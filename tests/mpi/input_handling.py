@@ -46,6 +46,7 @@ with tempfile.TemporaryDirectory() as tmp:
     # Values Lamina parses itself.
     refused(FOLD + ["-mx", "abc"], ["-mx"], "non-numeric -mx")
     refused(FOLD + ["-advection", "rk3"], ["-advection", "rk2, rk4"], "unknown enum value, accepted values listed")
+    refused(FOLD + ["-stokes_ksp_rtol", "abc"], ["-stokes_ksp_rtol"], "a solver number PETSc would parse (no traceback)")
     refused(FOLD + ["-fold_q", "1e308"], ["-fold_q"], "-fold_q 1e308 (overflowing wavenumber)")
     refused(["-scene", "fletcher", "-fletcher_eta_s", 0, "-output_every", 0], ["-fletcher_eta_s"], "-fletcher_eta_s 0 (range (0, R])")
     refused(["-scene", "rotation", "-rotation_revolutions", "1e308", "-output_every", 0], ["-rotation_revolutions"],
