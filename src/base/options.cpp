@@ -29,6 +29,7 @@ PetscErrorCode requireAtLeast(MPI_Comm comm, const char *option, PetscInt value,
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <regex>
@@ -135,25 +136,53 @@ int registeredMaterials() {
 
 const std::vector<OptionInfo> &registeredOptions() { return registry(); }
 
+namespace {
+
+// What is wrong with the text of a real / an integer option value ("" when nothing is).
+std::string realProblem(const std::string &raw) {
+  if (raw.empty()) return "no value given (expected a real number)";
+  char *end = nullptr;
+  const double v = std::strtod(raw.c_str(), &end);
+  if (!end || *end != 0) return "expected a real number, got '" + raw + "'";
+  if (!std::isfinite(v)) return "expected a finite real number, got '" + raw + "'";
+  // No physical input comes near this; beyond it products of two values can overflow.
+  char text[96];
+  std::snprintf(text, sizeof text, "%s is out of range (|value| <= %g)", raw.c_str(), kLargestReal);
+  return std::fabs(v) <= kLargestReal ? "" : text;
+}
+
+std::string intProblem(const std::string &raw) {
+  if (raw.empty()) return "no value given (expected an integer)";
+  char *end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(raw.c_str(), &end, 10);
+  if (!end || *end != 0) return "expected an integer, got '" + raw + "'";
+  if (errno == ERANGE || v < PETSC_MIN_INT || v > PETSC_MAX_INT)
+    return raw + " is out of the integer range [" + std::to_string(PETSC_MIN_INT) + ", " + std::to_string(PETSC_MAX_INT) + "]";
+  return "";
+}
+
+// The common start of every option call: its full name (recorded in the registry) and, when
+// it is set, its raw text.
+PetscErrorCode lookUp(PetscOptionItems *items, const char opt[], const char *type, std::vector<std::string> choices, std::string *name,
+                      bool *found, std::string *raw) {
+  PetscFunctionBeginUser;
+  *name = fullName(items, opt);
+  record(*name, type, std::move(choices));
+  PetscCall(rawValue(items, opt, found, raw));
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
 PetscErrorCode optionReal(PetscOptionItems *items, const char opt[], const char text[], const char man[], PetscReal current,
                           PetscReal *value, PetscBool *set) {
   PetscFunctionBeginUser;
-  const std::string name = fullName(items, opt);
-  record(name, "real");
+  std::string name, raw;
   bool found;
-  std::string raw;
-  PetscCall(rawValue(items, opt, &found, &raw));
-  if (found) {
-    char *end = nullptr;
-    errno = 0;
-    const double v = std::strtod(raw.c_str(), &end);
-    PetscCheck(!raw.empty(), items->comm, kInputError, "option %s: no value given (expected a real number)", name.c_str());
-    PetscCheck(end && *end == 0, items->comm, kInputError, "option %s: expected a real number, got '%s'", name.c_str(), raw.c_str());
-    PetscCheck(std::isfinite(v), items->comm, kInputError, "option %s: expected a finite real number, got '%s'", name.c_str(), raw.c_str());
-    // No physical input comes near this; beyond it products of two values can overflow.
-    PetscCheck(std::fabs(v) <= kLargestReal, items->comm, kInputError, "option %s: %s is out of range (|value| <= %g)", name.c_str(), raw.c_str(),
-               kLargestReal);
-  }
+  PetscCall(lookUp(items, opt, "real", {}, &name, &found, &raw));
+  const std::string problem = found ? realProblem(raw) : "";
+  PetscCheck(problem.empty(), items->comm, kInputError, "option %s: %s", name.c_str(), problem.c_str());
   PetscCall(PetscOptionsReal_Private(items, opt, text, man, current, value, set));
   PetscFunctionReturn(0);
 }
@@ -161,20 +190,11 @@ PetscErrorCode optionReal(PetscOptionItems *items, const char opt[], const char 
 PetscErrorCode optionInt(PetscOptionItems *items, const char opt[], const char text[], const char man[], PetscInt current,
                          PetscInt *value, PetscBool *set) {
   PetscFunctionBeginUser;
-  const std::string name = fullName(items, opt);
-  record(name, "int");
+  std::string name, raw;
   bool found;
-  std::string raw;
-  PetscCall(rawValue(items, opt, &found, &raw));
-  if (found) {
-    char *end = nullptr;
-    errno = 0;
-    const long long v = std::strtoll(raw.c_str(), &end, 10);
-    PetscCheck(!raw.empty(), items->comm, kInputError, "option %s: no value given (expected an integer)", name.c_str());
-    PetscCheck(end && *end == 0, items->comm, kInputError, "option %s: expected an integer, got '%s'", name.c_str(), raw.c_str());
-    PetscCheck(errno != ERANGE && v >= PETSC_MIN_INT && v <= PETSC_MAX_INT, items->comm, kInputError,
-               "option %s: %s is out of the integer range [%d, %d]", name.c_str(), raw.c_str(), (int)PETSC_MIN_INT, (int)PETSC_MAX_INT);
-  }
+  PetscCall(lookUp(items, opt, "int", {}, &name, &found, &raw));
+  const std::string problem = found ? intProblem(raw) : "";
+  PetscCheck(problem.empty(), items->comm, kInputError, "option %s: %s", name.c_str(), problem.c_str());
   PetscCall(PetscOptionsInt_Private(items, opt, text, man, current, value, set, PETSC_MIN_INT, PETSC_MAX_INT));
   PetscFunctionReturn(0);
 }
@@ -182,11 +202,9 @@ PetscErrorCode optionInt(PetscOptionItems *items, const char opt[], const char t
 PetscErrorCode optionBool(PetscOptionItems *items, const char opt[], const char text[], const char man[], PetscBool current,
                           PetscBool *value, PetscBool *set) {
   PetscFunctionBeginUser;
-  const std::string name = fullName(items, opt);
-  record(name, "bool");
+  std::string name, raw;
   bool found;
-  std::string raw;
-  PetscCall(rawValue(items, opt, &found, &raw));
+  PetscCall(lookUp(items, opt, "bool", {}, &name, &found, &raw));
   if (found && !raw.empty()) {  // a bare flag means true
     bool ok = false;
     for (const char *word : {"1", "0", "true", "false", "yes", "no", "on", "off"}) ok = ok || lowerEquals(raw, word);
@@ -199,11 +217,9 @@ PetscErrorCode optionBool(PetscOptionItems *items, const char opt[], const char 
 PetscErrorCode optionString(PetscOptionItems *items, const char opt[], const char text[], const char man[], const char current[],
                             char *value, size_t len, PetscBool *set) {
   PetscFunctionBeginUser;
-  const std::string name = fullName(items, opt);
-  record(name, "string");
+  std::string name, raw;
   bool found;
-  std::string raw;
-  PetscCall(rawValue(items, opt, &found, &raw));
+  PetscCall(lookUp(items, opt, "string", {}, &name, &found, &raw));
   if (found) {
     PetscCheck(!raw.empty(), items->comm, kInputError, "option %s: no value given", name.c_str());
     PetscCheck(raw.size() < len, items->comm, kInputError, "option %s: value longer than %zu characters", name.c_str(), len - 1);
@@ -215,14 +231,11 @@ PetscErrorCode optionString(PetscOptionItems *items, const char opt[], const cha
 PetscErrorCode optionEList(PetscOptionItems *items, const char opt[], const char text[], const char man[], const char *const *list,
                            PetscInt ntext, const char current[], PetscInt *value, PetscBool *set) {
   PetscFunctionBeginUser;
-  const std::string name = fullName(items, opt);
-  std::vector<std::string> choices(list, list + ntext);
-  std::string accepted;
+  const std::vector<std::string> choices(list, list + ntext);
+  std::string name, raw, accepted;
   for (const std::string &c : choices) accepted += (accepted.empty() ? "" : ", ") + c;
-  record(name, "enum", choices);
   bool found;
-  std::string raw;
-  PetscCall(rawValue(items, opt, &found, &raw));
+  PetscCall(lookUp(items, opt, "enum", choices, &name, &found, &raw));
   if (found) {
     bool ok = false;
     for (const std::string &c : choices) ok = ok || lowerEquals(raw, c.c_str());
@@ -254,21 +267,12 @@ PetscErrorCode checkSolverNumbers(MPI_Comm comm, const char *prefix) {
     if (name.compare(0, start.size(), start) != 0) continue;
     const std::string value = i + 1 < tokens.size() && !(tokens[i + 1].size() > 1 && tokens[i + 1][0] == '-' && std::isalpha((unsigned char)tokens[i + 1][1]))
                                   ? tokens[i + 1] : "";
+    std::string problem;
     for (const char *e : reals)
-      if (endsWith(name, e)) {
-        char *end = nullptr;
-        const double v = std::strtod(value.c_str(), &end);
-        PetscCheck(!value.empty() && end && *end == 0 && std::isfinite(v), comm, kInputError, "option %s: expected a finite real number, got '%s'",
-                   name.c_str(), value.c_str());
-      }
+      if (endsWith(name, e)) problem = realProblem(value);
     for (const char *e : ints)
-      if (endsWith(name, e)) {
-        char *end = nullptr;
-        errno = 0;
-        const long long v = std::strtoll(value.c_str(), &end, 10);
-        PetscCheck(!value.empty() && end && *end == 0 && errno != ERANGE && v >= PETSC_MIN_INT && v <= PETSC_MAX_INT, comm, kInputError,
-                   "option %s: expected an integer, got '%s'", name.c_str(), value.c_str());
-      }
+      if (endsWith(name, e)) problem = intProblem(value);
+    PetscCheck(problem.empty(), comm, kInputError, "option %s: %s", name.c_str(), problem.c_str());
   }
   PetscFunctionReturn(0);
 }
