@@ -7,6 +7,7 @@
 #pragma once
 #include <petscsys.h>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,12 @@ PetscErrorCode optionString(PetscOptionItems *items, const char opt[], const cha
                             char *value, size_t len, PetscBool *set);
 PetscErrorCode optionEList(PetscOptionItems *items, const char opt[], const char text[], const char man[], const char *const *list,
                            PetscInt ntext, const char current[], PetscInt *value, PetscBool *set);
+
+// Options as (name, value) pairs from PETSc's "-name value ..." text (PetscOptionsGetAll): a
+// token starting with '-' and a letter begins a name, anything else (negative numbers too) is
+// a value; a name without a value has "". databaseOptions() reads the database itself.
+std::map<std::string, std::string> parseOptions(const std::string &text);
+PetscErrorCode databaseOptions(std::map<std::string, std::string> *options);
 
 // PETSc parses its solvers' options itself, with a traceback that does not name the option:
 // every option under `prefix` whose name ends in a numeric setting PETSc's KSP/PC read

@@ -36,7 +36,7 @@ struct RunOptions {
   char restart[PETSC_MAX_PATH_LEN] = "";
   PetscBool view = PETSC_FALSE;
   PetscBool allowUnused = PETSC_FALSE;
-  PetscErrorCode setFromOptions(MPI_Comm comm, bool elastic);
+  PetscErrorCode setFromOptions(MPI_Comm comm);
 };
 
 // What the time loop carries from one step to the next (all of it checkpointed).
@@ -75,6 +75,8 @@ private:
   PetscErrorCode writeSummary(const char *status);
   PetscErrorCode checkpointDue(bool *due, int *signal);
   PetscErrorCode preflight();
+  PetscErrorCode writeSeries() const;
+  bool checkpointing() const;
   PetscErrorCode writeCheckpoint();
   PetscErrorCode readCheckpoint();
   PetscErrorCode archive(Archive &ar);

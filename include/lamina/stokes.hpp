@@ -137,7 +137,7 @@ private:
   const Mesh *mesh_ = nullptr;
   BoundaryConditions bc_;
   Mat A_ = nullptr, Sp_ = nullptr;
-  Vec x_ = nullptr, b_ = nullptr;
+  Vec x_ = nullptr, b_ = nullptr, r_ = nullptr;  // r_: the true residual of each solve
   KSP ksp_ = nullptr;
   MatNullSpace nullspace_ = nullptr;
   bool solverConfigured_ = false;

@@ -30,5 +30,7 @@ std::string jsonNumber(double value);
 
 // Writes text to path atomically (temporary file + rename) from rank 0.
 PetscErrorCode writeFileAtomically(MPI_Comm comm, const std::string &path, const std::string &text);
+// mkdir -p on rank 0; every rank learns whether the directory exists (else one line naming option).
+PetscErrorCode makeDirectories(MPI_Comm comm, const std::string &dir, const char *option);
 
 } // namespace lamina

@@ -245,28 +245,45 @@ PetscErrorCode optionEList(PetscOptionItems *items, const char opt[], const char
   PetscFunctionReturn(0);
 }
 
+std::map<std::string, std::string> parseOptions(const std::string &text) {
+  std::map<std::string, std::string> out;
+  std::istringstream in(text);
+  std::string token, name;
+  while (in >> token) {
+    if (token.size() > 1 && token[0] == '-' && std::isalpha((unsigned char)token[1])) {
+      name = token;
+      out[name] = "";
+    } else if (!name.empty()) {
+      out[name] += (out[name].empty() ? "" : " ") + token;
+    }
+  }
+  return out;
+}
+
+PetscErrorCode databaseOptions(std::map<std::string, std::string> *options) {
+  PetscFunctionBeginUser;
+  char *all;
+  PetscCall(PetscOptionsGetAll(NULL, &all));
+  *options = parseOptions(all);
+  PetscCall(PetscFree(all));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode checkSolverNumbers(MPI_Comm comm, const char *prefix) {
   PetscFunctionBeginUser;
   static const char *reals[] = {"_rtol", "_atol", "_divtol", "_threshold", "_strong_threshold", "_trunc_factor", "_relax_weight_all",
                                 "_outer_relax_weight_all", "_scale"};
   static const char *ints[] = {"_max_it", "_restart", "_P_max", "_agg_nl", "_agg_num_paths", "_grid_sweeps_all", "_max_levels", "_levels",
                                "_icntl_14", "_max_iter"};
-  char *all;
-  PetscCall(PetscOptionsGetAll(NULL, &all));
-  std::istringstream in(all);
-  PetscCall(PetscFree(all));
-  std::vector<std::string> tokens;
-  for (std::string t; in >> t;) tokens.push_back(t);
+  std::map<std::string, std::string> options;
+  PetscCall(databaseOptions(&options));
   const std::string start = std::string("-") + prefix;
   auto endsWith = [](const std::string &s, const char *e) {
     const size_t n = std::strlen(e);
     return s.size() >= n && s.compare(s.size() - n, n, e) == 0;
   };
-  for (size_t i = 0; i < tokens.size(); ++i) {
-    const std::string &name = tokens[i];
+  for (const auto &[name, value] : options) {
     if (name.compare(0, start.size(), start) != 0) continue;
-    const std::string value = i + 1 < tokens.size() && !(tokens[i + 1].size() > 1 && tokens[i + 1][0] == '-' && std::isalpha((unsigned char)tokens[i + 1][1]))
-                                  ? tokens[i + 1] : "";
     std::string problem;
     for (const char *e : reals)
       if (endsWith(name, e)) problem = realProblem(value);

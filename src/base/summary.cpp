@@ -1,5 +1,9 @@
 #include "lamina/summary.hpp"
 
+#include <sys/stat.h>
+
+#include <sstream>
+
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -77,6 +81,24 @@ PetscErrorCode writeFileAtomically(MPI_Comm comm, const std::string &path, const
   }
   PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
   PetscCheck(ok, comm, PETSC_ERR_FILE_WRITE, "cannot write %s", path.c_str());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode makeDirectories(MPI_Comm comm, const std::string &dir, const char *option) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  int ok = 1;
+  if (rank == 0) {
+    std::string partial = !dir.empty() && dir[0] == '/' ? "/" : "";
+    std::istringstream parts(dir);
+    for (std::string piece; std::getline(parts, piece, '/');)
+      if (!piece.empty()) partial += piece + "/", mkdir(partial.c_str(), 0755);
+    struct stat st;
+    ok = stat(dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+  }
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
+  PetscCheck(ok, comm, PETSC_ERR_USER_INPUT, "option %s: cannot create directory '%s'", option, dir.c_str());
   PetscFunctionReturn(0);
 }
 

@@ -72,30 +72,11 @@ PetscErrorCode OutputWriter::view(PetscViewer viewer) const {
 }
 
 PetscErrorCode OutputWriter::setup(MPI_Comm comm, const std::string &directory, const std::string &scene) {
-  PetscMPIInt rank;
   PetscFunctionBeginUser;
   comm_ = comm;
   directory_ = directory.empty() ? "." : directory;
   scene_ = scene;
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  int ok = 1;
-  if (rank == 0) {
-    // mkdir -p
-    std::string partial;
-    std::istringstream parts(directory_);
-    std::string piece;
-    if (!directory_.empty() && directory_[0] == '/') partial = "/";
-    while (std::getline(parts, piece, '/')) {
-      if (piece.empty()) continue;
-      partial += piece + "/";
-      mkdir(partial.c_str(), 0755);
-    }
-    struct stat st;
-    ok = stat(directory_.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-  }
-  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
-  PetscCheck(ok, comm, PETSC_ERR_USER_INPUT, "option -output_dir: cannot create directory '%s'",
-             directory_.c_str());
+  PetscCall(makeDirectories(comm, directory_, "-output_dir"));
   PetscFunctionReturn(0);
 }
 

@@ -60,42 +60,6 @@ PetscErrorCode courantStep(const Mesh &mesh, const PetscScalar *localVelocity, P
   PetscFunctionReturn(0);
 }
 
-// rank 0: mkdir -p; every rank learns whether the directory exists.
-PetscErrorCode makeDirectory(MPI_Comm comm, const std::string &dir, const char *option) {
-  PetscFunctionBeginUser;
-  PetscMPIInt rank;
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  int ok = 1;
-  if (rank == 0) {
-    std::string partial = dir[0] == '/' ? "/" : "";
-    std::istringstream parts(dir);
-    for (std::string piece; std::getline(parts, piece, '/');)
-      if (!piece.empty()) partial += piece + "/", mkdir(partial.c_str(), 0755);
-    struct stat st;
-    ok = stat(dir.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-  }
-  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
-  PetscCheck(ok, comm, kInputError, "option %s: cannot create directory '%s'", option, dir.c_str());
-  PetscFunctionReturn(0);
-}
-
-// The options database as (name, value) pairs, from PetscOptionsGetAll's "-name value ..." text
-// (a token starting with '-' and a letter begins a name; negative numbers are values).
-std::map<std::string, std::string> parseOptions(const std::string &all) {
-  std::map<std::string, std::string> out;
-  std::istringstream in(all);
-  std::string token, name;
-  while (in >> token) {
-    if (token.size() > 1 && token[0] == '-' && std::isalpha((unsigned char)token[1])) {
-      name = token;
-      out[name] = "";
-    } else if (!name.empty()) {
-      out[name] += (out[name].empty() ? "" : " ") + token;
-    }
-  }
-  return out;
-}
-
 // Options a restart may change: the solver, output, end of the run, diagnostics and PETSc's
 // own run-time options. Everything else defines the physics or the discretisation.
 bool changeableOnRestart(const std::string &name) {
@@ -146,10 +110,9 @@ PetscErrorCode inheritCheckpointOptions(MPI_Comm comm, const std::string &file) 
   std::string stored;
   PetscCall(ar->text("run/options", &stored));
   PetscCall(ar->close());
-  char *all;
-  PetscCall(PetscOptionsGetAll(NULL, &all));
-  const std::map<std::string, std::string> now = parseOptions(all), before = parseOptions(stored);
-  PetscCall(PetscFree(all));
+  std::map<std::string, std::string> now;
+  PetscCall(databaseOptions(&now));
+  const std::map<std::string, std::string> before = parseOptions(stored);
   for (const auto &[name, value] : now) {
     if (changeableOnRestart(name)) continue;
     const auto it = before.find(name);
@@ -168,7 +131,7 @@ PetscErrorCode inheritCheckpointOptions(MPI_Comm comm, const std::string &file) 
 
 void requestStop(int signal) { gStopSignal = signal; }
 
-PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm, bool elastic) {
+PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscBool stepsSet = PETSC_FALSE, timeSet = PETSC_FALSE;
   PetscOptionsBegin(comm, NULL, "Time loop, summary and checkpoint options", NULL);
@@ -202,7 +165,6 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm, bool elastic) {
   if (run.closingVelocity > 0)
     PetscCheck(run.maxShortening > 0 && run.maxShortening < 0.9, comm, kInputError, "option -max_shortening must lie in (0, 0.9), got %g",
                (double)run.maxShortening);
-  (void)elastic;
   PetscFunctionReturn(0);
 }
 
@@ -250,7 +212,7 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
   meshOptions_.periodicX = defaults.periodicX ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(meshOptions_.setFromOptions(comm));
   options_.run = defaults;
-  PetscCall(options_.setFromOptions(comm, needs_.elastic));
+  PetscCall(options_.setFromOptions(comm));
   PetscCall(model_.setFromOptions(comm, defaults.dtElastic, needs_.elastic));
   PetscCall(quadratureOptions_.setFromOptions(comm));
   particleOptions_.minimum = defaults.particlesMin;
@@ -324,8 +286,7 @@ PetscErrorCode Simulation::setUp() {
   }
   if (needs_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
-  const bool checkpoints = options_.checkpointEvery > 0 || options_.checkpointWall > 0;
-  if (outputOptions_.every > 0 || checkpoints) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
+  if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
   if (restart) PetscCall(readCheckpoint());
   PetscCall(preflight());
   PetscCall(PetscLogStagePop());
@@ -404,7 +365,7 @@ PetscErrorCode Simulation::solveStep() {
     its += report.iterations;
     residual = report.residual;
     if (report.reason <= 0 || !report.accurate()) {  // the output, series and summary keep the last good step
-      PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
+      PetscCall(writeSeries());
       PetscCall(writeSummary("failed"));
       PetscCheck(report.finite, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the Stokes solution holds NaN or Inf (%s after %" PetscInt_FMT " iterations)",
                  t_.step, KSPConvergedReasons[report.reason], report.iterations);
@@ -426,7 +387,7 @@ PetscErrorCode Simulation::solveStep() {
       if (options_.picardMonitor) PetscCall(PetscPrintf(comm_, "  corrector %" PetscInt_FMT "  |du|/|u| %.3e\n", picard, (double)(du / un)));
       if (du <= options_.picardRtol * un) break;
       if (picard >= options_.picardMaxIt) {
-        PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
+        PetscCall(writeSeries());
         PetscCall(writeSummary("failed"));
         SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": visco-elastic corrector did not converge in %" PetscInt_FMT " iterations (|du|/|u| = %g)",
                 t_.step, options_.picardMaxIt, (double)(du / un));
@@ -507,7 +468,7 @@ PetscErrorCode Simulation::writeOutput(bool last) {
   outputTime_.begin();
   PetscCall(PetscLogStagePush(stageOutput_));
   PetscCall(output_.write(mesh_, state_, particles_ ? &swarm_ : nullptr, t_.step, t_.time, t_.shortening));
-  PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
+  PetscCall(writeSeries());
   PetscCall(PetscLogStagePop());
   outputTime_.end();
   if (!last) PetscCall(writeSummary("running"));  // the last one follows the run's diagnostics
@@ -584,16 +545,15 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
 // summary, the series files, the checkpoint), so that no path problem appears hours later.
 PetscErrorCode Simulation::preflight() {
   PetscFunctionBeginUser;
-  const bool checkpoints = options_.checkpointEvery > 0 || options_.checkpointWall > 0;
-  if (outputOptions_.every > 0 || checkpoints) PetscCall(output_.claim(options_.restart[0] != 0, outputOptions_.overwrite));
+  if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.claim(options_.restart[0] != 0, outputOptions_.overwrite));
   if (outputOptions_.every > 0) {
     PetscInt n = 0;
     if (particles_) PetscCall(swarm_.globalCount(&n));
     const double nodes = (double)mesh_.nodesX() * mesh_.nodesY(), cells = (double)mesh_.mx() * mesh_.my();
     PetscCall(output_.requireSpace(8.0 * (4 * nodes + 2 * cells + 10.0 * n)));
   }
-  if (checkpoints) {
-    PetscCall(makeDirectory(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
+  if (checkpointing()) {
+    PetscCall(makeDirectories(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
     PetscCall(requireCreatable(comm_, checkpointPath(), "-output_dir"));
   }
   for (const SeriesFile &f : scene_->observer().seriesFiles()) {
@@ -608,6 +568,12 @@ PetscErrorCode Simulation::preflight() {
   }
   PetscFunctionReturn(0);
 }
+
+PetscErrorCode Simulation::writeSeries() const {
+  return writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0);
+}
+
+bool Simulation::checkpointing() const { return options_.checkpointEvery > 0 || options_.checkpointWall > 0; }
 
 std::string Simulation::checkpointPath() const { return std::string(outputOptions_.directory) + "/checkpoint/checkpoint.h5"; }
 
@@ -650,7 +616,7 @@ PetscErrorCode Simulation::writeCheckpoint() {
   checkpointTime_.begin();
   PetscCall(PetscLogStagePush(stageCheckpoint_));
   const std::string path = checkpointPath(), tmp = path + ".tmp";
-  PetscCall(makeDirectory(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
+  PetscCall(makeDirectories(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
   std::unique_ptr<Archive> ar;
   PetscCall(Archive::open(comm_, tmp, true, &ar));
   char *all;
@@ -739,7 +705,7 @@ PetscErrorCode Simulation::run(bool *stopped) {
     PetscCall(checkpointDue(&due, &signal));
     if (due) PetscCall(writeCheckpoint());
     if (signal) {
-      PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
+      PetscCall(writeSeries());
       PetscCall(writeSummary("stopped"));
       PetscCall(PetscPrintf(comm_, "lamina: stopped by signal %d before step %" PetscInt_FMT "; continue with -restart %s\n", signal, t_.step,
                             checkpointPath().c_str()));
@@ -748,7 +714,7 @@ PetscErrorCode Simulation::run(bool *stopped) {
     }
   }
   if (outputOptions_.every > 0) PetscCall(PetscPrintf(comm_, "output: %s\n", output_.xdmfPath().c_str()));
-  PetscCall(writeSeriesFiles(comm_, scene_->observer().seriesFiles(), outputOptions_.directory, outputOptions_.every > 0));
+  PetscCall(writeSeries());
   PetscCall(writeSummary("complete"));
   PetscFunctionReturn(0);
 }

@@ -31,6 +31,7 @@ StokesSystem::~StokesSystem() {
   MatDestroy(&Sp_);
   VecDestroy(&x_);
   VecDestroy(&b_);
+  VecDestroy(&r_);
   ISDestroy(&isVelocity_);
   ISDestroy(&isSchur_);
 }
@@ -362,12 +363,11 @@ static PetscErrorCode insertSplitDefaults(const char *schurSplit, bool lsc) {
 // would ignore those options silently: one line naming the first such option instead.
 static PetscErrorCode checkSplitNames(MPI_Comm comm, const char *schurSplit) {
   PetscFunctionBeginUser;
-  char *all;
-  PetscCall(PetscOptionsGetAll(NULL, &all));
-  std::istringstream in(all);
-  PetscCall(PetscFree(all));
+  std::map<std::string, std::string> options;
+  PetscCall(databaseOptions(&options));
   const std::string prefix = "-stokes_fieldsplit_", names[2] = {"u_", std::string(schurSplit) + "_"};
-  for (std::string token; in >> token;) {
+  for (const auto &option : options) {
+    const std::string &token = option.first;
     if (token.rfind(prefix, 0) != 0) continue;
     const std::string rest = token.substr(prefix.size());
     PetscCheck(rest.rfind(names[0], 0) == 0 || rest.rfind(names[1], 0) == 0, comm, kInputError,
@@ -518,13 +518,11 @@ PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscReal xnorm, bnorm, rnorm, rtol, atol;
   PetscCall(VecNorm(x_, NORM_2, &xnorm));
   report->finite = !PetscIsInfOrNanReal(xnorm);
-  Vec r;
-  PetscCall(VecDuplicate(b_, &r));
-  PetscCall(MatMult(A_, x_, r));
-  PetscCall(VecAYPX(r, -1.0, b_));
-  PetscCall(VecNorm(r, NORM_2, &rnorm));
+  if (!r_) PetscCall(VecDuplicate(b_, &r_));
+  PetscCall(MatMult(A_, x_, r_));
+  PetscCall(VecAYPX(r_, -1.0, b_));
+  PetscCall(VecNorm(r_, NORM_2, &rnorm));
   PetscCall(VecNorm(b_, NORM_2, &bnorm));
-  PetscCall(VecDestroy(&r));
   PetscCall(KSPGetTolerances(ksp_, &rtol, &atol, NULL, NULL));
   report->trueResidual = bnorm > 0 ? rnorm / bnorm : rnorm;
   report->tolerance = bnorm > 0 ? std::max(rtol, atol / bnorm) : std::max(atol, rtol);
