@@ -192,13 +192,14 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
 
   PetscBool help, list = PETSC_FALSE;
   PetscCall(PetscOptionsHasHelp(NULL, &help));
-  PetscCall(PetscOptionsGetBool(NULL, NULL, "-list_options", &list, NULL));
-  help_ = help, listOptions_ = list;
+  help_ = help;
   char sceneName[64] = "solcx";
   const std::string available = SceneRegistry::instance().list();
   PetscOptionsBegin(comm, NULL, "Lamina run options", NULL);
   PetscCall(LaminaOptionsString("-scene", ("Scene: " + available).c_str(), NULL, sceneName, sceneName, sizeof sceneName, NULL));
+  PetscCall(LaminaOptionsBool("-list_options", "Print every option (name, type, values) and exit", NULL, list, &list, NULL));
   PetscOptionsEnd();
+  listOptions_ = list;
   scene_ = SceneRegistry::instance().create(sceneName);
   PetscCheck(scene_, comm, kInputError, "option -scene: unknown scene '%s' (available: %s)", sceneName, available.c_str());
   if (help || list) {  // every scene's options, not just the selected one's
