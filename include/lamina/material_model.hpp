@@ -1,9 +1,9 @@
 // The material model: one entry point from a material and the state at a point (director,
 // history stress, strain rate) to the constitutive response. The Stokes assembly (through the
 // scenes' coefficients) and the Maxwell stress update both call it, so they cannot disagree on
-// C. Also the visco-elastic step on the particles (doc/theory.md §8): the history stress before
-// each solve (old stress corotated by the chosen spin, then relaxed per mode) and the stress
-// update after the step's last solve. Options: -dt_elastic, -stress_rate.
+// C. Also the visco-elastic step on the particles (doc/theory.md §8): before each solve the old
+// stress carried to the new frame (rotated exactly by the chosen spin over the step), after the
+// step's last solve the stress update. Options: -dt_elastic, -stress_rate.
 #pragma once
 #include <petscsys.h>
 
@@ -23,7 +23,7 @@ struct MaterialPoint {
   double x[2];
   PetscInt material;
   const double *director = nullptr;  // unit layer normal, when the scene carries one
-  const double *history = nullptr;   // visco-elastic history stress, when the scene carries one
+  const double *history = nullptr;   // visco-elastic: the old stress carried to this step's frame
 };
 
 // Maxwell modes of a material over the elastic step: effective normal and layer-parallel shear
@@ -36,17 +36,24 @@ MaxwellModes maxwellModes(const Material &m, double dtElastic);
 
 // The response at one point: effective viscous matrix (Maxwell effective viscosities over dt_e
 // when the material is elastic and dt_e > 0), the scalar viscosity of the Schur preconditioner,
-// the history stress whose force goes to the right-hand side, and, when a strain rate
-// (D11, D22, 2 D12) is given, the stress C D + history.
+// the history stress (the carried old stress relaxed per mode) whose force goes to the
+// right-hand side, and, when a strain rate (D11, D22, 2 D12) is given, the stress C D + history.
 struct MaterialResponse {
   rheology::Matrix3 C;
   double eta;
   double history[3];
   double stress[3];
 };
-// director null: layer normal (0, 1); history null: zero; strainRate may be null.
-MaterialResponse evaluateMaterial(const Material &m, const double *director, const double *history,
+// director null: layer normal (0, 1); carriedStress null: no history; strainRate may be null.
+MaterialResponse evaluateMaterial(const Material &m, const double *director, const double *carriedStress,
                                   const double *strainRate, double dtElastic);
+
+// The two halves of the Maxwell step at one point (doc/theory.md §8), pure so the unit tests
+// drive the same code as the particles. carryStress: the old stress rotated by the angle
+// spin * dt (exactly) and made deviatoric. blendStress: the stored stress after the step,
+// carried + min(1, dt/dt_e) (dev(r.stress) - carried), r the response to the carried stress.
+void carryStress(const double stress[3], double spin, double dt, double carried[3]);
+void blendStress(const MaterialResponse &r, const double carried[3], double dt, double dtElastic, double stress[3]);
 
 enum class StressRate { Director, Jaumann };
 using MaterialLookup = std::function<const Material &(PetscInt id)>;
@@ -61,10 +68,10 @@ public:
 
   // The assembly's coefficients of material m at point p (gravity acts in -y).
   void coefficient(const Material &m, const MaterialPoint &p, double gravity, Coefficient &c) const;
-  // Before each solve: history stress from the old stress, corotated with the spin of
-  // velocityLocal (null: no spin yet, the first step's predictor).
-  PetscErrorCode prepareHistory(const MaterialLookup &materials, Particles &particles, const PetscScalar *velocityLocal) const;
-  // After the step's last solve: stress = C D + history, blended over dt / dt_e when the
+  // Before each solve: the old stress carried over the advection step dt, rotated exactly by
+  // the spin of velocityLocal (null: no spin yet, the first step's predictor), deviatoric.
+  PetscErrorCode prepareHistory(Particles &particles, const PetscScalar *velocityLocal, PetscReal dt) const;
+  // After the step's last solve: stress = dev(C D + history), blended over dt / dt_e when the
   // advection step dt is shorter than dt_e.
   PetscErrorCode updateStress(const MaterialLookup &materials, Particles &particles, const PetscScalar *velocityLocal,
                               PetscReal dt) const;

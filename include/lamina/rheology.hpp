@@ -48,9 +48,14 @@ namespace rheology {
 // mu = 0 means purely viscous: eta_eff = eta, chi = 0.
 void maxwellFactors(double eta, double mu, double dtE, double *etaEff, double *chi);
 
-// The old stress carried to the new configuration by the corotational rate (paper eq. 2):
-// s_hat = s + dt (W s - s W) for the antisymmetric spin with W_12 = w.
-void corotate(const double s[3], double w, double dt, double out[3]);
+// The old stress carried to the new configuration by the corotational rate (paper eq. 2),
+// integrated exactly over the step: s_hat = R s R^T, R = exp(W dt), W = [[0, w], [-w, 0]],
+// angle = w dt. A rigid rotation of the flow rotates the stress exactly (frame indifference).
+void rotateStress(const double s[3], double angle, double out[3]);
+
+// In-plane deviator (s11 - p, s22 - p, s12), p = (s11 + s22)/2: the incompressible plane-strain
+// stress the Maxwell law carries (paper eq. 12); the mean stress is the pressure's.
+void deviator(const double s[3], double out[3]);
 
 // History stress of the update s_new = C_eff D + history: chi_n (I - Pi) s_hat + chi_s Pi s_hat,
 // where Pi = [Lambda(n)] diag(1, 1, 2) projects stresses onto the layer-parallel shear mode.

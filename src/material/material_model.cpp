@@ -45,19 +45,36 @@ MaxwellModes maxwellModes(const Material &m, double dtElastic) {
   return mm;
 }
 
-MaterialResponse evaluateMaterial(const Material &m, const double *director, const double *history,
+MaterialResponse evaluateMaterial(const Material &m, const double *director, const double *carriedStress,
                                   const double *strainRate, double dtElastic) {
   MaterialResponse r;
   const MaxwellModes mm = maxwellModes(m, dtElastic);
+  const double *n = director ? director : kUp;
   // Equal viscosities give the isotropic matrix whatever the director.
-  rheology::layeredViscous(mm.eta, mm.etaS, director ? director : kUp, r.C);
+  rheology::layeredViscous(mm.eta, mm.etaS, n, r.C);
   r.eta = mm.eta;
-  for (int i = 0; i < 3; ++i) r.history[i] = history ? history[i] : 0.0;
+  if (carriedStress) rheology::historyStress(carriedStress, n, mm.chiN, mm.chiS, r.history);
+  else r.history[0] = r.history[1] = r.history[2] = 0;
   for (int i = 0; i < 3; ++i) {
     const double viscous = strainRate ? r.C[i][0] * strainRate[0] + r.C[i][1] * strainRate[1] + r.C[i][2] * strainRate[2] : 0.0;
     r.stress[i] = viscous + r.history[i];
   }
   return r;
+}
+
+void carryStress(const double stress[3], double spin, double dt, double carried[3]) {
+  double rotated[3];
+  rheology::rotateStress(stress, spin * dt, rotated);
+  rheology::deviator(rotated, carried);
+}
+
+void blendStress(const MaterialResponse &r, const double carried[3], double dt, double dtElastic, double stress[3]) {
+  // The discrete divergence leaves D with a small trace: the deviator is kept. The rotation is
+  // already exact over dt, so the blend only shortens the relaxation (frame-indifferent).
+  const double blend = std::min(1.0, dt / dtElastic);
+  double target[3];
+  rheology::deviator(r.stress, target);
+  for (int i = 0; i < 3; ++i) stress[i] = carried[i] + blend * (target[i] - carried[i]);
 }
 
 PetscErrorCode MaterialModel::setFromOptions(MPI_Comm comm, PetscReal dtElasticDefault, bool elastic) {
@@ -95,24 +112,19 @@ void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, doubl
   c.invKappa = m.bulkViscosity > 0 ? 1.0 / m.bulkViscosity : 0.0;
 }
 
-PetscErrorCode MaterialModel::prepareHistory(const MaterialLookup &materials, Particles &particles,
-                                             const PetscScalar *velocityLocal) const {
+PetscErrorCode MaterialModel::prepareHistory(Particles &particles, const PetscScalar *velocityLocal, PetscReal dt) const {
   PetscFunctionBeginUser;
   ElasticFields f{particles};
   PetscCall(f.get());
   for (PetscInt k = 0; k < particles.localCount(); ++k) {
-    const MaxwellModes mm = maxwellModes(materials(f.material[k]), dtElastic_);
-    const double *n = f.director ? &f.director[2 * k] : kUp;
     double w = 0;
     if (velocityLocal) {
       double v[2], L[2][2];
       particles.interpolate(velocityLocal, &f.pos[2 * k], v, L);
       // Without a director (isotropic scene) the director rate has no frame: Jaumann.
-      w = (stressRate_ == StressRate::Jaumann || !f.director) ? rheology::continuumSpin(L) : rheology::directorSpin(L, n);
+      w = (stressRate_ == StressRate::Jaumann || !f.director) ? rheology::continuumSpin(L) : rheology::directorSpin(L, &f.director[2 * k]);
     }
-    double sHat[3];
-    rheology::corotate(&f.stress[3 * k], w, dtElastic_, sHat);
-    rheology::historyStress(sHat, n, mm.chiN, mm.chiS, &f.history[3 * k]);
+    carryStress(&f.stress[3 * k], w, dt, &f.history[3 * k]);
   }
   PetscCall(f.restore());
   PetscFunctionReturn(0);
@@ -123,15 +135,12 @@ PetscErrorCode MaterialModel::updateStress(const MaterialLookup &materials, Part
   PetscFunctionBeginUser;
   ElasticFields f{particles};
   PetscCall(f.get());
-  const double blend = std::min(1.0, (double)(dt / dtElastic_));
   for (PetscInt k = 0; k < particles.localCount(); ++k) {
     double v[2], L[2][2];
     particles.interpolate(velocityLocal, &f.pos[2 * k], v, L);
     const double D[3] = {L[0][0], L[1][1], L[0][1] + L[1][0]};
-    const MaterialResponse r = evaluateMaterial(materials(f.material[k]), f.director ? &f.director[2 * k] : nullptr,
-                                                &f.history[3 * k], D, dtElastic_);
-    // dt < dt_e: the stored stress moves the fraction dt/dt_e towards the new one.
-    for (int i = 0; i < 3; ++i) f.stress[3 * k + i] += blend * (r.stress[i] - f.stress[3 * k + i]);
+    const MaterialResponse r = evaluateMaterial(materials(f.material[k]), f.director ? &f.director[2 * k] : nullptr, &f.history[3 * k], D, dtElastic_);
+    blendStress(r, &f.history[3 * k], dt, dtElastic_, &f.stress[3 * k]);
   }
   PetscCall(f.restore());
   PetscFunctionReturn(0);

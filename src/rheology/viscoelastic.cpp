@@ -16,12 +16,20 @@ void maxwellFactors(double eta, double mu, double dtE, double *etaEff, double *c
   *chi = alpha / (alpha + dtE);
 }
 
-void corotate(const double s[3], double w, double dt, double out[3]) {
-  // (W s - s W) for s = [[a, c], [c, b]], W = [[0, w], [-w, 0]]: (2 w c, -2 w c, w (b - a)).
-  const double a = s[0], b = s[1], c = s[2];
-  out[0] = a + dt * 2 * w * c;
-  out[1] = b - dt * 2 * w * c;
-  out[2] = c + dt * w * (b - a);
+void rotateStress(const double s[3], double angle, double out[3]) {
+  // R s R^T for R = exp(angle [[0, 1], [-1, 0]]), in double angles: the mean stress is kept and
+  // the deviator (a - b)/2, s12 turns by 2 angle.
+  const double mean = 0.5 * (s[0] + s[1]), half = 0.5 * (s[0] - s[1]), c = std::cos(2 * angle), sn = std::sin(2 * angle);
+  out[0] = mean + half * c + s[2] * sn;
+  out[1] = mean - half * c - s[2] * sn;
+  out[2] = -half * sn + s[2] * c;
+}
+
+void deviator(const double s[3], double out[3]) {
+  const double mean = 0.5 * (s[0] + s[1]);
+  out[0] = s[0] - mean;
+  out[1] = s[1] - mean;
+  out[2] = s[2];
 }
 
 void historyStress(const double sHat[3], const double n[2], double chiN, double chiS, double out[3]) {

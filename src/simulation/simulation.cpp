@@ -353,7 +353,7 @@ PetscErrorCode Simulation::solveStep() {
     if (elastic) {
       const PetscScalar *vl = nullptr;
       if (picard > 0 || t_.step > 0) PetscCall(VecGetArrayRead(velocityLocal_, &vl));
-      PetscCall(model_.prepareHistory(materials, swarm_, vl));
+      PetscCall(model_.prepareHistory(swarm_, vl, t_.previousDt));
       if (vl) PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
     }
     PetscCall(assemble());

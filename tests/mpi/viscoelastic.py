@@ -6,12 +6,22 @@
 - ve_shear, director rate, n = (0, 1): sigma_xy = eta_s g (1 - exp(-mu_s t / eta_s)) (1%),
   sigma_xx = 0 (1e-6); frozen n = (1, 0) (W^n = 2 W): within 1% of an independent 0-D ODE
   integrated here by RK4 with a tiny step;
+- the blended update (dt = dt_e / 10 < dt_e), Jaumann ve_shear with eta = mu = V = h = 1 on a
+  4 x 8 mesh (1 and 2 ranks): sigma_xx(1) converges to the exact Maxwell value (0.245837, RK4
+  here) at first order in dt_e (slope >= 0.9) with error < 0.03 at dt_e = 0.2; the earlier blend,
+  which turned the stress at chi W, gave 0.1932 there (error 0.053) and converged to 0.2264;
+- the stored stress is deviatoric (paper eq. 12): in paper case 3 at 64 x 32 after 10 steps
+  (2 ranks) |s11 + s22| over the layer's particles stays at round-off of the deviator's rms
+  (before: 3% of it from the discrete divergence, 95% after the burst);
 - De = eta V / (mu h) from 0.05 to 50: finite stresses, corrector iterations bounded."""
 import math
+import os
+import tempfile
 
+import h5py
 import numpy as np
 
-from lamina_test import run, slope, check, finish
+from lamina_test import SOURCE, run, slope, check, finish
 
 # Build-up: discrete recurrence and convergence to the continuous solution.
 eta, mu, rate = 1.0, 1.0, 0.01
@@ -84,6 +94,39 @@ exy = max(abs(sv - ref[tt][2]) for tt, sv in zip(times, d["sigma_xy"]) if tt in 
 exx = max(abs(sv - ref[tt][0]) for tt, sv in zip(times, d["sigma_xx"]) if tt in ref and tt > 0.05) / scale
 print(f"n = (1,0) frozen: sigma_xy(3) {d['sigma_xy'][-1]:.6f} vs ODE {ref[3.0][2]:.6f}; sigma_xx(3) {d['sigma_xx'][-1]:.6f} vs {ref[3.0][0]:.6f}")
 check(exy < 0.01 and exx < 0.01, f"n = (1,0) frozen: within 1% of the 0-D ODE (xy {exy:.2%}, xx {exx:.2%})")
+
+# Blended update (dt < dt_e) against the exact Jaumann Maxwell simple shear at t = 1.
+def maxwell_shear(alpha, g=1.0, T=1.0, n=20000):
+    w = g / 2  # s_dot = W s - s W - (s - 2 eta D) / alpha with eta = 1, 2 D12 = g
+    f = lambda s: np.array([2 * w * s[2], -2 * w * s[2], w * (s[1] - s[0])]) - (s - np.array([0, 0, g])) / alpha
+    s, hh = np.zeros(3), T / n
+    for _ in range(n):
+        k1 = f(s); k2 = f(s + hh / 2 * k1); k3 = f(s + hh / 2 * k2); k4 = f(s + hh * k3)
+        s = s + hh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return s
+
+
+exact_xx = maxwell_shear(1.0)[0]
+for ranks in (1, 2):
+    errs, dtes = [], [0.2, 0.1, 0.05]
+    for dte in dtes:
+        d = run(["-scene", "ve_shear", "-mx", 4, "-my", 8, "-ve_shear_V", 1, "-ve_shear_eta", 1, "-ve_shear_mu", 1, "-stress_rate", "jaumann",
+                 "-dt_elastic", dte, "-dt", dte / 10, "-stokes_ksp_rtol", "1e-12"], ranks=ranks)["diagnostics"]
+        errs.append(abs(d["sigma_xx"][-1] - exact_xx))
+        print(f"blend, {ranks} rank(s), dt_e {dte}: sigma_xx(1) = {d['sigma_xx'][-1]:.6f} (exact {exact_xx:.6f})")
+    s = slope(dtes, errs)
+    check(errs[0] < 0.03 and s >= 0.9, f"blend, {ranks} rank(s): sigma_xx(1) error {errs[0]:.4f} at dt_e 0.2, slope {s:.2f} >= 0.9 in dt_e")
+
+# Deviatoric stored stress in the incompressible layer of paper case 3.
+with tempfile.TemporaryDirectory() as out:
+    run(["-options_file", os.path.join(SOURCE, "input/paper/case3_q10.opts"), "-mx", 64, "-my", 32, "-max_steps", 10,
+         "-output_every", 10, "-output_dir", out], ranks=2)
+    with h5py.File(os.path.join(out, "fold_00010.h5"), "r") as h5:
+        stress, material = h5["particles/stress"][...].reshape(-1, 3), h5["particles/material"][...].ravel()
+layer = stress[material == 2]
+trace = np.abs(layer[:, 0] + layer[:, 1]).max()
+rms = math.sqrt(np.mean(0.25 * (layer[:, 0] - layer[:, 1]) ** 2 + layer[:, 2] ** 2))
+check(rms > 1 and trace < 1e-13 * rms, f"case 3: stored stress deviatoric, max |s11 + s22| = {trace:.1e} against deviator rms {rms:.3g}")
 
 # Deborah sweep on a layered, evolving layer: all finite.
 for De in (0.05, 0.5, 5, 50):

@@ -26,13 +26,10 @@ TEST(Maxwell, RecurrenceReachesViscousStressGeometrically) {
   EXPECT_EQ(chi, 0);
 }
 
-TEST(Maxwell, CorotationIsARotationToFirstOrder) {
-  // Exact rotation by angle w dt of s, compared with the first-order corotation.
-  const double s[3] = {1.3, -0.4, 0.7}, w = 0.8, dt = 1e-4;
-  double out[3];
-  corotate(s, w, dt, out);
-  const double th = -w * dt;  // dR/dt = W R with W = [[0, w], [-w, 0]]: clockwise for w > 0
-  const double c = std::cos(th), sn = std::sin(th);
+namespace {
+// R s R^T with R = [[c, -sn], [sn, c]], th = -angle (dR/dt = W R, W = [[0, w], [-w, 0]]).
+void rotatedByMatrix(const double s[3], double angle, double out[3]) {
+  const double c = std::cos(-angle), sn = std::sin(-angle);
   const double R[2][2] = {{c, -sn}, {sn, c}}, S[2][2] = {{s[0], s[2]}, {s[2], s[1]}};
   double RS[2][2] = {{0}}, RSRt[2][2] = {{0}};
   for (int i = 0; i < 2; ++i)
@@ -41,10 +38,77 @@ TEST(Maxwell, CorotationIsARotationToFirstOrder) {
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2; ++j)
       for (int k = 0; k < 2; ++k) RSRt[i][j] += RS[i][k] * R[j][k];
-  EXPECT_NEAR(out[0], RSRt[0][0], 1e-7);
-  EXPECT_NEAR(out[1], RSRt[1][1], 1e-7);
-  EXPECT_NEAR(out[2], RSRt[0][1], 1e-7);
-  EXPECT_NEAR(out[0] + out[1], s[0] + s[1], 1e-15);  // trace kept
+  out[0] = RSRt[0][0], out[1] = RSRt[1][1], out[2] = RSRt[0][1];
+}
+} // namespace
+
+TEST(Maxwell, StressRotationIsExact) {
+  const double s[3] = {1.3, -0.4, 0.7};
+  for (double angle : {1e-4, 0.3, 2.0}) {
+    double out[3], ref[3];
+    rotateStress(s, angle, out);
+    rotatedByMatrix(s, angle, ref);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(out[i], ref[i], 1e-14);
+    EXPECT_NEAR(out[0] + out[1], s[0] + s[1], 1e-14);  // trace kept
+  }
+  // First order: s + dt (W s - s W) = (s11 + 2 w dt s12, s22 - 2 w dt s12, s12 + w dt (s22 - s11)).
+  const double a = 1e-5;
+  double out[3];
+  rotateStress(s, a, out);
+  EXPECT_NEAR(out[0], s[0] + 2 * a * s[2], 1e-9);
+  EXPECT_NEAR(out[2], s[2] + a * (s[1] - s[0]), 1e-9);
+}
+
+TEST(Maxwell, CarriedStressIsDeviatoric) {
+  const double s[3] = {1.3, -0.4, 0.7};
+  double carried[3];
+  lamina::carryStress(s, 0.8, 0.1, carried);
+  EXPECT_NEAR(carried[0] + carried[1], 0, 1e-15);
+  double ref[3];
+  rotatedByMatrix(s, 0.08, ref);
+  EXPECT_NEAR(carried[0] - carried[1], ref[0] - ref[1], 1e-14);
+  EXPECT_NEAR(carried[2], ref[2], 1e-14);
+}
+
+// Frame indifference of the whole step, with dt < dt_e (the blended update): a homogeneous pure
+// shear D0 of a layered Maxwell material (n = (0, 1) along the compression axis, so the
+// director does not turn), and the same flow seen from a frame turning at rate Omega: velocity
+// gradient Q D0 Q^T + Omega J, director Q n, Q = exp(Omega t J). The stress of the turning copy
+// must be Q s Q^T of the original's at every step, to round-off. Rotating the carried stress at
+// chi Omega instead (the earlier blend, chi = alpha/(alpha + dt_e)) misses by ~(1 - chi) Omega t.
+TEST(Maxwell, BlendedStepIsFrameIndifferent) {
+  lamina::Material m;
+  m.eta = 10, m.etaS = 2, m.mu = 5;
+  const double dtE = 0.4, dt = 0.05, omega = 0.7, e = 0.3;
+  const double D0[3] = {e, -e, 0};
+  double s0[3] = {0, 0, 0}, s1[3] = {0, 0, 0};
+  double worst = 0, scale = 0;
+  for (int step = 1; step <= 60; ++step) {
+    const double t = step * dt;
+    // Original: no spin, n = (0, 1).
+    const double n0[2] = {0, 1};
+    double c0[3];
+    lamina::carryStress(s0, 0.0, dt, c0);
+    lamina::blendStress(lamina::evaluateMaterial(m, n0, c0, D0, dtE), c0, dt, dtE, s0);
+    // Turning copy at time t: D = Q D0 Q^T (the Voigt D rotates as a stress with a halved
+    // shear), n = Q n0, spin omega.
+    double Dq[3], Dt[3] = {D0[0], D0[1], 0.5 * D0[2]};
+    rotateStress(Dt, omega * t, Dq);
+    const double D1[3] = {Dq[0], Dq[1], 2 * Dq[2]};
+    const double n1[2] = {n0[0] * std::cos(omega * t) + n0[1] * std::sin(omega * t), -n0[0] * std::sin(omega * t) + n0[1] * std::cos(omega * t)};
+    // The spin the particles use: the director spin of L = D + W, W_12 = omega.
+    const double L1[2][2] = {{Dq[0], Dq[2] + omega}, {Dq[2] - omega, Dq[1]}};
+    const double spin = directorSpin(L1, n1);
+    EXPECT_NEAR(spin, omega, 1e-14);
+    double c1[3];
+    lamina::carryStress(s1, spin, dt, c1);
+    lamina::blendStress(lamina::evaluateMaterial(m, n1, c1, D1, dtE), c1, dt, dtE, s1);
+    double expect[3];
+    rotateStress(s0, omega * t, expect);
+    for (int i = 0; i < 3; ++i) worst = std::max(worst, std::fabs(s1[i] - expect[i])), scale = std::max(scale, std::fabs(expect[i]));
+  }
+  EXPECT_GT(scale, 0.1);
+  EXPECT_LT(worst / scale, 1e-13);
 }
 
 TEST(Maxwell, HistoryModesSplitByTheLayerProjector) {
@@ -74,11 +138,11 @@ TEST(Maxwell, DirectorSpinSpecialCases) {
 }
 
 // The material model's one entry point: the Maxwell effective viscosities per mode in the layered
-// C, the history stress passed through, and the updated stress C D + history.
+// C, the history chi s_hat of the carried stress, and the updated stress C D + history.
 TEST(MaterialModel, EntryPointGivesEffectiveTensorHistoryAndStress) {
   lamina::Material m;
   m.eta = 100, m.etaS = 10, m.mu = 50;  // mu_s follows eta_s / eta: the same relaxation time
-  const double dtE = 0.5, n[2] = {0.6, 0.8}, history[3] = {0.3, -0.2, 0.1}, D[3] = {0.4, -0.4, 0.25};
+  const double dtE = 0.5, n[2] = {0.6, 0.8}, history[3] = {0.25, -0.25, 0.1}, D[3] = {0.4, -0.4, 0.25};
   const lamina::MaterialResponse r = lamina::evaluateMaterial(m, n, history, D, dtE);
   double etaEff, chi, etaSEff, chiS;
   maxwellFactors(m.eta, m.mu, dtE, &etaEff, &chi);
@@ -87,12 +151,12 @@ TEST(MaterialModel, EntryPointGivesEffectiveTensorHistoryAndStress) {
   Matrix3 C;
   layeredViscous(etaEff, etaSEff, n, C);
   for (int i = 0; i < 3; ++i) {
-    double s = history[i];
+    double s = chi * history[i];
     for (int j = 0; j < 3; ++j) {
       EXPECT_NEAR(r.C[i][j], C[i][j], 1e-13);
       s += C[i][j] * D[j];
     }
-    EXPECT_NEAR(r.history[i], history[i], 0.0);
+    EXPECT_NEAR(r.history[i], chi * history[i], 1e-15);  // equal relaxation times: chi s_hat
     EXPECT_NEAR(r.stress[i], s, 1e-13);
   }
   EXPECT_NEAR(r.eta, etaEff, 1e-13);
