@@ -127,6 +127,7 @@ private:
   PetscErrorCode markDirichlet();
   PetscErrorCode createPressureNullSpace();
   PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature);
+  PetscErrorCode detectNullPivots(PC pc);
   PetscErrorCode configureSolver();
   PetscErrorCode createSplitISs();
   bool rotationInSchur() const;

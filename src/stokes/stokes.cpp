@@ -418,6 +418,28 @@ PetscErrorCode StokesSystem::createSplitISs() {
   PetscFunctionReturn(0);
 }
 
+// A MUMPS factorisation of the whole system with a pressure null space factors an exactly
+// singular matrix: without null-pivot detection the null modes get rounding-level pivots and a
+// solve can return them at 1e15 (ve_shear 4 x 8, one step in forty). Right-preconditioned FGMRES
+// does not project them out of the preconditioned vectors, so the run then diverges. ICNTL(24) = 1
+// makes MUMPS detect the null pivots and return a finite solution; a user's own value is kept.
+PetscErrorCode StokesSystem::detectNullPivots(PC pc) {
+  PetscFunctionBeginUser;
+  PetscBool lu, cholesky, userSet;
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCLU, &lu));
+  PetscCall(PetscObjectTypeCompare((PetscObject)pc, PCCHOLESKY, &cholesky));
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-stokes_mat_mumps_icntl_24", &userSet));
+  if (!nullspace_ || !(lu || cholesky) || userSet) PetscFunctionReturn(0);
+  MatSolverType type;
+  PetscCall(PCFactorGetMatSolverType(pc, &type));
+  if (!type || std::strcmp(type, MATSOLVERMUMPS) != 0) PetscFunctionReturn(0);
+  Mat F;
+  PetscCall(PCFactorSetUpMatSolverType(pc));
+  PetscCall(PCFactorGetMatrix(pc, &F));
+  PetscCall(MatMumpsSetIcntl(F, 24, 1));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode StokesSystem::configureSolver() {
   PetscFunctionBeginUser;
   PetscCall(checkSolverNumbers(mesh_->comm(), "stokes_"));
@@ -472,6 +494,7 @@ PetscErrorCode StokesSystem::configureSolver() {
       else PetscCall(PCFieldSplitSetSchurPre(pc, PC_FIELDSPLIT_SCHUR_PRE_USER, Sp_));
     }
   }
+  PetscCall(detectNullPivots(pc));
   solverConfigured_ = true;
   PetscFunctionReturn(0);
 }

@@ -13,6 +13,9 @@
 - the stored stress is deviatoric (paper eq. 12): in paper case 3 at 64 x 32 after 10 steps
   (2 ranks) |s11 + s22| over the layer's particles stays at round-off of the deviator's rms
   (before: 3% of it from the discrete divergence, 95% after the burst);
+- ve_shear on the 4 x 8 periodic mesh with the MUMPS preset (a singular matrix: two pressure
+  modes) runs all 100 steps and agrees with the iterative solver; before null-pivot detection
+  (ICNTL(24)) step 20 returned the null modes at 1e15 and diverged;
 - De = eta V / (mu h) from 0.05 to 50: finite stresses, corrector iterations bounded."""
 import math
 import os
@@ -127,6 +130,13 @@ layer = stress[material == 2]
 trace = np.abs(layer[:, 0] + layer[:, 1]).max()
 rms = math.sqrt(np.mean(0.25 * (layer[:, 0] - layer[:, 1]) ** 2 + layer[:, 2] ** 2))
 check(rms > 1 and trace < 1e-13 * rms, f"case 3: stored stress deviatoric, max |s11 + s22| = {trace:.1e} against deviator rms {rms:.3g}")
+
+# Singular closed-box matrix with a direct solver.
+base = ["-scene", "ve_shear", "-mx", 4, "-my", 8, "-stokes_ksp_rtol", "1e-12"]
+direct = run(base + ["-options_file", os.path.join(SOURCE, "input/solvers/mumps.opts")])
+iterative = run(base)
+diff = max(abs(a - b) for a, b in zip(direct["diagnostics"]["sigma_xy"], iterative["diagnostics"]["sigma_xy"])) / abs(iterative["diagnostics"]["sigma_xy"][-1])
+check(direct["steps"] == 100 and diff < 1e-8, f"ve_shear 4 x 8, MUMPS: {direct['steps']} steps, sigma_xy within {diff:.1e} of the iterative solver")
 
 # Deborah sweep on a layered, evolving layer: all finite.
 for De in (0.05, 0.5, 5, 50):
