@@ -11,8 +11,9 @@ struct Coefficient {
   double invKappa; // 1 / bulk viscosity: div v = -p / kappa (0: incompressible)
   double history[3]; // visco-elastic history stress (s11, s22, s12): its force goes to the RHS
   // Cosserat (only read when the mesh carries the rotation dof): penalty P on the relative spin
-  // W^n_12 + phi3, bending stiffness B of the layers, and the director n.
-  double penalty, bending, n[2];
+  // W^n_12 + phi3, bending stiffness B of the layers (0 where the material has no couple
+  // stresses), its visco-elastic history moment (its force goes to the RHS), and the director n.
+  double penalty, bending, coupleHistory, n[2];
 };
 
 } // namespace lamina

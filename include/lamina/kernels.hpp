@@ -51,8 +51,10 @@ void relativeSpinRow(const PointGeometry &g, const double nd[2], const ElementSy
 // in mixed form the multiplier's row and column (w r) with -w/(2P) on its diagonal and the
 // Schur entry -w (1/(2P) + 1/etaShear); P = 0 in mixed form pins the multiplier to zero.
 void addPenalty(const double r[], double P, double w, bool mixed, double etaShear, ElementSystem &es);
-// Bending law of the layers: B (t . grad phi3)^2 with t the layer tangent of the unit director.
-void addBending(const PointGeometry &g, double B, const double nd[2], double w, ElementSystem &es);
+// Bending law of the layers: moment M = B kappa + M_h, kappa = t . grad phi3 with t the layer
+// tangent of the unit director: B (t . grad phi3)^2 in the matrix, the visco-elastic history
+// moment M_h (doc/theory.md §9) as the load -(t . grad psi) M_h.
+void addBending(const PointGeometry &g, double B, double historyMoment, const double nd[2], double w, ElementSystem &es);
 // Traction (t_x, t_y) on the free components of a wall, at a point of weight w ds.
 void addTraction(const PointGeometry &g, const double t[2], double w, ElementSystem &es);
 // Eliminates prescribed nodal dofs (fixed[i] for element dof i, value g[i]), keeping the

@@ -24,13 +24,17 @@ struct MaterialPoint {
   PetscInt material;
   const double *director = nullptr;  // unit layer normal, when the scene carries one
   const double *history = nullptr;   // visco-elastic: the old stress carried to this step's frame
+  const double *coupleStress = nullptr;  // visco-elastic couple stresses: the old bending moment
 };
 
 // Maxwell modes of a material over the elastic step: effective normal and layer-parallel shear
-// viscosities and their history factors. mu_s absent: the same relaxation time as the normal
-// mode (the paper's eta/eta_s = mu/mu_s). Viscous material: (eta, eta_s, 0, 0).
+// viscosities and their history factors; with couple stresses (thickness t > 0) the bending
+// stiffness B = (eta - eta_s) t^2 / 3 (paper eq. 29), visco-elastic as the mode eta - eta_s,
+// mu - mu_s (eq. C.6, C.7; doc/theory.md §9), and its history factor. mu_s absent: the same
+// relaxation time as the normal mode (the paper's eta/eta_s = mu/mu_s). Viscous material:
+// (eta, eta_s, 0, 0, B, 0).
 struct MaxwellModes {
-  double eta, etaS, chiN, chiS;
+  double eta, etaS, chiN, chiS, bending, chiB;
 };
 MaxwellModes maxwellModes(const Material &m, double dtElastic);
 
@@ -38,15 +42,18 @@ MaxwellModes maxwellModes(const Material &m, double dtElastic);
 // when the material is elastic and dt_e > 0), the scalar viscosity of the Schur preconditioner,
 // the history stress (the carried old stress relaxed per mode) whose force goes to the
 // right-hand side, and, when a strain rate (D11, D22, 2 D12) is given, the stress C D + history.
+// With couple stresses also the bending stiffness, the history moment chi_B m_old and, for a
+// curvature rate kappa = t . grad phi3, the moment B kappa + history.
 struct MaterialResponse {
   rheology::Matrix3 C;
   double eta;
   double history[3];
   double stress[3];
+  double bending, coupleHistory, coupleStress;
 };
 // director null: layer normal (0, 1); carriedStress null: no history; strainRate may be null.
 MaterialResponse evaluateMaterial(const Material &m, const double *director, const double *carriedStress,
-                                  const double *strainRate, double dtElastic);
+                                  const double *strainRate, double dtElastic, double coupleStress = 0, double curvatureRate = 0);
 
 // The two halves of the Maxwell step at one point (doc/theory.md §8), pure so the unit tests
 // drive the same code as the particles. carryStress: the old stress rotated by the angle
@@ -54,6 +61,8 @@ MaterialResponse evaluateMaterial(const Material &m, const double *director, con
 // carried + min(1, dt/dt_e) (dev(r.stress) - carried), r the response to the carried stress.
 void carryStress(const double stress[3], double spin, double dt, double carried[3]);
 void blendStress(const MaterialResponse &r, const double carried[3], double dt, double dtElastic, double stress[3]);
+// The same blend for the bending moment, a scalar of the director frame (no rotation to carry).
+double blendCoupleStress(const MaterialResponse &r, double old, double dt, double dtElastic);
 
 enum class StressRate { Director, Jaumann };
 using MaterialLookup = std::function<const Material &(PetscInt id)>;
@@ -72,7 +81,7 @@ public:
   // the spin of velocityLocal (null: no spin yet, the first step's predictor), deviatoric.
   PetscErrorCode prepareHistory(Particles &particles, const PetscScalar *velocityLocal, PetscReal dt) const;
   // After the step's last solve: stress = dev(C D + history), blended over dt / dt_e when the
-  // advection step dt is shorter than dt_e.
+  // advection step dt is shorter than dt_e; likewise the bending moment where it is carried.
   PetscErrorCode updateStress(const MaterialLookup &materials, Particles &particles, const PetscScalar *velocityLocal,
                               PetscReal dt) const;
 

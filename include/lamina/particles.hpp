@@ -61,11 +61,12 @@ struct WeightReport {
   PetscInt minPerElement = 0, maxPerElement = 0;
 };
 
-// Velocity (and, if L is given, its gradient L_ij = dv_i/dx_j) of a ghosted-local nodal field
+// Velocity (and, if L is given, its gradient L_ij = dv_i/dx_j; if rotationGradient is given,
+// grad phi3 of the couple-stress rotation, the third dof) of a ghosted-local nodal field
 // (`nodalDofs` per node, velocity first) at a point, clamped into the box; false when the point's
 // element is outside this rank's halo. Tensor-product meshes only.
 bool interpolateVelocity(const Mesh &mesh, const PetscScalar *localVelocity, const double x[2], double v[2],
-                         double (*L)[2] = nullptr);
+                         double (*L)[2] = nullptr, double *rotationGradient = nullptr);
 
 class Particles {
 public:
@@ -100,7 +101,8 @@ public:
 
   // Velocity (and, if L is given, its gradient L_ij = dv_i/dx_j) interpolated at a point on
   // this rank (false when the point is outside the halo).
-  bool interpolate(const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2] = nullptr) const;
+  bool interpolate(const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2] = nullptr,
+                   double *rotationGradient = nullptr) const;
 
   // Every field of every point, the bookkeeping counts; reading relocates the points onto this
   // run's ranks (any rank count) and keeps the checkpoint's counts.
@@ -131,7 +133,7 @@ public:
 
   static constexpr const char *kPosition = "position", *kXi = "xi", *kCell = "cell", *kMaterial = "material",
                               *kWeight = "weight", *kDirector = "director", *kStress = "stress",
-                              *kHistory = "history";
+                              *kHistory = "history", *kCoupleStress = "couple_stress";
   bool hasField(const std::string &name) const;
   // Director evolution (paper eq. 1) during advect(); off with -director_fixed.
   void setDirectorFrozen(bool frozen) { directorFrozen_ = frozen; }

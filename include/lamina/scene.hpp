@@ -42,6 +42,7 @@ struct SceneState {
   PetscReal time;
   const PetscScalar *velocityLocal = nullptr;  // ghosted nodal velocity of this step
   PetscReal shortening = 0;                    // 1 - L / L0 of a shortening box
+  double roughness = 0;                        // grid-scale monitor of this step (0: not measured)
   const MaterialModel *model = nullptr;
 };
 
@@ -53,6 +54,7 @@ struct SceneNeeds {
   bool compressible = false;  // some material has a finite bulk viscosity (no pressure null space)
   bool elastic = false;       // Maxwell stress and history on the particles (doc/theory.md §8)
   bool cosserat = false;      // couple stresses: a rotation dof on the nodes
+  bool layered = false;       // some material is layered (eta_s != eta): grid-scale monitor
   std::vector<ParticleField> particleFields;  // the scene's own particle fields
 };
 

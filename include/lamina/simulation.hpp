@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "lamina/grid_scale.hpp"
 #include "lamina/material_model.hpp"
 #include "lamina/mesh.hpp"
 #include "lamina/output.hpp"
@@ -99,6 +100,7 @@ private:
   std::unique_ptr<ElementType> element_;
   Mesh mesh_;
   MaterialModel model_;
+  GridScaleMonitor gridScale_;
   StokesSystem stokes_;
   Particles swarm_;
   OutputWriter output_;

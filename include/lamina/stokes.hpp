@@ -97,6 +97,8 @@ public:
   void setPenaltyQuadrature(PenaltyQuadrature q) { penaltyQuadrature_ = q; }
   // Default of -stokes_schur_pre (call before setup).
   void setSchurPreDefault(SchurPre p) { schurPre_ = p; }
+  // Rotation dofs of the last assembly outside every couple-stress material (held at zero).
+  PetscInt heldRotations() const { return heldRotations_; }
   PetscErrorCode assemble(const QuadratureSource &quadrature);
   // Solves; a solve that did not converge is reported (report->reason <= 0), not raised, so
   // that the caller can say which step failed.
@@ -127,6 +129,7 @@ private:
   PetscErrorCode markDirichlet();
   PetscErrorCode createPressureNullSpace();
   PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature);
+  PetscErrorCode holdUnsupportedRotation();
   PetscErrorCode detectNullPivots(PC pc);
   PetscErrorCode configureSolver();
   PetscErrorCode createSplitISs();
@@ -148,6 +151,7 @@ private:
   IS isVelocity_ = nullptr, isSchur_ = nullptr;  // splits of the rotation-in-Schur layout
   RotationSchurPC rotationSchur_;
   bool rotationSchurStale_ = true;  // the matrices changed since its last update
+  PetscInt heldRotations_ = 0;      // rotation dofs without couple-stress support, held at zero
   bool closed_ = false;  // pressure defined up to a constant
   PenaltyQuadrature penaltyQuadrature_ = PenaltyQuadrature::OnePoint;
   // Per ghosted-local nodal dof: prescribed (1) or free (0), and the prescribed value.

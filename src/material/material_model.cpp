@@ -13,7 +13,7 @@ const double kUp[2] = {0, 1};
 // The particle fields the Maxwell update reads and writes, held for one pass.
 struct ElasticFields {
   const Particles &particles;
-  double *pos = nullptr, *stress = nullptr, *history = nullptr, *director = nullptr;
+  double *pos = nullptr, *stress = nullptr, *history = nullptr, *director = nullptr, *couple = nullptr;
   PetscInt *material = nullptr;
   PetscErrorCode get() {
     PetscFunctionBeginUser;
@@ -22,6 +22,7 @@ struct ElasticFields {
     PetscCall(particles.get(Particles::kHistory, &history));
     PetscCall(particles.get(Particles::kMaterial, &material));
     if (particles.hasField(Particles::kDirector)) PetscCall(particles.get(Particles::kDirector, &director));
+    if (particles.hasField(Particles::kCoupleStress)) PetscCall(particles.get(Particles::kCoupleStress, &couple));
     PetscFunctionReturn(0);
   }
   PetscErrorCode restore() {
@@ -31,22 +32,28 @@ struct ElasticFields {
     PetscCall(particles.restore(Particles::kHistory, &history));
     PetscCall(particles.restore(Particles::kMaterial, &material));
     if (director) PetscCall(particles.restore(Particles::kDirector, &director));
+    if (couple) PetscCall(particles.restore(Particles::kCoupleStress, &couple));
     PetscFunctionReturn(0);
   }
 };
 } // namespace
 
 MaxwellModes maxwellModes(const Material &m, double dtElastic) {
-  MaxwellModes mm{m.eta, m.etaS, 0, 0};
+  const double plate = m.thickness * m.thickness / 3;  // alpha t^2 with alpha = 1/3 (App. C)
+  MaxwellModes mm{m.eta, m.etaS, 0, 0, plate * (m.eta - m.etaS), 0};
   if (dtElastic > 0 && m.elastic()) {
+    const double muS = m.muS > 0 ? m.muS : m.mu * m.etaS / m.eta;
     rheology::maxwellFactors(m.eta, m.mu, dtElastic, &mm.eta, &mm.chiN);
-    rheology::maxwellFactors(m.etaS, m.muS > 0 ? m.muS : m.mu * m.etaS / m.eta, dtElastic, &mm.etaS, &mm.chiS);
+    rheology::maxwellFactors(m.etaS, muS, dtElastic, &mm.etaS, &mm.chiS);
+    double bendingViscosity;
+    rheology::maxwellFactors(m.eta - m.etaS, m.mu - muS, dtElastic, &bendingViscosity, &mm.chiB);
+    mm.bending = plate * bendingViscosity;
   }
   return mm;
 }
 
 MaterialResponse evaluateMaterial(const Material &m, const double *director, const double *carriedStress,
-                                  const double *strainRate, double dtElastic) {
+                                  const double *strainRate, double dtElastic, double coupleStress, double curvatureRate) {
   MaterialResponse r;
   const MaxwellModes mm = maxwellModes(m, dtElastic);
   const double *n = director ? director : kUp;
@@ -59,6 +66,9 @@ MaterialResponse evaluateMaterial(const Material &m, const double *director, con
     const double viscous = strainRate ? r.C[i][0] * strainRate[0] + r.C[i][1] * strainRate[1] + r.C[i][2] * strainRate[2] : 0.0;
     r.stress[i] = viscous + r.history[i];
   }
+  r.bending = mm.bending;
+  r.coupleHistory = mm.chiB * coupleStress;
+  r.coupleStress = r.bending * curvatureRate + r.coupleHistory;
   return r;
 }
 
@@ -75,6 +85,10 @@ void blendStress(const MaterialResponse &r, const double carried[3], double dt, 
   double target[3];
   rheology::deviator(r.stress, target);
   for (int i = 0; i < 3; ++i) stress[i] = carried[i] + blend * (target[i] - carried[i]);
+}
+
+double blendCoupleStress(const MaterialResponse &r, double old, double dt, double dtElastic) {
+  return old + std::min(1.0, dt / dtElastic) * (r.coupleStress - old);
 }
 
 PetscErrorCode MaterialModel::setFromOptions(MPI_Comm comm, PetscReal dtElasticDefault, bool elastic) {
@@ -102,11 +116,15 @@ PetscErrorCode MaterialModel::view(PetscViewer viewer) const {
 }
 
 void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, double gravity, Coefficient &c) const {
-  const MaterialResponse r = evaluateMaterial(m, p.director, p.history, nullptr, dtElastic_);
+  const MaterialResponse r = evaluateMaterial(m, p.director, p.history, nullptr, dtElastic_, p.coupleStress ? *p.coupleStress : 0.0);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) c.C[i][j] = r.C[i][j];
   for (int i = 0; i < 3; ++i) c.history[i] = r.history[i];
   c.eta = r.eta;
+  c.bending = r.bending;
+  c.coupleHistory = r.coupleHistory;
+  c.n[0] = p.director ? p.director[0] : kUp[0];
+  c.n[1] = p.director ? p.director[1] : kUp[1];
   c.f[0] = 0;
   c.f[1] = -m.density * gravity;
   c.invKappa = m.bulkViscosity > 0 ? 1.0 / m.bulkViscosity : 0.0;
@@ -136,11 +154,14 @@ PetscErrorCode MaterialModel::updateStress(const MaterialLookup &materials, Part
   ElasticFields f{particles};
   PetscCall(f.get());
   for (PetscInt k = 0; k < particles.localCount(); ++k) {
-    double v[2], L[2][2];
-    particles.interpolate(velocityLocal, &f.pos[2 * k], v, L);
+    double v[2], L[2][2], gradPhi[2] = {0, 0};
+    particles.interpolate(velocityLocal, &f.pos[2 * k], v, L, f.couple ? gradPhi : nullptr);
     const double D[3] = {L[0][0], L[1][1], L[0][1] + L[1][0]};
-    const MaterialResponse r = evaluateMaterial(materials(f.material[k]), f.director ? &f.director[2 * k] : nullptr, &f.history[3 * k], D, dtElastic_);
+    const double *n = f.director ? &f.director[2 * k] : kUp;
+    const double curvatureRate = -n[1] * gradPhi[0] + n[0] * gradPhi[1];  // t . grad phi3, t = (-n2, n1)
+    const MaterialResponse r = evaluateMaterial(materials(f.material[k]), n, &f.history[3 * k], D, dtElastic_, f.couple ? f.couple[k] : 0.0, curvatureRate);
     blendStress(r, &f.history[3 * k], dt, dtElastic_, &f.stress[3 * k]);
+    if (f.couple) f.couple[k] = blendCoupleStress(r, f.couple[k], dt, dtElastic_);
   }
   PetscCall(f.restore());
   PetscFunctionReturn(0);

@@ -355,11 +355,11 @@ PetscErrorCode Particles::computeWeights() {
   PetscFunctionReturn(0);
 }
 
-bool Particles::interpolate(const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2]) const {
-  return interpolateVelocity(*mesh_, localVelocity, x, v, L);
+bool Particles::interpolate(const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2], double *rotationGradient) const {
+  return interpolateVelocity(*mesh_, localVelocity, x, v, L, rotationGradient);
 }
 
-bool interpolateVelocity(const Mesh &m, const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2]) {
+bool interpolateVelocity(const Mesh &m, const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2], double *rotationGradient) {
   const Box &box = m.box();
   double p[2] = {x[0], x[1]}, xi[2];
   if (!m.periodicX()) p[0] = std::min(std::max(p[0], box.x0), box.x1);
@@ -376,18 +376,20 @@ bool interpolateVelocity(const Mesh &m, const PetscScalar *localVelocity, const 
   v[0] = v[1] = 0;
   for (int a = 0; a < m.element().nodesPerElement(); ++a)
     for (int d = 0; d < 2; ++d) v[d] += N[a] * PetscRealPart(localVelocity[dofs * nodes[a] + d]);
-  if (L) {
-    // Tensor-product element: dxi/dx = 2 / width, deta/dy = 2 / height.
-    const PetscInt ew = (ei % m.mx() + m.mx()) % m.mx();
-    const double sx = 2.0 / m.elementWidth(ew), sy = 2.0 / m.elementHeight(ej);
-    L[0][0] = L[0][1] = L[1][0] = L[1][1] = 0;
-    for (int a = 0; a < m.element().nodesPerElement(); ++a)
-      for (int d = 0; d < 2; ++d) {
-        const double va = PetscRealPart(localVelocity[dofs * nodes[a] + d]);
-        L[d][0] += dN[a][0] * sx * va;
-        L[d][1] += dN[a][1] * sy * va;
-      }
-  }
+  if (!L && !rotationGradient) return true;
+  // Tensor-product element: dxi/dx = 2 / width, deta/dy = 2 / height.
+  const PetscInt ew = (ei % m.mx() + m.mx()) % m.mx();
+  const double sx = 2.0 / m.elementWidth(ew), sy = 2.0 / m.elementHeight(ej);
+  auto gradient = [&](int c, double g[2]) {
+    g[0] = g[1] = 0;
+    for (int a = 0; a < m.element().nodesPerElement(); ++a) {
+      const double va = PetscRealPart(localVelocity[dofs * nodes[a] + c]);
+      g[0] += dN[a][0] * sx * va;
+      g[1] += dN[a][1] * sy * va;
+    }
+  };
+  if (L) gradient(0, L[0]), gradient(1, L[1]);
+  if (rotationGradient) gradient(2, rotationGradient);  // grad phi3, the third nodal dof (couple stresses)
   return true;
 }
 

@@ -46,9 +46,11 @@ public:
   SceneNeeds needs() const override {
     SceneNeeds n;
     n.particles = true;
+    n.layered = material_.layered();
     n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}, {"director0", 2, PETSC_REAL}};
     return n;
   }
+  const Material &material(PetscInt) const override { return material_; }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     PetscFunctionBeginUser;
     double *n, *n0;

@@ -1,10 +1,12 @@
 // The paper's Cosserat benchmark (section 6, Appendix D, Fig. 7): simple shear of an infinite
 // layered layer of height h, periodic x; bottom v = 0, phi3 = 0; top shear traction tau with
 // sigma_yy = 0 and phi3 = 0. Layered viscosity eta/eta_s, layer thickness t (bending stiffness
-// B = (eta - eta_s) t^2 / 3), penalty P on the relative spin. Diagnostic V_bar = V eta_s/(tau h),
-// V the top velocity, beside the closed form of benchmarks.md section 4.
+// B = (eta - eta_s) t^2 / 3), penalty P on the relative spin; optionally Maxwell visco-elastic
+// (-cosserat_shear_mu, mu_s = mu eta_s / eta). Diagnostic V_bar = V eta_s/(tau h), V the top
+// velocity, beside the viscous closed form of benchmarks.md section 4.
 #include <cmath>
 
+#include "lamina/materials.hpp"
 #include "lamina/options.hpp"
 #include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
@@ -24,23 +26,33 @@ public:
     PetscCall(LaminaOptionsReal("-thickness_ratio", "Layer thickness / height, t / h", NULL, thickness_, &thickness_, NULL));
     PetscCall(LaminaOptionsReal("-penalty_bar", "Penalty P / eta_s", NULL, penaltyBar_, &penaltyBar_, NULL));
     PetscCall(LaminaOptionsReal("-director_angle", "Initial director angle from the x axis [degrees]", NULL, angle_, &angle_, NULL));
+    PetscCall(LaminaOptionsReal("-mu", "Shear modulus of the layer (0: viscous)", NULL, mu_, &mu_, NULL));
     PetscOptionsEnd();
     PetscCall(requirePositive(comm, "-cosserat_shear_tau", tau_));
     PetscCheck(!PetscIsInfOrNanReal(ratio_) && ratio_ >= 1, comm, kInputError, "option -cosserat_shear_eta_ratio must be >= 1, got %g", (double)ratio_);
     PetscCall(requirePositive(comm, "-cosserat_shear_thickness_ratio", thickness_));
     PetscCall(requirePositive(comm, "-cosserat_shear_penalty_bar", penaltyBar_));
     PetscCall(requireFinite(comm, "-cosserat_shear_director_angle", angle_));
+    PetscCheck(!PetscIsInfOrNanReal(mu_) && mu_ >= 0, comm, kInputError, "option -cosserat_shear_mu must be >= 0 and finite, got %g", (double)mu_);
+    layer_.name = "layer";
+    layer_.etaS = 1;  // eta_s = h = 1 units
+    layer_.eta = ratio_;
+    layer_.thickness = thickness_;
+    layer_.mu = mu_;
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {
     SceneDefaults d;
     d.periodicX = true;
     d.particlesMin = 0;
+    d.dtElastic = 0.1;
     return d;
   }
   SceneNeeds needs() const override {
     SceneNeeds n;
     n.particles = n.cosserat = true;
+    n.elastic = layer_.elastic();
+    n.layered = layer_.layered();
     n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
     return n;
   }
@@ -56,15 +68,11 @@ public:
     bc.rotationFixed = {false, false, true, true};
     return bc;
   }
+  const Material &material(PetscInt) const override { return layer_; }
   void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    const double etaS = 1.0, eta = ratio_ * etaS, t = thickness_;  // h = 1
-    static const double x1[2] = {1, 0};
-    const double *n = p.director ? p.director : x1;
-    rheology::layeredViscous(eta, etaS, n, c.C);
-    c.eta = 0.5 * (eta + etaS);
-    c.penalty = penaltyBar_ * etaS;
-    c.bending = (eta - etaS) * t * t / 3;
-    c.n[0] = n[0], c.n[1] = n[1];
+    model.coefficient(layer_, p, 0.0, c);  // layered C and bending B = (eta - eta_s) t^2 / 3, effective when elastic
+    c.eta = 0.5 * (c.eta + rheology::layerShearViscosity(c.C, c.n));  // Schur scaling: the mean of the two viscosities
+    c.penalty = penaltyBar_ * layer_.etaS;
   }
   // benchmarks.md section 4: V_bar, and phi_bar = phi3(h/2) eta_s / tau.
   double kh() const {
@@ -168,7 +176,8 @@ private:
 
   std::vector<double> times_, strains_, vbar_, phibar_, sinPhi0_, uniform_;
   double strain_ = 0, lastV_ = 0;
-  PetscReal tau_ = 1, ratio_ = 2, thickness_ = 0.2, penaltyBar_ = 1, angle_ = 0;
+  PetscReal tau_ = 1, ratio_ = 2, thickness_ = 0.2, penaltyBar_ = 1, angle_ = 0, mu_ = 0;
+  Material layer_;
 };
 
 } // namespace

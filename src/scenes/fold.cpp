@@ -88,10 +88,15 @@ public:
     n.compressible = materials_.compressible();
     n.elastic = materials_.elastic();
     n.cosserat = cosserat();
+    n.layered = materials_.layered();
     n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
     return n;
   }
-  bool cosserat() const { return materials_[2].thickness > 0; }
+  bool cosserat() const {
+    for (PetscInt k = 0; k < materials_.size(); ++k)
+      if (materials_[k].thickness > 0) return true;
+    return false;
+  }
   const Material &material(PetscInt id) const override { return materials_[id]; }
 
   double centre() const { return 0.5 * height_; }
@@ -130,17 +135,11 @@ public:
   }
   void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     const Material &m = materials_[p.material];
-    model.coefficient(m, p, 0.0, c);
-    if (!cosserat()) return;
-    // Couple stresses in the layer (doc/theory.md §9); elsewhere no penalty, so the rotation is
-    // a passive extension of the layer's, smoothed by the layer's bending stiffness.
-    const Material &layer = materials_[2];
-    const double t = layer.thickness;
-    c.bending = (layer.eta - layer.etaS) * t * t / 3;
-    c.penalty = p.material == 2 ? penalty_ * layer.etaS : 0.0;
-    static const double up[2] = {0, 1};
-    const double *n = p.director ? p.director : up;
-    c.n[0] = n[0], c.n[1] = n[1];
+    model.coefficient(m, p, 0.0, c);  // with the bending stiffness of m's own layering
+    // Couple stresses where the material has them (doc/theory.md §9): the penalty ties the
+    // rotation to the director spin there; elsewhere the rotation has no stiffness at all and
+    // the Stokes system holds it at zero.
+    if (m.thickness > 0) c.penalty = penalty_ * m.etaS;
   }
   PetscErrorCode advance(const SceneState &state, PetscReal dt, AdvectionScheme scheme) override {
     PetscFunctionBeginUser;
@@ -155,6 +154,7 @@ public:
     const double L = b.x1 - b.x0;
     shortening_.push_back(state.shortening);
     times_.push_back(state.time);
+    roughness_.push_back(state.roughness);
     for (size_t l = 0; l < 3; ++l) amplitude_series_[l].push_back(lineAmplitude(tracers_.lines()[l]));
     const TracerLine &mid = tracers_.lines()[1];
     std::vector<double> a = cosineSpectrum(mid, b.x0, b.x1, (int)modes_);
@@ -213,6 +213,7 @@ public:
     PetscCall(ar.reals("fold/shortening", &shortening_));
     PetscCall(ar.reals("fold/time", &times_));
     PetscCall(ar.reals("fold/growth_rate", &growth_));
+    PetscCall(ar.reals("fold/roughness", &roughness_));
     const char *names[3] = {"bottom", "mid", "top"};
     for (int l = 0; l < 3; ++l) PetscCall(ar.reals(std::string("fold/amplitude_") + names[l], &amplitude_series_[l]));
     PetscCall(ar.table("fold/spectrum", &spectrum_));
@@ -224,9 +225,10 @@ private:
   static int dominantMode(const std::vector<double> &a) {
     return (int)(std::max_element(a.begin(), a.end(), [](double x, double y) { return std::fabs(x) < std::fabs(y); }) - a.begin()) + 1;
   }
-  // One row per observed step; the spectrum's mode m has wavenumber m pi / L(t) (q L0 / pi = m).
+  // One row per observed step; the spectrum's mode m has wavenumber m pi / L(t) (q L0 / pi = m);
+  // roughness: the grid-scale monitor's (include/lamina/grid_scale.hpp).
   std::string csvText() const {
-    std::string text = "step,time,shortening,amplitude_bottom,amplitude_mid,amplitude_top,growth_rate,dominant_mode";
+    std::string text = "step,time,shortening,amplitude_bottom,amplitude_mid,amplitude_top,growth_rate,dominant_mode,roughness";
     for (int m = 1; m <= modes_; ++m) text += ",a" + std::to_string(m);
     text += "\n";
     char buf[64];
@@ -235,7 +237,7 @@ private:
       std::snprintf(buf, sizeof buf, "%zu,%.9e,%.9e", s, times_[s], shortening_[s]);
       text += buf;
       for (int l = 0; l < 3; ++l) std::snprintf(buf, sizeof buf, ",%.9e", amplitude_series_[l][s]), text += buf;
-      std::snprintf(buf, sizeof buf, ",%.9e,%d", growth_[s], dominantMode(a));
+      std::snprintf(buf, sizeof buf, ",%.9e,%d,%.9e", growth_[s], dominantMode(a), roughness_[s]);
       text += buf;
       for (double v : a) std::snprintf(buf, sizeof buf, ",%.9e", v), text += buf;
       text += "\n";
@@ -250,7 +252,7 @@ private:
   std::string csv_;
   MaterialTable materials_;
   mutable TracerLines tracers_;  // seeded with the particles, then advanced step by step
-  std::vector<double> shortening_, times_, growth_;
+  std::vector<double> shortening_, times_, growth_, roughness_;
   std::vector<double> amplitude_series_[3];
   std::vector<std::vector<double>> spectrum_;
 };

@@ -37,6 +37,7 @@ public:
   SceneNeeds needs() const override {
     SceneNeeds n;
     n.particles = n.elastic = true;
+    n.layered = m_.layered();
     n.particleFields = fields();
     return n;
   }

@@ -276,6 +276,7 @@ PetscErrorCode Simulation::setUp() {
     if (needs_.elastic) {  // stress history only where the scene is visco-elastic
       fields.push_back({Particles::kStress, 3, PETSC_REAL});
       fields.push_back({Particles::kHistory, 3, PETSC_REAL});
+      if (needs_.cosserat) fields.push_back({Particles::kCoupleStress, 1, PETSC_REAL});  // the bending moment's history
     }
     PetscCall(swarm_.create(mesh_, fields));
     swarm_.setDirectorFrozen(particleOptions_.directorFixed);
@@ -286,6 +287,7 @@ PetscErrorCode Simulation::setUp() {
     }
   }
   if (needs_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
+  gridScale_.setUp(particles_ && needs_.layered);
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
   if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
   if (restart) PetscCall(readCheckpoint());
@@ -312,7 +314,7 @@ PetscErrorCode Simulation::view(PetscViewer viewer) const {
 
 SceneState Simulation::sceneState(const PetscScalar *velocityLocal) const {
   return SceneState{mesh_, needs_.stokes ? &stokes_ : nullptr, particles_ ? &swarm_ : nullptr, t_.step, t_.time, velocityLocal,
-                    t_.shortening, &model_};
+                    t_.shortening, gridScale_.roughness().empty() ? 0.0 : gridScale_.roughness().back(), &model_};
 }
 
 PetscErrorCode Simulation::updateVelocityLocal(Vec state) {
@@ -525,6 +527,7 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   s.set("stokes_iterations", t_.iterations);
   if (needs_.elastic) s.set("picard_iterations", t_.picardIterations);
   s.set("stokes_residuals", t_.residuals);
+  PetscCall(gridScale_.diagnostics(s));
   wall.set("setup", setupTime_.seconds);
   wall.set("assembly", assemblyTime_.seconds);
   wall.set("solve", solveTime_.seconds);
@@ -602,6 +605,7 @@ PetscErrorCode Simulation::archive(Archive &ar) {
   PetscCall(ar.integers("run/picard_iterations", &t_.picardIterations));
   PetscCall(ar.reals("run/stokes_residuals", &t_.residuals));
   PetscCall(ar.reals("run/times", &t_.times));
+  PetscCall(gridScale_.archive(ar));
   PetscCall(mesh_.archive(ar));
   if (needs_.stokes) PetscCall(stokes_.archive(ar));
   if (particles_) PetscCall(swarm_.archive(ar));
@@ -675,6 +679,8 @@ PetscErrorCode Simulation::run(bool *stopped) {
     {
       const PetscScalar *vl;
       PetscCall(VecGetArrayRead(velocityLocal_, &vl));
+      const MaterialLookup materials = [this](PetscInt id) -> const Material & { return scene_->material(id); };
+      PetscCall(gridScale_.measure(mesh_, swarm_, materials, vl, t_.step));
       PetscCall(scene_->observer().observe(sceneState(vl)));
       PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
     }

@@ -109,11 +109,13 @@ void addPenalty(const double r[], double P, double w, bool mixed, double etaShea
   }
 }
 
-void addBending(const PointGeometry &g, double B, const double nd[2], double w, ElementSystem &es) {
+void addBending(const PointGeometry &g, double B, double historyMoment, const double nd[2], double w, ElementSystem &es) {
   const double t[2] = {-nd[1], nd[0]};  // layer tangent
-  for (int a = 0; a < es.nen; ++a)
-    for (int b = 0; b < es.nen; ++b)
-      es.e(es.vel(a, 2), es.vel(b, 2)) += B * w * (t[0] * g.dNdx[a][0] + t[1] * g.dNdx[a][1]) * (t[0] * g.dNdx[b][0] + t[1] * g.dNdx[b][1]);
+  for (int a = 0; a < es.nen; ++a) {
+    const double ta = t[0] * g.dNdx[a][0] + t[1] * g.dNdx[a][1];
+    for (int b = 0; b < es.nen; ++b) es.e(es.vel(a, 2), es.vel(b, 2)) += B * w * ta * (t[0] * g.dNdx[b][0] + t[1] * g.dNdx[b][1]);
+    es.F[es.vel(a, 2)] -= w * ta * historyMoment;
+  }
 }
 
 void addTraction(const PointGeometry &g, const double t[2], double w, ElementSystem &es) {

@@ -55,6 +55,15 @@ ParticleQuadrature::ParticleQuadrature(const Particles &particles, CoefficientFu
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kMaterial, &material_));
   if (particles.hasField(Particles::kDirector)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kDirector, &director_));
   if (particles.hasField(Particles::kHistory)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kHistory, &history_));
+  if (particles.hasField(Particles::kCoupleStress)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kCoupleStress, &couple_));
+}
+
+MaterialPoint ParticleQuadrature::materialPoint(PetscInt k, const double x[2]) const {
+  MaterialPoint p{{x[0], x[1]}, material_[k]};
+  p.director = director_ ? &director_[2 * k] : nullptr;
+  p.history = history_ ? &history_[3 * k] : nullptr;
+  p.coupleStress = couple_ ? &couple_[k] : nullptr;
+  return p;
 }
 
 ParticleQuadrature::~ParticleQuadrature() {
@@ -64,6 +73,7 @@ ParticleQuadrature::~ParticleQuadrature() {
   particles_.restore(Particles::kMaterial, &material_);
   if (director_) particles_.restore(Particles::kDirector, &director_);
   if (history_) particles_.restore(Particles::kHistory, &history_);
+  if (couple_) particles_.restore(Particles::kCoupleStress, &couple_);
 }
 
 // Weighted sum of coefficients (the element average of the particles' properties).
@@ -75,6 +85,7 @@ static void accumulate(Coefficient &sum, const Coefficient &c, double w) {
   sum.f[1] += w * c.f[1];
   sum.invKappa += w * c.invKappa;  // volume average of the compliance
   for (int i = 0; i < 3; ++i) sum.history[i] += w * c.history[i];
+  sum.coupleHistory += w * c.coupleHistory;
   sum.penalty += w * c.penalty;
   sum.bending += w * c.bending;
   sum.n[0] += w * c.n[0];  // averaged directors are renormalised where they are used
@@ -92,8 +103,7 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
     for (PetscInt t = 0; t < n; ++t) {
       const PetscInt k = pts[t];
       QuadraturePoint q{{xi_[2 * k], xi_[2 * k + 1]}, weight_[k] * toReference, {}};
-      coefficient_(MaterialPoint{{pos_[2 * k], pos_[2 * k + 1]}, material_[k], director_ ? &director_[2 * k] : nullptr,
-                                       history_ ? &history_[3 * k] : nullptr}, q.c);
+      coefficient_(materialPoint(k, &pos_[2 * k]), q.c);
       out.push_back(q);
     }
     return;
@@ -103,28 +113,24 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
   const ElementMap map(m, ei, ej);
   for (const ReferencePoint &r : m.element().assemblyRule()) {
     QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
-    MaterialPoint mp{{0, 0}, 0};
-    map(r.xi, mp.x);
+    double x[2];
+    map(r.xi, x);
     if (property_ == GaussProperty::Nearest) {
       double best = PETSC_MAX_REAL;
+      PetscInt nearest = pts[0];
       for (PetscInt t = 0; t < n; ++t) {
         const PetscInt k = pts[t];
         const double d = std::pow(xi_[2 * k] - r.xi[0], 2) + std::pow(xi_[2 * k + 1] - r.xi[1], 2);
-        if (d < best)
-          best = d, mp.material = material_[k], mp.director = director_ ? &director_[2 * k] : nullptr,
-          mp.history = history_ ? &history_[3 * k] : nullptr;
+        if (d < best) best = d, nearest = k;
       }
-      coefficient_(mp, q.c);
+      coefficient_(materialPoint(nearest, x), q.c);
     } else {
       Coefficient sum{};
       double total = 0;
       for (PetscInt t = 0; t < n; ++t) {
         const PetscInt k = pts[t];
-        mp.material = material_[k];
-        mp.director = director_ ? &director_[2 * k] : nullptr;
-        mp.history = history_ ? &history_[3 * k] : nullptr;
         Coefficient c{};
-        coefficient_(mp, c);
+        coefficient_(materialPoint(k, x), c);
         accumulate(sum, c, weight_[k]);
         total += weight_[k];
       }

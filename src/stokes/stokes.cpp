@@ -234,7 +234,7 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
           unit(q.c.n, nd);
           PointGeometry g;
           kernels::mapPoint(el, X, q.xi, g);
-          addBending(g, q.c.bending, nd, q.weight * g.detJ, es);
+          addBending(g, q.c.bending, q.c.coupleHistory, nd, q.weight * g.detJ, es);
           if (penaltyQuadrature_ == PenaltyQuadrature::Full) penaltyPoint(q.xi, q.weight, q.c.penalty, nd);
           P += q.weight * q.c.penalty, total += q.weight;
           nsum[0] += q.weight * q.c.n[0], nsum[1] += q.weight * q.c.n[1];
@@ -279,6 +279,43 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
   PetscFunctionReturn(0);
 }
 
+// Couple stresses live only where a material has them (bending, penalty). A rotation dof all of
+// whose elements lack both has an empty row and column: it is held at phi3 = 0 by a diagonal
+// entry of the size of the supported rotation rows (its right-hand side is zero already).
+PetscErrorCode StokesSystem::holdUnsupportedRotation() {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  Vec diag, hold;
+  PetscCall(MatCreateVecs(A_, &diag, NULL));
+  PetscCall(MatGetDiagonal(A_, diag));
+  PetscCall(VecDuplicate(diag, &hold));
+  PetscCall(VecZeroEntries(hold));
+  PetscInt start, xs, nx, ys, ny;
+  PetscCall(VecGetOwnershipRange(diag, &start, NULL));
+  m.ownedNodes(&xs, &nx, &ys, &ny);
+  const PetscScalar *d;
+  PetscScalar *h;
+  PetscCall(VecGetArrayRead(diag, &d));
+  PetscCall(VecGetArray(hold, &h));
+  double local = 0, scale;
+  for (PetscInt j = ys; j < ys + ny; ++j)
+    for (PetscInt i = xs; i < xs + nx; ++i) local = std::max(local, (double)PetscAbsScalar(d[m.nodalGlobalIndex(m.localNodeIndex(i, j), 2) - start]));
+  PetscCallMPI(MPIU_Allreduce(&local, &scale, 1, MPI_DOUBLE, MPI_MAX, m.comm()));
+  PetscInt held = 0;
+  for (PetscInt j = ys; j < ys + ny; ++j)
+    for (PetscInt i = xs; i < xs + nx; ++i) {
+      const PetscInt row = m.nodalGlobalIndex(m.localNodeIndex(i, j), 2) - start;
+      if (d[row] == 0.0) h[row] = scale > 0 ? scale : 1.0, ++held;
+    }
+  PetscCall(VecRestoreArrayRead(diag, &d));
+  PetscCall(VecRestoreArray(hold, &h));
+  PetscCall(MatDiagonalSet(A_, hold, ADD_VALUES));
+  PetscCall(MPIU_Allreduce(&held, &heldRotations_, 1, MPIU_INT, MPI_SUM, m.comm()));
+  PetscCall(VecDestroy(&diag));
+  PetscCall(VecDestroy(&hold));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(logEvents().assemble, 0, 0, 0, 0));
@@ -292,6 +329,7 @@ PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) {
   PetscCall(MatAssemblyEnd(A_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(Sp_, MAT_FINAL_ASSEMBLY));
   PetscCall(VecAssemblyEnd(b_));
+  if (mesh_->nodalDofs() > 2) PetscCall(holdUnsupportedRotation());
   PetscCall(PetscLogEventEnd(logEvents().assemble, 0, 0, 0, 0));
   rotationSchurStale_ = true;
   if (nullspace_) {

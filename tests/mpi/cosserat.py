@@ -3,7 +3,14 @@
 - eta/eta_s = 2, t/h = 0.2: for P_bar = 1e-2 ... 1e6 (one per decade) the one-point V_bar is within
   1e-3 of the closed form; full integration departs from it and tends to 0 (locking);
 - eta/eta_s = 100: one-point within 2e-3 of the closed form (about 0.0587);
-- 1 and 2 ranks agree; without couple stresses the dof count is the plain Stokes one."""
+- 1 and 2 ranks agree; without couple stresses the dof count is the plain Stokes one;
+- visco-elastic bending (paper eq. C.7, doc/theory.md §9): Maxwell layer with one relaxation time
+  alpha = eta/mu = 1 for every mode (normal, layer shear, bending), P_bar = 1e8 (the constraint
+  limit), traction tau = 1e-6 (rotations of the stress negligible), dt = dt_e = 0.25: by the
+  correspondence principle the first two solves (zero stress) give V_bar = (alpha + dt_e)/dt_e = 5
+  times the viscous one and every later solve the viscous one, to 1e-8, on 1 and 2 ranks. With
+  the bending stiffness kept viscous (as before issue 14; P_bar 1e6) the first solve gave 3.28 times and the
+  later ones drifted (1.74, 1.24, 1.08 times the viscous V_bar)."""
 import os
 
 from lamina_test import run, check, finish, SOURCE
@@ -47,6 +54,17 @@ check(all(b < a for a, b in zip(sp, sp[1:])) and sp[-1] < -0.5, f"director rotat
 check(all(b <= a + 1e-12 for a, b in zip(vb, vb[1:])), f"V_bar falls as the layers rotate: {vb[0]:.4f} -> {vb[-1]:.4f}")
 check(abs(vb[0] - un[0]) / un[0] < 0.01 and abs(vb[-1] - un[-1]) / un[-1] < 0.05,
       f"uniform-director approximation at the start ({vb[0]:.5f} vs {un[0]:.5f}) and the end ({vb[-1]:.5f} vs {un[-1]:.5f})")
+# Visco-elastic bending: the correspondence principle of a one-relaxation-time Maxwell body.
+maxwell = ["-scene", "cosserat_shear", "-mx", 8, "-my", 12, "-director_fixed", "-cosserat_shear_penalty_bar", 1e8, "-cosserat_shear_tau", 1e-6,
+           "-dt_elastic", 0.25, "-dt", 0.25, "-max_steps", 4, "-stokes_ksp_rtol", "1e-12"]
+viscous = run(maxwell + ["-cosserat_shear_mu", 0])["diagnostics"]["V_bar"]
+for ranks in (1, 2):
+    series = run(maxwell + ["-cosserat_shear_mu", 2], ranks=ranks)["diagnostics"]["V_bar_series"]
+    ratios = [v / viscous for v in series]
+    expect = [5, 5, 1, 1, 1]
+    err = max(abs(r - e) / e for r, e in zip(ratios, expect))
+    check(err < 1e-8, f"[{ranks}] Maxwell bending: V_bar / viscous = {', '.join(f'{r:.9f}' for r in ratios)} (5, 5, 1, 1, 1 to {err:.1e})")
+
 # The default AMG solver with the one-point penalty in mixed form converges for any penalty.
 for ranks in (1, 2):
     its = {}

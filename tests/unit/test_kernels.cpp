@@ -176,13 +176,20 @@ TEST(Kernels, BendingCostsTheRotationGradientAlongTheLayer) {
   Fixture f;
   const double B = 3, up[2] = {0, 1};  // layers along x
   ElementSystem es(4, 3, 1, 1);
-  f.integrate([&](const PointGeometry &g, double w, const double *) { addBending(g, B, up, w, es); });
+  const double M = 0.7;  // history moment
+  f.integrate([&](const PointGeometry &g, double w, const double *) { addBending(g, B, M, up, w, es); });
   const auto constant = nodal(es, [](const double *, double *v) { v[2] = 1; });
   const auto along = nodal(es, [](const double *x, double *v) { v[2] = 0.5 * x[0]; });
   const auto across = nodal(es, [](const double *x, double *v) { v[2] = x[1]; });
   EXPECT_NEAR(quadratic(es, constant, constant), 0.0, 1e-13);
   EXPECT_NEAR(quadratic(es, along, along), B * 0.25 * kArea, 1e-13);
   EXPECT_NEAR(quadratic(es, across, across), 0.0, 1e-13);
+  // The history moment's load does work -M kappa per area: kappa = t . grad phi3 with
+  // t = (-n2, n1) = (-1, 0): -0.5 along, 0 across.
+  double workAlong = 0, workAcross = 0;
+  for (int i = 0; i < es.n(); ++i) workAlong += es.F[i] * along[i], workAcross += es.F[i] * across[i];
+  EXPECT_NEAR(workAlong, M * 0.5 * kArea, 1e-13);
+  EXPECT_NEAR(workAcross, 0.0, 1e-13);
 }
 
 TEST(Kernels, TractionIntegratesToTheEdgeForce) {

@@ -168,3 +168,29 @@ TEST(MaterialModel, EntryPointGivesEffectiveTensorHistoryAndStress) {
     for (int j = 0; j < 3; ++j) EXPECT_NEAR(v.C[i][j], C[i][j], 1e-13);
   EXPECT_EQ(v.history[0], 0.0);
 }
+
+// Bending of the couple-stress layers (paper eq. 29, C.6, C.7): B = (eta - eta_s) t^2 / 3, made
+// visco-elastic by the same backward-Euler split as the stress modes, so with one relaxation time
+// B_eff = (eta_eff - eta_s,eff) t^2 / 3; at constant curvature rate the moment reaches B kappa as
+// 1 - chi^n, like the stress of ve_buildup.
+TEST(MaterialModel, BendingIsTheViscoElasticModeEtaMinusEtaS) {
+  lamina::Material m;
+  m.eta = 100, m.etaS = 10, m.mu = 50, m.thickness = 0.3;
+  const double dtE = 0.5, plate = 0.3 * 0.3 / 3, n[2] = {0, 1}, kappa = 0.2;
+  const lamina::MaxwellModes mm = lamina::maxwellModes(m, dtE);
+  EXPECT_NEAR(mm.bending, (mm.eta - mm.etaS) * plate, 1e-13);
+  EXPECT_NEAR(mm.chiB, mm.chiN, 1e-15);
+  double moment = 0;
+  for (int k = 1; k <= 30; ++k) {
+    const lamina::MaterialResponse r = lamina::evaluateMaterial(m, n, nullptr, nullptr, dtE, moment, kappa);
+    EXPECT_NEAR(r.bending, mm.bending, 0.0);
+    moment = lamina::blendCoupleStress(r, moment, dtE, dtE);
+    EXPECT_NEAR(moment, (m.eta - m.etaS) * plate * kappa * (1 - std::pow(mm.chiN, k)), 1e-13);
+  }
+  // Viscous, or no couple stresses: B from the raw viscosities, or zero.
+  m.mu = 0;
+  EXPECT_NEAR(lamina::maxwellModes(m, dtE).bending, 90 * plate, 1e-13);
+  EXPECT_EQ(lamina::maxwellModes(m, dtE).chiB, 0.0);
+  m.thickness = 0;
+  EXPECT_EQ(lamina::maxwellModes(m, dtE).bending, 0.0);
+}

@@ -1,0 +1,58 @@
+// Grid-scale growth of the flow in layered materials (issue 14): an elastic layer under
+// layer-parallel compression can buckle internally at the mesh spacing (2 dx), where nothing in
+// the continuum sets a length scale, and the run then measures the mesh. Every step the monitor
+// takes the roughness of the vertical velocity along the mesh rows of the layered elements,
+//   R = |v_y(i-1) - 2 v_y(i) + v_y(i+1)|_2 / |v_y(i)|_2   (2-norms over the nodes of elements
+//   holding a layered material, eta_s != eta): 4 for a (-1)^i mode, (k dx)^2 for a smooth wave
+//   of wavenumber k whatever its amplitude, so physical fold growth leaves R alone.
+// When R has grown more than 10x over a run of steps each growing it by more than 10%, the run
+// prints one warning line ("grid-scale growth") with the step and the node of the largest second
+// difference. (Case 3 grows R 1.3-1.5x per step at 128 x 64 and up to 2.2x at 256 x 128, so a
+// rule of 2x per step would miss the coarser mesh; doc/verification.md, issue 14.) Series
+// `roughness` in the summary and in the fold CSV.
+#pragma once
+#include <petscsys.h>
+
+#include <functional>
+#include <vector>
+
+#include "lamina/material.hpp"
+
+namespace lamina {
+
+class Archive;
+class JsonObject;
+class Mesh;
+class Particles;
+
+struct GridScaleWarning {
+  PetscInt step = -1;  // the step that completed the run of growing steps (-1: none)
+  double x = 0, y = 0; // where the second difference was largest
+};
+
+class GridScaleMonitor {
+public:
+  static constexpr double kStepGrowth = 1.1;   // every step of a growing run
+  static constexpr double kTotalGrowth = 10.0; // over the run: warn
+
+  // True when some material is layered: only then is anything measured.
+  void setUp(bool layered) { active_ = layered; }
+  bool active() const { return active_; }
+  // The roughness of this step's velocity; warns once per run of growing steps.
+  PetscErrorCode measure(const Mesh &mesh, const Particles &particles, const std::function<const Material &(PetscInt)> &materials,
+                         const PetscScalar *velocityLocal, PetscInt step);
+  const std::vector<double> &roughness() const { return roughness_; }
+  const std::vector<GridScaleWarning> &warnings() const { return warnings_; }
+  PetscErrorCode diagnostics(JsonObject &out) const;
+  PetscErrorCode archive(Archive &ar);
+
+private:
+  PetscInt runLength() const;
+  bool active_ = false;
+  PetscReal runStart_ = 0;  // R where the current growing run began
+  bool warned_ = false;     // this run has been reported
+  std::vector<double> roughness_;
+  std::vector<GridScaleWarning> warnings_;
+};
+
+} // namespace lamina

@@ -1,0 +1,108 @@
+#include "lamina/grid_scale.hpp"
+
+#include <cmath>
+
+#include "lamina/archive.hpp"
+#include "lamina/mesh.hpp"
+#include "lamina/particles.hpp"
+#include "lamina/summary.hpp"
+
+namespace lamina {
+
+PetscErrorCode GridScaleMonitor::measure(const Mesh &mesh, const Particles &particles, const std::function<const Material &(PetscInt)> &materials,
+                                         const PetscScalar *velocityLocal, PetscInt step) {
+  PetscFunctionBeginUser;
+  if (!active_) PetscFunctionReturn(0);
+  const PetscInt order = mesh.element().order(), dofs = mesh.nodalDofs();
+  PetscInt *material;
+  PetscCall(particles.get(Particles::kMaterial, &material));
+  // Sums of (second difference of v_y)^2, v_y^2 and |v|^2 over the nodes of layered elements (each
+  // element takes its node rows and columns but the last, so no node counts twice).
+  double local[3] = {0, 0, 0};
+  struct {
+    double value;
+    int rank;
+  } best = {-1, 0}, globalBest;
+  double where[2] = {0, 0};
+  auto vel = [&](PetscInt i, PetscInt j, int c) { return PetscRealPart(velocityLocal[dofs * mesh.localNodeIndex(i, j) + c]); };
+  for (PetscInt ej = mesh.ey0(); ej < mesh.ey1(); ++ej)
+    for (PetscInt ei = mesh.ex0(); ei < mesh.ex1(); ++ei) {
+      PetscInt n;
+      const PetscInt *points = particles.elementPoints(ei, ej, &n);
+      bool layered = false;
+      for (PetscInt k = 0; k < n && !layered; ++k) layered = materials(material[points[k]]).layered();
+      if (!layered) continue;
+      for (PetscInt a = 0; a < order; ++a)
+        for (PetscInt b = 0; b < order; ++b) {
+          const PetscInt i = order * ei + a, j = order * ej + b;
+          if (i == 0 && !mesh.periodicX()) continue;  // no left neighbour at a wall
+          const double vy = vel(i, j, 1), d = vel(i - 1, j, 1) - 2 * vy + vel(i + 1, j, 1), vx = vel(i, j, 0);
+          local[0] += d * d, local[1] += vy * vy, local[2] += vx * vx + vy * vy;
+          if (std::fabs(d) > best.value) {
+            best.value = std::fabs(d);
+            const double *x = mesh.nodeCoordinates(mesh.localNodeIndex(i, j));
+            where[0] = x[0], where[1] = x[1];
+          }
+        }
+    }
+  PetscCall(particles.restore(Particles::kMaterial, &material));
+  double global[3];
+  PetscCallMPI(MPIU_Allreduce(local, global, 3, MPI_DOUBLE, MPI_SUM, mesh.comm()));
+  PetscCallMPI(MPI_Comm_rank(mesh.comm(), &best.rank));
+  PetscCallMPI(MPIU_Allreduce(&best, &globalBest, 1, MPI_DOUBLE_INT, MPI_MAXLOC, mesh.comm()));
+  PetscCallMPI(MPI_Bcast(where, 2, MPI_DOUBLE, globalBest.rank, mesh.comm()));
+  // Relative to v_y itself, so a smooth fold growing at any rate keeps R = (k dx)^2. A v_y at
+  // round-off of the flow (a symmetric, unperturbed layer) has no meaningful roughness.
+  const double R = global[1] > 1e-16 * global[2] ? std::sqrt(global[0] / global[1]) : 0.0;
+  const double previous = roughness_.empty() ? 0.0 : roughness_.back();
+  roughness_.push_back(R);
+  if (!(previous > 0 && R > kStepGrowth * previous)) {  // the growing run ends: a new one may start here
+    runStart_ = R;
+    warned_ = false;
+    PetscFunctionReturn(0);
+  }
+  if (warned_ || R <= kTotalGrowth * runStart_) PetscFunctionReturn(0);
+  warned_ = true;
+  warnings_.push_back({step, where[0], where[1]});
+  PetscCall(PetscPrintf(mesh.comm(),
+                        "lamina: warning: step %" PetscInt_FMT ": grid-scale growth in the layered material: the velocity roughness grew %.0fx in %" PetscInt_FMT
+                        " steps (each > %.0f%%), now %.3g, largest at x = %.4g, y = %.4g; results depend on the mesh (doc/user-guide.md, \"Grid-scale growth\")\n",
+                        step, R / runStart_, runLength(), 100 * (kStepGrowth - 1), R, where[0], where[1]));
+  PetscFunctionReturn(0);
+}
+
+PetscInt GridScaleMonitor::runLength() const {
+  PetscInt n = 0;
+  for (size_t k = roughness_.size() - 1; k > 0 && roughness_[k] > kStepGrowth * roughness_[k - 1]; --k) ++n;
+  return n;
+}
+
+PetscErrorCode GridScaleMonitor::diagnostics(JsonObject &out) const {
+  PetscFunctionBeginUser;
+  if (!active_) PetscFunctionReturn(0);
+  out.set("roughness", roughness_);
+  std::vector<double> steps, x, y;
+  for (const GridScaleWarning &w : warnings_) steps.push_back((double)w.step), x.push_back(w.x), y.push_back(w.y);
+  JsonObject warnings;
+  warnings.set("step", steps);
+  warnings.set("x", x);
+  warnings.set("y", y);
+  out.set("grid_scale_warnings", warnings);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GridScaleMonitor::archive(Archive &ar) {
+  PetscFunctionBeginUser;
+  if (!active_) PetscFunctionReturn(0);
+  PetscCall(ar.reals("grid_scale/roughness", &roughness_));
+  PetscCall(ar.real("grid_scale/run_start", &runStart_));
+  PetscCall(ar.flag("grid_scale/warned", &warned_));
+  std::vector<double> flat;
+  for (const GridScaleWarning &w : warnings_) flat.insert(flat.end(), {(double)w.step, w.x, w.y});
+  PetscCall(ar.reals("grid_scale/warnings", &flat));
+  warnings_.clear();
+  for (size_t k = 0; k + 2 < flat.size(); k += 3) warnings_.push_back({(PetscInt)flat[k], flat[k + 1], flat[k + 2]});
+  PetscFunctionReturn(0);
+}
+
+} // namespace lamina
