@@ -10,6 +10,9 @@ struct Coefficient {
   double f[2];     // body force per unit volume
   double invKappa; // 1 / bulk viscosity: div v = -p / kappa (0: incompressible)
   double history[3]; // visco-elastic history stress (s11, s22, s12): its force goes to the RHS
+  // Monolithic corotation: d(history)/d(spin) and which spin (continuum or the director's, n).
+  double corotation[3];
+  bool continuumSpin;
   // Cosserat (only read when the mesh carries the rotation dof): penalty P on the relative spin
   // W^n_12 + phi3, bending stiffness B of the layers (0 where the material has no couple
   // stresses), its visco-elastic history moment (its force goes to the RHS), and the director n.

@@ -5,9 +5,11 @@
 //   R = |v_y(i-1) - 2 v_y(i) + v_y(i+1)|_2 / |v_y(i)|_2   (2-norms over the nodes of elements
 //   holding a layered material, eta_s != eta): 4 for a (-1)^i mode, (k dx)^2 for a smooth wave
 //   of wavenumber k whatever its amplitude, so physical fold growth leaves R alone.
-// When R has grown more than 10x over a run of steps each growing it by more than 10%, the run
+// When R has grown more than 10x over a run of steps each growing it by more than 10% and
+// exceeds 0.25 (the R of a wave 12 elements long: the flow is no longer resolved), the run
 // prints one warning line ("grid-scale growth") with the step and the node of the largest second
-// difference. (Case 3 grows R 1.3-1.5x per step at 128 x 64 and up to 2.2x at 256 x 128, so a
+// difference. (The level keeps out growth from a momentary near-zero R, as in the early steps
+// of case 4 at q = 2 pi.) (Case 3 grows R 1.3-1.5x per step at 128 x 64 and up to 2.2x at 256 x 128, so a
 // rule of 2x per step would miss the coarser mesh; doc/verification.md, issue 14.) Series
 // `roughness` in the summary and in the fold CSV.
 #pragma once
@@ -33,7 +35,8 @@ struct GridScaleWarning {
 class GridScaleMonitor {
 public:
   static constexpr double kStepGrowth = 1.1;   // every step of a growing run
-  static constexpr double kTotalGrowth = 10.0; // over the run: warn
+  static constexpr double kTotalGrowth = 10.0; // over the run: warn ...
+  static constexpr double kRough = 0.25;       // ... once R is above this
 
   // True when some material is layered: only then is anything measured.
   void setUp(bool layered) { active_ = layered; }

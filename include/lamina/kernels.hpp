@@ -51,6 +51,14 @@ void relativeSpinRow(const PointGeometry &g, const double nd[2], const ElementSy
 // in mixed form the multiplier's row and column (w r) with -w/(2P) on its diagonal and the
 // Schur entry -w (1/(2P) + 1/etaShear); P = 0 in mixed form pins the multiplier to zero.
 void addPenalty(const double r[], double P, double w, bool mixed, double etaShear, ElementSystem &es);
+// The spin W_12 at the point as a row over the element's velocity dofs: the director spin
+// W^n_12 (paper eq. 1) for unit director nd, or the continuum spin when `continuum`.
+void spinRow(const PointGeometry &g, const double nd[2], bool continuum, const ElementSystem &es, double r[]);
+// Monolithic corotation (doc/theory.md §8), Newton on the spin: the history was carried with the
+// spin w_k = r . u_k of the last iterate; its change G (w(u) - w_k) goes to the matrix as
+// (D(v), G) r^T (non-symmetric) and to the right-hand side as (D(v), G) w_k, so a converged
+// iterate solves the same equations as the fixed point. uk: the iterate's element dofs.
+void addCorotation(const PointGeometry &g, const double G[3], const double r[], const double uk[], double w, ElementSystem &es);
 // Bending law of the layers: moment M = B kappa + M_h, kappa = t . grad phi3 with t the layer
 // tangent of the unit director: B (t . grad phi3)^2 in the matrix, the visco-elastic history
 // moment M_h (doc/theory.md §9) as the load -(t . grad psi) M_h.

@@ -23,7 +23,9 @@ struct MaterialPoint {
   double x[2];
   PetscInt material;
   const double *director = nullptr;  // unit layer normal, when the scene carries one
-  const double *history = nullptr;   // visco-elastic: the old stress carried to this step's frame
+  // Visco-elastic: the old stress carried to this step's frame.
+  const double *history = nullptr;
+  const double *corotation = nullptr;    // monolithic corotation: d(carried stress)/d(spin)
   const double *coupleStress = nullptr;  // visco-elastic couple stresses: the old bending moment
 };
 
@@ -43,17 +45,19 @@ MaxwellModes maxwellModes(const Material &m, double dtElastic);
 // the history stress (the carried old stress relaxed per mode) whose force goes to the
 // right-hand side, and, when a strain rate (D11, D22, 2 D12) is given, the stress C D + history.
 // With couple stresses also the bending stiffness, the history moment chi_B m_old and, for a
-// curvature rate kappa = t . grad phi3, the moment B kappa + history.
+// curvature rate kappa = t . grad phi3, the moment B kappa + history. Monolithic corotation: the
+// history's derivative with respect to the spin.
 struct MaterialResponse {
   rheology::Matrix3 C;
   double eta;
   double history[3];
   double stress[3];
   double bending, coupleHistory, coupleStress;
+  double corotation[3];
 };
-// director null: layer normal (0, 1); carriedStress null: no history; strainRate may be null.
-MaterialResponse evaluateMaterial(const Material &m, const double *director, const double *carriedStress,
-                                  const double *strainRate, double dtElastic, double coupleStress = 0, double curvatureRate = 0);
+// The state is p's (director null: layer normal (0, 1); the others null: none); strainRate
+// (D11, D22, 2 D12) may be null.
+MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, const double *strainRate, double curvatureRate, double dtElastic);
 
 // The two halves of the Maxwell step at one point (doc/theory.md §8), pure so the unit tests
 // drive the same code as the particles. carryStress: the old stress rotated by the angle
@@ -65,14 +69,19 @@ void blendStress(const MaterialResponse &r, const double carried[3], double dt, 
 double blendCoupleStress(const MaterialResponse &r, double old, double dt, double dtElastic);
 
 enum class StressRate { Director, Jaumann };
+// How the corrector treats the spin of the new velocity in the carried stress: fixed point (the
+// previous iterate's spin; the matrix stays symmetric) or monolithic (its linearisation in the
+// matrix: Newton for the corotation).
+enum class CorotationCoupling { FixedPoint, Monolithic };
 using MaterialLookup = std::function<const Material &(PetscInt id)>;
 
 class MaterialModel {
 public:
-  // -dt_elastic (default: the scene's) and -stress_rate; elastic: dt_e must be positive.
+  // -dt_elastic (default: the scene's), -stress_rate, -corotation_coupling; elastic: dt_e must be positive.
   PetscErrorCode setFromOptions(MPI_Comm comm, PetscReal dtElasticDefault, bool elastic);
   PetscReal dtElastic() const { return dtElastic_; }
   StressRate stressRate() const { return stressRate_; }
+  CorotationCoupling coupling() const { return coupling_; }
   PetscErrorCode view(PetscViewer viewer) const;
 
   // The assembly's coefficients of material m at point p (gravity acts in -y).
@@ -88,6 +97,9 @@ public:
 private:
   PetscReal dtElastic_ = 0;
   StressRate stressRate_ = StressRate::Director;
+  CorotationCoupling coupling_ = CorotationCoupling::FixedPoint;
+  // The spin the stress corotates with (director or continuum; continuum without a director).
+  double spin(const double L[2][2], const double *director) const;
 };
 
 } // namespace lamina

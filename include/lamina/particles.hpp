@@ -133,7 +133,8 @@ public:
 
   static constexpr const char *kPosition = "position", *kXi = "xi", *kCell = "cell", *kMaterial = "material",
                               *kWeight = "weight", *kDirector = "director", *kStress = "stress",
-                              *kHistory = "history", *kCoupleStress = "couple_stress";
+                              *kHistory = "history", *kCoupleStress = "couple_stress",
+                              *kCorotation = "corotation";
   bool hasField(const std::string &name) const;
   // Director evolution (paper eq. 1) during advect(); off with -director_fixed.
   void setDirectorFrozen(bool frozen) { directorFrozen_ = frozen; }

@@ -45,7 +45,7 @@ private:
   CoefficientFunction coefficient_;
   QuadratureKind kind_;
   GaussProperty property_;
-  double *pos_ = nullptr, *xi_ = nullptr, *weight_ = nullptr, *director_ = nullptr, *history_ = nullptr, *couple_ = nullptr;
+  double *pos_ = nullptr, *xi_ = nullptr, *weight_ = nullptr, *director_ = nullptr, *history_ = nullptr, *couple_ = nullptr, *corotation_ = nullptr;
   // Particle k's state as the material laws see it, at position x.
   MaterialPoint materialPoint(PetscInt k, const double x[2]) const;
   PetscInt *material_ = nullptr;

@@ -53,6 +53,9 @@ void maxwellFactors(double eta, double mu, double dtE, double *etaEff, double *c
 // angle = w dt. A rigid rotation of the flow rotates the stress exactly (frame indifference).
 void rotateStress(const double s[3], double angle, double out[3]);
 
+// d(R s R^T)/d angle at angle: the rotated stress's linear response to a change of spin.
+void rotateStressDerivative(const double s[3], double angle, double out[3]);
+
 // In-plane deviator (s11 - p, s22 - p, s12), p = (s11 + s22)/2: the incompressible plane-strain
 // stress the Maxwell law carries (paper eq. 12); the mean stress is the pressure's.
 void deviator(const double s[3], double out[3]);

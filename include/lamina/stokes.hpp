@@ -99,6 +99,8 @@ public:
   void setSchurPreDefault(SchurPre p) { schurPre_ = p; }
   // Rotation dofs of the last assembly outside every couple-stress material (held at zero).
   PetscInt heldRotations() const { return heldRotations_; }
+  // Monolithic corotation: the assembly linearises the history about the current solution.
+  void setLinearisedCorotation(bool on) { linearisedCorotation_ = on; }
   PetscErrorCode assemble(const QuadratureSource &quadrature);
   // Solves; a solve that did not converge is reported (report->reason <= 0), not raised, so
   // that the caller can say which step failed.
@@ -151,7 +153,8 @@ private:
   IS isVelocity_ = nullptr, isSchur_ = nullptr;  // splits of the rotation-in-Schur layout
   RotationSchurPC rotationSchur_;
   bool rotationSchurStale_ = true;  // the matrices changed since its last update
-  PetscInt heldRotations_ = 0;      // rotation dofs without couple-stress support, held at zero
+  PetscInt heldRotations_ = 0;
+  bool linearisedCorotation_ = false;      // rotation dofs without couple-stress support, held at zero
   bool closed_ = false;  // pressure defined up to a constant
   PenaltyQuadrature penaltyQuadrature_ = PenaltyQuadrature::OnePoint;
   // Per ghosted-local nodal dof: prescribed (1) or free (0), and the prescribed value.

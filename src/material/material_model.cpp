@@ -52,16 +52,18 @@ MaxwellModes maxwellModes(const Material &m, double dtElastic) {
   return mm;
 }
 
-MaterialResponse evaluateMaterial(const Material &m, const double *director, const double *carriedStress,
-                                  const double *strainRate, double dtElastic, double coupleStress, double curvatureRate) {
+MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, const double *strainRate, double curvatureRate, double dtElastic) {
   MaterialResponse r;
   const MaxwellModes mm = maxwellModes(m, dtElastic);
-  const double *n = director ? director : kUp;
+  const double *n = p.director ? p.director : kUp;
   // Equal viscosities give the isotropic matrix whatever the director.
   rheology::layeredViscous(mm.eta, mm.etaS, n, r.C);
   r.eta = mm.eta;
-  if (carriedStress) rheology::historyStress(carriedStress, n, mm.chiN, mm.chiS, r.history);
+  if (p.history) rheology::historyStress(p.history, n, mm.chiN, mm.chiS, r.history);
   else r.history[0] = r.history[1] = r.history[2] = 0;
+  if (p.corotation) rheology::historyStress(p.corotation, n, mm.chiN, mm.chiS, r.corotation);  // linear: the same split
+  else r.corotation[0] = r.corotation[1] = r.corotation[2] = 0;
+  const double coupleStress = p.coupleStress ? *p.coupleStress : 0.0;
   for (int i = 0; i < 3; ++i) {
     const double viscous = strainRate ? r.C[i][0] * strainRate[0] + r.C[i][1] * strainRate[1] + r.C[i][2] * strainRate[2] : 0.0;
     r.stress[i] = viscous + r.history[i];
@@ -94,13 +96,16 @@ double blendCoupleStress(const MaterialResponse &r, double old, double dt, doubl
 PetscErrorCode MaterialModel::setFromOptions(MPI_Comm comm, PetscReal dtElasticDefault, bool elastic) {
   PetscFunctionBeginUser;
   dtElastic_ = dtElasticDefault;
-  const char *rates[] = {"director", "jaumann"};
-  PetscInt rate = stressRate_ == StressRate::Jaumann ? 1 : 0;
+  const char *rates[] = {"director", "jaumann"}, *couplings[] = {"fixed_point", "monolithic"};
+  PetscInt rate = stressRate_ == StressRate::Jaumann ? 1 : 0, coupling = coupling_ == CorotationCoupling::Monolithic ? 1 : 0;
   PetscOptionsBegin(comm, NULL, "Material model (visco-elasticity) options", NULL);
   PetscCall(LaminaOptionsReal("-dt_elastic", "Elastic time step of the Maxwell update (visco-elastic scenes)", NULL, dtElastic_, &dtElastic_, NULL));
   PetscCall(LaminaOptionsEList("-stress_rate", "Corotational stress rate: director spin W^n or continuum spin W", NULL, rates, 2, rates[rate], &rate, NULL));
+  PetscCall(LaminaOptionsEList("-corotation_coupling", "Spin of the new velocity in the carried stress: previous iterate's (fixed point) or linearised into the matrix (monolithic)",
+                               NULL, couplings, 2, couplings[coupling], &coupling, NULL));
   PetscOptionsEnd();
   stressRate_ = rate == 1 ? StressRate::Jaumann : StressRate::Director;
+  coupling_ = coupling == 1 ? CorotationCoupling::Monolithic : CorotationCoupling::FixedPoint;
   if (elastic) PetscCall(requirePositive(comm, "-dt_elastic", dtElastic_));
   else dtElastic_ = 0;  // purely viscous: no Maxwell factors anywhere
   PetscFunctionReturn(0);
@@ -109,17 +114,19 @@ PetscErrorCode MaterialModel::setFromOptions(MPI_Comm comm, PetscReal dtElasticD
 PetscErrorCode MaterialModel::view(PetscViewer viewer) const {
   PetscFunctionBeginUser;
   if (dtElastic_ > 0)
-    PetscCall(PetscViewerASCIIPrintf(viewer, "material model: Maxwell, dt_elastic %g, stress rate %s\n", (double)dtElastic_,
-                                     stressRate_ == StressRate::Jaumann ? "jaumann" : "director"));
+    PetscCall(PetscViewerASCIIPrintf(viewer, "material model: Maxwell, dt_elastic %g, stress rate %s, corotation %s\n", (double)dtElastic_,
+                                     stressRate_ == StressRate::Jaumann ? "jaumann" : "director",
+                                     coupling_ == CorotationCoupling::Monolithic ? "monolithic" : "fixed point"));
   else PetscCall(PetscViewerASCIIPrintf(viewer, "material model: viscous\n"));
   PetscFunctionReturn(0);
 }
 
 void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, double gravity, Coefficient &c) const {
-  const MaterialResponse r = evaluateMaterial(m, p.director, p.history, nullptr, dtElastic_, p.coupleStress ? *p.coupleStress : 0.0);
+  const MaterialResponse r = evaluateMaterial(m, p, nullptr, 0.0, dtElastic_);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) c.C[i][j] = r.C[i][j];
-  for (int i = 0; i < 3; ++i) c.history[i] = r.history[i];
+  for (int i = 0; i < 3; ++i) c.history[i] = r.history[i], c.corotation[i] = r.corotation[i];
+  c.continuumSpin = stressRate_ == StressRate::Jaumann || !p.director;
   c.eta = r.eta;
   c.bending = r.bending;
   c.coupleHistory = r.coupleHistory;
@@ -130,20 +137,33 @@ void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, doubl
   c.invKappa = m.bulkViscosity > 0 ? 1.0 / m.bulkViscosity : 0.0;
 }
 
+double MaterialModel::spin(const double L[2][2], const double *director) const {
+  // Without a director (isotropic scene) the director rate has no frame: Jaumann.
+  return stressRate_ == StressRate::Jaumann || !director ? rheology::continuumSpin(L) : rheology::directorSpin(L, director);
+}
+
 PetscErrorCode MaterialModel::prepareHistory(Particles &particles, const PetscScalar *velocityLocal, PetscReal dt) const {
   PetscFunctionBeginUser;
   ElasticFields f{particles};
   PetscCall(f.get());
+  double *corotation = nullptr;
+  if (coupling_ == CorotationCoupling::Monolithic) PetscCall(particles.get(Particles::kCorotation, &corotation));
   for (PetscInt k = 0; k < particles.localCount(); ++k) {
     double w = 0;
     if (velocityLocal) {
       double v[2], L[2][2];
       particles.interpolate(velocityLocal, &f.pos[2 * k], v, L);
-      // Without a director (isotropic scene) the director rate has no frame: Jaumann.
-      w = (stressRate_ == StressRate::Jaumann || !f.director) ? rheology::continuumSpin(L) : rheology::directorSpin(L, &f.director[2 * k]);
+      w = spin(L, f.director ? &f.director[2 * k] : nullptr);
     }
     carryStress(&f.stress[3 * k], w, dt, &f.history[3 * k]);
+    if (!corotation) continue;
+    // Newton for the spin: carried(w) ~ carried(w_k) + G (w - w_k), G = dt d(R s R^T)/d angle.
+    double dR[3], *G = &corotation[3 * k];
+    rheology::rotateStressDerivative(&f.stress[3 * k], w * dt, dR);
+    rheology::deviator(dR, G);
+    for (int i = 0; i < 3; ++i) G[i] *= dt;
   }
+  if (corotation) PetscCall(particles.restore(Particles::kCorotation, &corotation));
   PetscCall(f.restore());
   PetscFunctionReturn(0);
 }
@@ -159,8 +179,13 @@ PetscErrorCode MaterialModel::updateStress(const MaterialLookup &materials, Part
     const double D[3] = {L[0][0], L[1][1], L[0][1] + L[1][0]};
     const double *n = f.director ? &f.director[2 * k] : kUp;
     const double curvatureRate = -n[1] * gradPhi[0] + n[0] * gradPhi[1];  // t . grad phi3, t = (-n2, n1)
-    const MaterialResponse r = evaluateMaterial(materials(f.material[k]), n, &f.history[3 * k], D, dtElastic_, f.couple ? f.couple[k] : 0.0, curvatureRate);
-    blendStress(r, &f.history[3 * k], dt, dtElastic_, &f.stress[3 * k]);
+    const double *carried = &f.history[3 * k];
+    MaterialPoint p{{f.pos[2 * k], f.pos[2 * k + 1]}, f.material[k]};
+    p.director = n;
+    p.history = carried;
+    p.coupleStress = f.couple ? &f.couple[k] : nullptr;
+    const MaterialResponse r = evaluateMaterial(materials(f.material[k]), p, D, curvatureRate, dtElastic_);
+    blendStress(r, carried, dt, dtElastic_, &f.stress[3 * k]);
     if (f.couple) f.couple[k] = blendCoupleStress(r, f.couple[k], dt, dtElastic_);
   }
   PetscCall(f.restore());

@@ -25,6 +25,13 @@ void rotateStress(const double s[3], double angle, double out[3]) {
   out[2] = -half * sn + s[2] * c;
 }
 
+void rotateStressDerivative(const double s[3], double angle, double out[3]) {
+  const double half = 0.5 * (s[0] - s[1]), c = std::cos(2 * angle), sn = std::sin(2 * angle);
+  out[0] = 2 * (-half * sn + s[2] * c);
+  out[1] = -out[0];
+  out[2] = 2 * (-half * c - s[2] * sn);
+}
+
 void deviator(const double s[3], double out[3]) {
   const double mean = 0.5 * (s[0] + s[1]);
   out[0] = s[0] - mean;

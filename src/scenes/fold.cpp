@@ -26,8 +26,8 @@ public:
   const char *name() const override { return "fold"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
-    const char *perturbNames[] = {"interfaces", "director", "both"};
-    PetscInt perturb = perturb_;
+    const char *perturbNames[] = {"interfaces", "director", "both"}, *velocityNames[] = {"total", "wall"};
+    PetscInt perturb = perturb_, deVelocity = 0;
     PetscReal De = 0;
     char csv[PETSC_MAX_PATH_LEN] = "";
     PetscOptionsBegin(comm, "fold_", "Folding experiment options (paper Fig. 1)", NULL);
@@ -40,7 +40,9 @@ public:
     PetscCall(LaminaOptionsReal("-amplitude", "Perturbation amplitude in units of h", NULL, amplitude_, &amplitude_, NULL));
     PetscCall(LaminaOptionsEList("-perturb", "What carries the perturbation", NULL, perturbNames, 3, perturbNames[perturb], &perturb, NULL));
     PetscCall(LaminaOptionsReal("-De", "Deborah number eta V / (mu L) of the layer: sets -mat_2_mu (0: keep it)", NULL, De, &De, NULL));
-    PetscCall(LaminaOptionsReal("-penalty", "Couple stresses: penalty P / eta_s on the relative spin in the layer", NULL, penalty_, &penalty_, NULL));
+    PetscCall(LaminaOptionsEList("-De_velocity", "The V of -fold_De: the total closing velocity -fold_V or the speed of one wall, -fold_V / 2", NULL,
+                                 velocityNames, 2, velocityNames[deVelocity], &deVelocity, NULL));
+    PetscCall(LaminaOptionsReal("-penalty", "Couple stresses: penalty P / eta_s on the relative spin in the layer (eta_s of the step: effective when elastic)", NULL, penalty_, &penalty_, NULL));
     PetscCall(LaminaOptionsInt("-tracer_points", "Points per tracer line", NULL, tracerPoints_, &tracerPoints_, NULL));
     PetscCall(LaminaOptionsInt("-modes", "Cosine modes of the mid-line spectrum", NULL, modes_, &modes_, NULL));
     PetscCall(LaminaOptionsString("-csv", "Series CSV (default: <output_dir>/fold_series.csv when output is on)", NULL, csv, csv, sizeof csv, NULL));
@@ -68,7 +70,10 @@ public:
     layer.etaS = 1;
     PetscCall(materials_.setFromOptions(comm, {outer, matrix, layer}));
     PetscCheck(materials_.size() == 3, comm, kInputError, "option -materials: the fold scene has exactly 3 materials, got %" PetscInt_FMT, materials_.size());
-    if (De > 0) materials_.setModulus(2, materials_[2].eta * V_ / (De * length_));
+    // The paper's De = eta V / (mu L) does not say whether V closes the box or moves one wall
+    // (doc/paper-comparison.md): "wall" reads it per wall, giving half the modulus.
+    const double deV = deVelocity == 1 ? 0.5 * V_ : V_;
+    if (De > 0) materials_.setModulus(2, materials_[2].eta * deV / (De * length_));
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {
@@ -137,9 +142,10 @@ public:
     const Material &m = materials_[p.material];
     model.coefficient(m, p, 0.0, c);  // with the bending stiffness of m's own layering
     // Couple stresses where the material has them (doc/theory.md §9): the penalty ties the
-    // rotation to the director spin there; elsewhere the rotation has no stiffness at all and
-    // the Stokes system holds it at zero.
-    if (m.thickness > 0) c.penalty = penalty_ * m.etaS;
+    // rotation to the director spin there, relative to the layer-parallel shear viscosity of
+    // the step (the Maxwell effective one when elastic: the constraint keeps its strength);
+    // elsewhere the rotation has no stiffness at all and the Stokes system holds it at zero.
+    if (m.thickness > 0) c.penalty = penalty_ * rheology::layerShearViscosity(c.C, c.n);
   }
   PetscErrorCode advance(const SceneState &state, PetscReal dt, AdvectionScheme scheme) override {
     PetscFunctionBeginUser;

@@ -61,7 +61,7 @@ PetscErrorCode GridScaleMonitor::measure(const Mesh &mesh, const Particles &part
     warned_ = false;
     PetscFunctionReturn(0);
   }
-  if (warned_ || R <= kTotalGrowth * runStart_) PetscFunctionReturn(0);
+  if (warned_ || R <= kTotalGrowth * runStart_ || R <= kRough) PetscFunctionReturn(0);
   warned_ = true;
   warnings_.push_back({step, where[0], where[1]});
   PetscCall(PetscPrintf(mesh.comm(),

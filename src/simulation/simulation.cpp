@@ -264,6 +264,7 @@ PetscErrorCode Simulation::setUp() {
   }
   if (needs_.stokes) {
     stokes_.setPenaltyQuadrature(stokesOptions_.penaltyQuadrature);
+    stokes_.setLinearisedCorotation(needs_.elastic && model_.coupling() == CorotationCoupling::Monolithic);
     // Particles as quadrature points put element-scale forcing into the right-hand side: LSC.
     stokes_.setSchurPreDefault(quadratureOptions_.kind == QuadratureKind::Particles ? SchurPre::Lsc : SchurPre::Mass);
     PetscCall(stokes_.setup(mesh_, scene_->boundaryConditions(), needs_.compressible));
@@ -277,6 +278,7 @@ PetscErrorCode Simulation::setUp() {
       fields.push_back({Particles::kStress, 3, PETSC_REAL});
       fields.push_back({Particles::kHistory, 3, PETSC_REAL});
       if (needs_.cosserat) fields.push_back({Particles::kCoupleStress, 1, PETSC_REAL});  // the bending moment's history
+      if (model_.coupling() == CorotationCoupling::Monolithic) fields.push_back({Particles::kCorotation, 3, PETSC_REAL});
     }
     PetscCall(swarm_.create(mesh_, fields));
     swarm_.setDirectorFrozen(particleOptions_.directorFixed);

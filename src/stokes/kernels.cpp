@@ -79,13 +79,36 @@ void addPressureBlock(const Coefficient &c, const double Np[], double w, Element
     }
 }
 
-void relativeSpinRow(const PointGeometry &g, const double nd[2], const ElementSystem &es, double r[]) {
+void spinRow(const PointGeometry &g, const double nd[2], bool continuum, const ElementSystem &es, double r[]) {
   for (int i = 0; i < es.n(); ++i) r[i] = 0;
   const double n1 = nd[0], n2 = nd[1];
   for (int a = 0; a < es.nen; ++a) {
-    r[es.vel(a, 0)] = -n1 * n2 * g.dNdx[a][0] + n1 * n1 * g.dNdx[a][1];
-    r[es.vel(a, 1)] = -n2 * n2 * g.dNdx[a][0] + n1 * n2 * g.dNdx[a][1];
-    r[es.vel(a, 2)] = g.N[a];
+    if (continuum) {  // W_12 = (L12 - L21) / 2
+      r[es.vel(a, 0)] = 0.5 * g.dNdx[a][1];
+      r[es.vel(a, 1)] = -0.5 * g.dNdx[a][0];
+    } else {
+      r[es.vel(a, 0)] = -n1 * n2 * g.dNdx[a][0] + n1 * n1 * g.dNdx[a][1];
+      r[es.vel(a, 1)] = -n2 * n2 * g.dNdx[a][0] + n1 * n2 * g.dNdx[a][1];
+    }
+  }
+}
+
+void relativeSpinRow(const PointGeometry &g, const double nd[2], const ElementSystem &es, double r[]) {
+  spinRow(g, nd, false, es, r);
+  for (int a = 0; a < es.nen; ++a) r[es.vel(a, 2)] = g.N[a];
+}
+
+void addCorotation(const PointGeometry &g, const double G[3], const double r[], const double uk[], double w, ElementSystem &es) {
+  double wk = 0;  // the spin of the iterate the history was carried with
+  for (int j = 0; j < es.nu(); ++j) wk += r[j] * uk[j];
+  for (int a = 0; a < es.nen; ++a) {
+    const double Ba[3][2] = {{g.dNdx[a][0], 0}, {0, g.dNdx[a][1]}, {g.dNdx[a][1], g.dNdx[a][0]}};
+    for (int s = 0; s < 2; ++s) {
+      const double BtG = Ba[0][s] * G[0] + Ba[1][s] * G[1] + Ba[2][s] * G[2];
+      if (BtG == 0) continue;
+      for (int j = 0; j < es.nu(); ++j) es.e(es.vel(a, s), j) += w * BtG * r[j];
+      es.F[es.vel(a, s)] += w * BtG * wk;
+    }
   }
 }
 

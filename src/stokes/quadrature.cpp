@@ -56,6 +56,7 @@ ParticleQuadrature::ParticleQuadrature(const Particles &particles, CoefficientFu
   if (particles.hasField(Particles::kDirector)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kDirector, &director_));
   if (particles.hasField(Particles::kHistory)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kHistory, &history_));
   if (particles.hasField(Particles::kCoupleStress)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kCoupleStress, &couple_));
+  if (particles.hasField(Particles::kCorotation)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kCorotation, &corotation_));
 }
 
 MaterialPoint ParticleQuadrature::materialPoint(PetscInt k, const double x[2]) const {
@@ -63,6 +64,7 @@ MaterialPoint ParticleQuadrature::materialPoint(PetscInt k, const double x[2]) c
   p.director = director_ ? &director_[2 * k] : nullptr;
   p.history = history_ ? &history_[3 * k] : nullptr;
   p.coupleStress = couple_ ? &couple_[k] : nullptr;
+  p.corotation = corotation_ ? &corotation_[3 * k] : nullptr;
   return p;
 }
 
@@ -74,6 +76,7 @@ ParticleQuadrature::~ParticleQuadrature() {
   if (director_) particles_.restore(Particles::kDirector, &director_);
   if (history_) particles_.restore(Particles::kHistory, &history_);
   if (couple_) particles_.restore(Particles::kCoupleStress, &couple_);
+  if (corotation_) particles_.restore(Particles::kCorotation, &corotation_);
 }
 
 // Weighted sum of coefficients (the element average of the particles' properties).
@@ -86,6 +89,8 @@ static void accumulate(Coefficient &sum, const Coefficient &c, double w) {
   sum.invKappa += w * c.invKappa;  // volume average of the compliance
   for (int i = 0; i < 3; ++i) sum.history[i] += w * c.history[i];
   sum.coupleHistory += w * c.coupleHistory;
+  for (int i = 0; i < 3; ++i) sum.corotation[i] += w * c.corotation[i];
+  sum.continuumSpin = c.continuumSpin;
   sum.penalty += w * c.penalty;
   sum.bending += w * c.bending;
   sum.n[0] += w * c.n[0];  // averaged directors are renormalised where they are used

@@ -188,6 +188,18 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
   PetscInt nodes[kMaxElementNodes], idx[kMaxDofs];
   double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
   std::vector<QuadraturePoint> qps;
+  // Monolithic corotation: the last iterate (the solution vector) at the element's nodes.
+  const PetscScalar *iterate = nullptr;
+  Vec iterateNodal = nullptr;
+  if (linearisedCorotation_) {
+    Vec u, p;
+    PetscCall(DMGetLocalVector(m.nodal(), &iterateNodal));
+    PetscCall(DMCompositeGetAccess(m.pack(), x_, &u, &p));
+    PetscCall(DMGlobalToLocal(m.nodal(), u, INSERT_VALUES, iterateNodal));
+    PetscCall(DMCompositeRestoreAccess(m.pack(), x_, &u, &p));
+    PetscCall(VecGetArrayRead(iterateNodal, &iterate));
+  }
+  double uk[kMaxDofs];
   auto unit = [](const double v[2], double out[2]) {  // averaged directors are renormalised here
     const double len = std::hypot(v[0], v[1]);
     out[0] = len > 0 ? v[0] / len : 0, out[1] = len > 0 ? v[1] / len : 1;
@@ -200,6 +212,9 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
         for (int c = 0; c < dofs; ++c) idx[es.vel(a, c)] = m.nodalGlobalIndex(nodes[a], c);
       for (int k = 0; k < nc; ++k) idx[nu + k] = m.pressureGlobalIndex(ei, ej, k);
       es.clear();
+      if (iterate)
+        for (int a = 0; a < nen; ++a)
+          for (int c = 0; c < dofs; ++c) uk[es.vel(a, c)] = PetscRealPart(iterate[dofs * nodes[a] + c]);
       quadrature.points(ei, ej, qps);
       for (const QuadraturePoint &q : qps) {
         PointGeometry g;
@@ -208,6 +223,12 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
         const double w = q.weight * g.detJ;
         addViscousPressure(g, q.c, Np, w, es);
         addForces(g, q.c, w, es);
+        if (iterate && (q.c.corotation[0] != 0 || q.c.corotation[1] != 0 || q.c.corotation[2] != 0)) {
+          double nd[2], r[kMaxDofs];
+          unit(q.c.n, nd);
+          spinRow(g, nd, q.c.continuumSpin, es, r);
+          addCorotation(g, q.c.corotation, r, uk, w, es);
+        }
         addPressureBlock(q.c, Np, w, es);
       }
       if (cosserat) {
@@ -275,6 +296,10 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
       for (int k = 0; k < nc; ++k) rows[k] = spStart + m.cellLocalIndex(ei, ej) * nc + k;
       PetscCall(MatSetValues(Sp, nc, rows, nc, rows, es.S, ADD_VALUES));
     }
+  }
+  if (iterateNodal) {
+    PetscCall(VecRestoreArrayRead(iterateNodal, &iterate));
+    PetscCall(DMRestoreLocalVector(m.nodal(), &iterateNodal));
   }
   PetscFunctionReturn(0);
 }

@@ -10,7 +10,10 @@
   correspondence principle the first two solves (zero stress) give V_bar = (alpha + dt_e)/dt_e = 5
   times the viscous one and every later solve the viscous one, to 1e-8, on 1 and 2 ranks. With
   the bending stiffness kept viscous (as before issue 14; P_bar 1e6) the first solve gave 3.28 times and the
-  later ones drifted (1.74, 1.24, 1.08 times the viscous V_bar)."""
+  later ones drifted (1.74, 1.24, 1.08 times the viscous V_bar);
+- couple stresses only where a material has them: in Fig. 6b at 64 x 32 the rotation phi3 is
+  exactly 0 at every node whose elements hold no layer particle (held by the Stokes system), and
+  not 0 in the layer, on 1 and 2 ranks."""
 import os
 
 from lamina_test import run, check, finish, SOURCE
@@ -64,6 +67,27 @@ for ranks in (1, 2):
     expect = [5, 5, 1, 1, 1]
     err = max(abs(r - e) / e for r, e in zip(ratios, expect))
     check(err < 1e-8, f"[{ranks}] Maxwell bending: V_bar / viscous = {', '.join(f'{r:.9f}' for r in ratios)} (5, 5, 1, 1, 1 to {err:.1e})")
+
+# Rotation only where the material has couple stresses.
+import tempfile
+
+import h5py
+import numpy as np
+
+for ranks in (1, 2):
+    with tempfile.TemporaryDirectory() as out:
+        run(["-options_file", os.path.join(SOURCE, "input/paper/fig6b.opts"), "-mx", 64, "-my", 32, "-max_steps", 0, "-output_dir", out,
+             "-output_every", 1], ranks=ranks)
+        with h5py.File(os.path.join(out, "fold_00000.h5"), "r") as h5:
+            phi = h5["fields/rotation"][...].reshape(33, 65)
+            y = h5["mesh/coordinates"][...].reshape(33, 65, 2)[:, 0, 1]
+            pos, mat = h5["particles/position"][...].reshape(-1, 2), h5["particles/material"][...].ravel()
+    layer = pos[mat == 2][:, 1]
+    dy = y[1] - y[0]
+    outside = [j for j in range(33) if y[j] < layer.min() - dy - 1e-12 or y[j] > layer.max() + dy + 1e-12]
+    inside = [j for j in range(33) if layer.min() <= y[j] <= layer.max()]
+    check(np.abs(phi[outside]).max() == 0 and np.abs(phi[inside]).max() > 0,
+          f"[{ranks}] Fig. 6b: phi3 = 0 on the {len(outside)} node rows away from the layer, up to {np.abs(phi[inside]).max():.3g} in it")
 
 # The default AMG solver with the one-point penalty in mixed form converges for any penalty.
 for ranks in (1, 2):

@@ -16,6 +16,10 @@
 - ve_shear on the 4 x 8 periodic mesh with the MUMPS preset (a singular matrix: two pressure
   modes) runs all 100 steps and agrees with the iterative solver; before null-pivot detection
   (ICNTL(24)) step 20 returned the null modes at 1e15 and diverged;
+- monolithic corotation (-corotation_coupling monolithic, the spin linearised into the matrix):
+  paper case 3 at 64 x 32, 8 steps (2 ranks): the same fold amplitude as the fixed-point
+  correctors to 1e-7, in fewer correctors per step (at most 4 against 7; the fixed point's
+  count grows every step as the layer's compressive stress builds);
 - De = eta V / (mu h) from 0.05 to 50: finite stresses, corrector iterations bounded."""
 import math
 import os
@@ -130,6 +134,17 @@ layer = stress[material == 2]
 trace = np.abs(layer[:, 0] + layer[:, 1]).max()
 rms = math.sqrt(np.mean(0.25 * (layer[:, 0] - layer[:, 1]) ** 2 + layer[:, 2] ** 2))
 check(rms > 1 and trace < 1e-13 * rms, f"case 3: stored stress deviatoric, max |s11 + s22| = {trace:.1e} against deviator rms {rms:.3g}")
+
+# Monolithic against fixed-point correctors.
+case3 = ["-options_file", os.path.join(SOURCE, "input/paper/case3_q10.opts"), "-mx", 64, "-my", 32, "-max_steps", 8, "-picard_max_it", 30,
+         "-stokes_ksp_rtol", "1e-12"]
+fixed = run(case3 + ["-corotation_coupling", "fixed_point"], ranks=2)
+newton = run(case3 + ["-corotation_coupling", "monolithic"], ranks=2)
+a_fixed, a_newton = fixed["diagnostics"]["amplitude"]["mid"][-1], newton["diagnostics"]["amplitude"]["mid"][-1]
+print(f"correctors per step: fixed point {fixed['picard_iterations']}, monolithic {newton['picard_iterations']}")
+check(abs(a_newton - a_fixed) < 1e-7 * a_fixed and max(newton["picard_iterations"]) <= 4 < max(fixed["picard_iterations"]),
+      f"case 3 64 x 32: monolithic amplitude within {abs(a_newton - a_fixed) / a_fixed:.1e} of the fixed point, correctors "
+      f"{max(newton['picard_iterations'])} against {max(fixed['picard_iterations'])}")
 
 # Singular closed-box matrix with a direct solver.
 base = ["-scene", "ve_shear", "-mx", 4, "-my", 8, "-stokes_ksp_rtol", "1e-12"]

@@ -151,6 +151,34 @@ TEST(Kernels, RelativeSpinOfRigidRotationAndOfLayerShear) {
   EXPECT_NEAR(spin([](const double *x, double *v) { v[0] = 0, v[1] = 1.5 * x[0], v[2] = 0; }), -1.5, 1e-14);
 }
 
+// The spin rows of the monolithic corotation give the particles' spins (rheology::directorSpin,
+// continuumSpin) of any linear velocity; the corotation block is (D(v), G) times that spin.
+TEST(Kernels, SpinRowsAndTheCorotationBlock) {
+  Fixture f;
+  ElementSystem es(4, 2, 1, 1);
+  PointGeometry g;
+  const double centre[2] = {0.1, -0.3}, nd[2] = {0.6, 0.8}, L[2][2] = {{0.3, -1.2}, {0.7, -0.3}};
+  mapPoint(*f.el, kX, centre, g);
+  const auto u = nodal(es, [&](const double *x, double *v) { v[0] = L[0][0] * x[0] + L[0][1] * x[1], v[1] = L[1][0] * x[0] + L[1][1] * x[1]; });
+  for (bool continuum : {false, true}) {
+    double r[kMaxDofs], w = 0;
+    spinRow(g, nd, continuum, es, r);
+    for (int i = 0; i < es.nu(); ++i) w += r[i] * u[i];
+    EXPECT_NEAR(w, continuum ? lamina::rheology::continuumSpin(L) : lamina::rheology::directorSpin(L, nd), 1e-14);
+    // Work of the block on a test velocity v = B v . G times the spin of u.
+    ElementSystem block(4, 2, 1, 1);
+    const double G[3] = {0.4, -0.4, 0.9};
+    addCorotation(g, G, r, u.data(), 1.0, block);
+    const auto v = nodal(es, [](const double *x, double *vv) { vv[0] = 0.5 * x[0] + 0.2 * x[1], vv[1] = -0.1 * x[0] - 0.5 * x[1]; });
+    const double Dv[3] = {0.5, -0.5, 0.2 - 0.1};  // (D11, D22, 2 D12) of v
+    EXPECT_NEAR(quadratic(block, v, u), (Dv[0] * G[0] + Dv[1] * G[1] + Dv[2] * G[2]) * w, 1e-13);
+    // The right-hand side carries the same term at the iterate u_k = u: (A + J) u_k = b + J u_k.
+    double rhs = 0;
+    for (int i = 0; i < es.n(); ++i) rhs += v[i] * block.F[i];
+    EXPECT_NEAR(rhs, quadratic(block, v, u), 1e-13);
+  }
+}
+
 TEST(Kernels, MixedPenaltyEliminatesToThePlainPenalty) {
   Fixture f;
   const double P = 37, w = 0.6, nd[2] = {0.28, 0.96};

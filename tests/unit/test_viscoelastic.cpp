@@ -27,6 +27,12 @@ TEST(Maxwell, RecurrenceReachesViscousStressGeometrically) {
 }
 
 namespace {
+// The material state of one point: director, carried stress, bending moment.
+lamina::MaterialPoint state(const double *n, const double *carried, const double *moment = nullptr) {
+  lamina::MaterialPoint p{{0, 0}, 0};
+  p.director = n, p.history = carried, p.coupleStress = moment;
+  return p;
+}
 // R s R^T with R = [[c, -sn], [sn, c]], th = -angle (dR/dt = W R, W = [[0, w], [-w, 0]]).
 void rotatedByMatrix(const double s[3], double angle, double out[3]) {
   const double c = std::cos(-angle), sn = std::sin(-angle);
@@ -59,6 +65,15 @@ TEST(Maxwell, StressRotationIsExact) {
   EXPECT_NEAR(out[2], s[2] + a * (s[1] - s[0]), 1e-9);
 }
 
+TEST(Maxwell, StressRotationDerivative) {
+  const double s[3] = {1.3, -0.4, 0.7}, a = 0.37, h = 1e-6;
+  double d[3], plus[3], minus[3];
+  rotateStressDerivative(s, a, d);
+  rotateStress(s, a + h, plus);
+  rotateStress(s, a - h, minus);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(d[i], (plus[i] - minus[i]) / (2 * h), 1e-9);
+}
+
 TEST(Maxwell, CarriedStressIsDeviatoric) {
   const double s[3] = {1.3, -0.4, 0.7};
   double carried[3];
@@ -89,7 +104,7 @@ TEST(Maxwell, BlendedStepIsFrameIndifferent) {
     const double n0[2] = {0, 1};
     double c0[3];
     lamina::carryStress(s0, 0.0, dt, c0);
-    lamina::blendStress(lamina::evaluateMaterial(m, n0, c0, D0, dtE), c0, dt, dtE, s0);
+    lamina::blendStress(lamina::evaluateMaterial(m, state(n0, c0), D0, 0, dtE), c0, dt, dtE, s0);
     // Turning copy at time t: D = Q D0 Q^T (the Voigt D rotates as a stress with a halved
     // shear), n = Q n0, spin omega.
     double Dq[3], Dt[3] = {D0[0], D0[1], 0.5 * D0[2]};
@@ -102,7 +117,7 @@ TEST(Maxwell, BlendedStepIsFrameIndifferent) {
     EXPECT_NEAR(spin, omega, 1e-14);
     double c1[3];
     lamina::carryStress(s1, spin, dt, c1);
-    lamina::blendStress(lamina::evaluateMaterial(m, n1, c1, D1, dtE), c1, dt, dtE, s1);
+    lamina::blendStress(lamina::evaluateMaterial(m, state(n1, c1), D1, 0, dtE), c1, dt, dtE, s1);
     double expect[3];
     rotateStress(s0, omega * t, expect);
     for (int i = 0; i < 3; ++i) worst = std::max(worst, std::fabs(s1[i] - expect[i])), scale = std::max(scale, std::fabs(expect[i]));
@@ -143,7 +158,7 @@ TEST(MaterialModel, EntryPointGivesEffectiveTensorHistoryAndStress) {
   lamina::Material m;
   m.eta = 100, m.etaS = 10, m.mu = 50;  // mu_s follows eta_s / eta: the same relaxation time
   const double dtE = 0.5, n[2] = {0.6, 0.8}, history[3] = {0.25, -0.25, 0.1}, D[3] = {0.4, -0.4, 0.25};
-  const lamina::MaterialResponse r = lamina::evaluateMaterial(m, n, history, D, dtE);
+  const lamina::MaterialResponse r = lamina::evaluateMaterial(m, state(n, history), D, 0, dtE);
   double etaEff, chi, etaSEff, chiS;
   maxwellFactors(m.eta, m.mu, dtE, &etaEff, &chi);
   maxwellFactors(m.etaS, m.mu * m.etaS / m.eta, dtE, &etaSEff, &chiS);
@@ -162,7 +177,7 @@ TEST(MaterialModel, EntryPointGivesEffectiveTensorHistoryAndStress) {
   EXPECT_NEAR(r.eta, etaEff, 1e-13);
   // Purely viscous (mu = 0) or no elastic step: the raw viscosities, whatever dt_e is.
   m.mu = 0;
-  const lamina::MaterialResponse v = lamina::evaluateMaterial(m, n, nullptr, D, dtE);
+  const lamina::MaterialResponse v = lamina::evaluateMaterial(m, state(n, nullptr), D, 0, dtE);
   layeredViscous(m.eta, m.etaS, n, C);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) EXPECT_NEAR(v.C[i][j], C[i][j], 1e-13);
@@ -182,7 +197,7 @@ TEST(MaterialModel, BendingIsTheViscoElasticModeEtaMinusEtaS) {
   EXPECT_NEAR(mm.chiB, mm.chiN, 1e-15);
   double moment = 0;
   for (int k = 1; k <= 30; ++k) {
-    const lamina::MaterialResponse r = lamina::evaluateMaterial(m, n, nullptr, nullptr, dtE, moment, kappa);
+    const lamina::MaterialResponse r = lamina::evaluateMaterial(m, state(n, nullptr, &moment), nullptr, kappa, dtE);
     EXPECT_NEAR(r.bending, mm.bending, 0.0);
     moment = lamina::blendCoupleStress(r, moment, dtE, dtE);
     EXPECT_NEAR(moment, (m.eta - m.etaS) * plate * kappa * (1 - std::pow(mm.chiN, k)), 1e-13);
