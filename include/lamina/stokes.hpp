@@ -99,6 +99,9 @@ public:
   void setSchurPreDefault(SchurPre p) { schurPre_ = p; }
   // Rotation dofs of the last assembly outside every couple-stress material (held at zero).
   PetscInt heldRotations() const { return heldRotations_; }
+  // The next solve's matrix equals the previous one's (fixed-point correctors): keep the
+  // preconditioner.
+  void setReusePreconditioner(bool reuse) { reusePreconditioner_ = reuse; }
   // Monolithic corotation: the assembly linearises the history about the current solution.
   void setLinearisedCorotation(bool on) { linearisedCorotation_ = on; }
   PetscErrorCode assemble(const QuadratureSource &quadrature);
@@ -154,7 +157,8 @@ private:
   RotationSchurPC rotationSchur_;
   bool rotationSchurStale_ = true;  // the matrices changed since its last update
   PetscInt heldRotations_ = 0;
-  bool linearisedCorotation_ = false;      // rotation dofs without couple-stress support, held at zero
+  bool linearisedCorotation_ = false;
+  bool reusePreconditioner_ = false;      // rotation dofs without couple-stress support, held at zero
   bool closed_ = false;  // pressure defined up to a constant
   PenaltyQuadrature penaltyQuadrature_ = PenaltyQuadrature::OnePoint;
   // Per ghosted-local nodal dof: prescribed (1) or free (0), and the prescribed value.

@@ -361,6 +361,9 @@ PetscErrorCode Simulation::solveStep() {
       if (vl) PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
     }
     PetscCall(assemble());
+    // Fixed-point correctors change only the right-hand side (the director is held), so the
+    // matrix and its preconditioner are the predictor's.
+    if (needs_.stokes) stokes_.setReusePreconditioner(elastic && picard > 0 && model_.coupling() == CorotationCoupling::FixedPoint);
     solveTime_.begin();
     PetscCall(PetscLogStagePush(stageSolve_));
     SolveReport report;

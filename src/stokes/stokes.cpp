@@ -595,8 +595,10 @@ PetscErrorCode StokesSystem::view(PetscViewer viewer) const {
 PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscFunctionBeginUser;
   if (!solverConfigured_) PetscCall(configureSolver());
+  // A matrix known to be unchanged keeps its preconditioner (AMG hierarchy, LU factors).
+  PetscCall(KSPSetReusePreconditioner(ksp_, reusePreconditioner_ ? PETSC_TRUE : PETSC_FALSE));
   PetscCall(KSPSetUp(ksp_));  // separately, so -log_view splits set-up from iterations
-  if (rotationInSchur()) PetscCall(setUpRotationSchur());
+  if (rotationInSchur() && !reusePreconditioner_) PetscCall(setUpRotationSchur());
   PetscCall(KSPSolve(ksp_, b_, x_));
   PetscCall(KSPGetIterationNumber(ksp_, &report->iterations));
   PetscCall(KSPGetResidualNorm(ksp_, &report->residual));
