@@ -46,7 +46,7 @@ for theta0 in (30, 90):
     d = r["diagnostics"]
     expected = math.degrees(math.atan2(1, 1 / math.tan(math.radians(theta0)) - 5)) if theta0 != 90 else math.degrees(math.atan2(1, -5))
     print(f"theta0 {theta0}: theta_final {d['theta_final']:.10f} (expected {expected:.10f}), cot error {d['cot_theta_error']:.1e}")
-    check(d["strain"] == 5 and d["cot_theta_error"] < 1e-10, f"theta0 {theta0}: cot(theta) = cot(theta0) - 5 to {d['cot_theta_error']:.1e}")
+    check(abs(d["strain"] - 5) < 1e-12 and d["cot_theta_error"] < 1e-10, f"theta0 {theta0}: cot(theta) = cot(theta0) - 5 to {d['cot_theta_error']:.1e}")
     check(abs(d["theta_final"] - expected) < 1e-8, f"theta0 {theta0}: mean director angle {d['theta_final']:.8f}")
     check(r["particles_lost"] == 0, f"theta0 {theta0}: no particle lost")
 finish()
