@@ -97,8 +97,6 @@ public:
   void setPenaltyQuadrature(PenaltyQuadrature q) { penaltyQuadrature_ = q; }
   // Default of -stokes_schur_pre (call before setup).
   void setSchurPreDefault(SchurPre p) { schurPre_ = p; }
-  // Rotation dofs of the last assembly outside every couple-stress material (held at zero).
-  PetscInt heldRotations() const { return heldRotations_; }
   // The next solve's matrix equals the previous one's (fixed-point correctors): keep the
   // preconditioner.
   void setReusePreconditioner(bool reuse) { reusePreconditioner_ = reuse; }
@@ -156,9 +154,8 @@ private:
   IS isVelocity_ = nullptr, isSchur_ = nullptr;  // splits of the rotation-in-Schur layout
   RotationSchurPC rotationSchur_;
   bool rotationSchurStale_ = true;  // the matrices changed since its last update
-  PetscInt heldRotations_ = 0;
   bool linearisedCorotation_ = false;
-  bool reusePreconditioner_ = false;      // rotation dofs without couple-stress support, held at zero
+  bool reusePreconditioner_ = false;
   bool closed_ = false;  // pressure defined up to a constant
   PenaltyQuadrature penaltyQuadrature_ = PenaltyQuadrature::OnePoint;
   // Per ghosted-local nodal dof: prescribed (1) or free (0), and the prescribed value.

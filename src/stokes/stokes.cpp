@@ -5,6 +5,7 @@
 #include <cstring>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "lamina/archive.hpp"
 #include "lamina/kernels.hpp"
@@ -322,20 +323,17 @@ PetscErrorCode StokesSystem::holdUnsupportedRotation() {
   PetscScalar *h;
   PetscCall(VecGetArrayRead(diag, &d));
   PetscCall(VecGetArray(hold, &h));
+  std::vector<PetscInt> rows;  // the owned rotation rows
+  for (PetscInt j = ys; j < ys + ny; ++j)
+    for (PetscInt i = xs; i < xs + nx; ++i) rows.push_back(m.nodalGlobalIndex(m.localNodeIndex(i, j), 2) - start);
   double local = 0, scale;
-  for (PetscInt j = ys; j < ys + ny; ++j)
-    for (PetscInt i = xs; i < xs + nx; ++i) local = std::max(local, (double)PetscAbsScalar(d[m.nodalGlobalIndex(m.localNodeIndex(i, j), 2) - start]));
+  for (PetscInt row : rows) local = std::max(local, (double)PetscAbsScalar(d[row]));
   PetscCallMPI(MPIU_Allreduce(&local, &scale, 1, MPI_DOUBLE, MPI_MAX, m.comm()));
-  PetscInt held = 0;
-  for (PetscInt j = ys; j < ys + ny; ++j)
-    for (PetscInt i = xs; i < xs + nx; ++i) {
-      const PetscInt row = m.nodalGlobalIndex(m.localNodeIndex(i, j), 2) - start;
-      if (d[row] == 0.0) h[row] = scale > 0 ? scale : 1.0, ++held;
-    }
+  for (PetscInt row : rows)
+    if (d[row] == 0.0) h[row] = scale > 0 ? scale : 1.0;
   PetscCall(VecRestoreArrayRead(diag, &d));
   PetscCall(VecRestoreArray(hold, &h));
   PetscCall(MatDiagonalSet(A_, hold, ADD_VALUES));
-  PetscCall(MPIU_Allreduce(&held, &heldRotations_, 1, MPIU_INT, MPI_SUM, m.comm()));
   PetscCall(VecDestroy(&diag));
   PetscCall(VecDestroy(&hold));
   PetscFunctionReturn(0);
