@@ -58,4 +58,34 @@ private:
   std::vector<GridScaleWarning> warnings_;
 };
 
+// Internal elastic buckling of a layered Maxwell material (doc/theory.md §11): where the
+// layer-parallel compression exceeds what the layer-parallel shear modulus holds, load ratio
+//   Lambda = (s_nn - s_tt) / mu_s (director rate), (s_nn - s_tt) / (2 mu_s) (Jaumann) > 1,
+// the incremental elastic problem loses ellipticity: shear waves along the layering grow at any
+// wavelength and, in the quasi-static Maxwell model, at unbounded rates, so the run depends on
+// the time step whatever the couple stresses do at short wavelengths (measured in
+// doc/paper-comparison.md, "Regularised elastic folding"). Every step the monitor takes the
+// largest Lambda over the particles of elastic layered materials; the first step above 1 prints
+// one warning line ("elastic internal buckling"). Series `elastic_load_ratio` in the summary.
+struct InternalBuckling {
+  PetscInt step = -1;        // the first step with Lambda > 1 (-1: none)
+  double ratio = 0, x = 0, y = 0;  // its Lambda and where
+};
+
+class ElasticLoadMonitor {
+public:
+  // Active when some material is both elastic and layered and the particles carry the stress.
+  void setUp(bool active, bool jaumann) { active_ = active, jaumann_ = jaumann; }
+  PetscErrorCode measure(const Particles &particles, const std::function<const Material &(PetscInt)> &materials, PetscInt step);
+  const std::vector<double> &loadRatio() const { return ratio_; }
+  const InternalBuckling &buckling() const { return buckling_; }
+  PetscErrorCode diagnostics(JsonObject &out) const;
+  PetscErrorCode archive(Archive &ar);
+
+private:
+  bool active_ = false, jaumann_ = false;
+  std::vector<double> ratio_;
+  InternalBuckling buckling_;
+};
+
 } // namespace lamina

@@ -101,6 +101,7 @@ private:
   Mesh mesh_;
   MaterialModel model_;
   GridScaleMonitor gridScale_;
+  ElasticLoadMonitor elasticLoad_;
   StokesSystem stokes_;
   Particles swarm_;
   OutputWriter output_;

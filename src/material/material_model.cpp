@@ -42,7 +42,7 @@ MaxwellModes maxwellModes(const Material &m, double dtElastic) {
   const double plate = m.thickness * m.thickness / 3;  // alpha t^2 with alpha = 1/3 (App. C)
   MaxwellModes mm{m.eta, m.etaS, 0, 0, plate * (m.eta - m.etaS), 0};
   if (dtElastic > 0 && m.elastic()) {
-    const double muS = m.muS > 0 ? m.muS : m.mu * m.etaS / m.eta;
+    const double muS = m.layerShearModulus();
     rheology::maxwellFactors(m.eta, m.mu, dtElastic, &mm.eta, &mm.chiN);
     rheology::maxwellFactors(m.etaS, muS, dtElastic, &mm.etaS, &mm.chiS);
     double bendingViscosity;

@@ -5,6 +5,7 @@
 #include "lamina/archive.hpp"
 #include "lamina/mesh.hpp"
 #include "lamina/particles.hpp"
+#include "lamina/rheology.hpp"
 #include "lamina/summary.hpp"
 
 namespace lamina {
@@ -102,6 +103,69 @@ PetscErrorCode GridScaleMonitor::archive(Archive &ar) {
   PetscCall(ar.reals("grid_scale/warnings", &flat));
   warnings_.clear();
   for (size_t k = 0; k + 2 < flat.size(); k += 3) warnings_.push_back({(PetscInt)flat[k], flat[k + 1], flat[k + 2]});
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticLoadMonitor::measure(const Particles &particles, const std::function<const Material &(PetscInt)> &materials, PetscInt step) {
+  PetscFunctionBeginUser;
+  if (!active_) PetscFunctionReturn(0);
+  const MPI_Comm comm = particles.mesh().comm();
+  static const double up[2] = {0, 1};  // layering without a director field: horizontal
+  double *stress, *director = nullptr, *pos;
+  PetscInt *material;
+  PetscCall(particles.get(Particles::kStress, &stress));
+  if (particles.hasField(Particles::kDirector)) PetscCall(particles.get(Particles::kDirector, &director));
+  PetscCall(particles.get(Particles::kPosition, &pos));
+  PetscCall(particles.get(Particles::kMaterial, &material));
+  struct {
+    double value;
+    int rank;
+  } best = {0, 0}, globalBest;
+  double where[2] = {0, 0};
+  for (PetscInt k = 0, n = particles.localCount(); k < n; ++k) {
+    const Material &m = materials(material[k]);
+    if (!m.layered() || !m.elastic()) continue;
+    const double ratio = rheology::internalBucklingRatio(&stress[3 * k], director ? &director[2 * k] : up, m.layerShearModulus(), jaumann_);
+    if (ratio > best.value) best.value = ratio, where[0] = pos[2 * k], where[1] = pos[2 * k + 1];
+  }
+  PetscCall(particles.restore(Particles::kStress, &stress));
+  if (director) PetscCall(particles.restore(Particles::kDirector, &director));
+  PetscCall(particles.restore(Particles::kPosition, &pos));
+  PetscCall(particles.restore(Particles::kMaterial, &material));
+  PetscCallMPI(MPI_Comm_rank(comm, &best.rank));
+  PetscCallMPI(MPIU_Allreduce(&best, &globalBest, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm));
+  PetscCallMPI(MPI_Bcast(where, 2, MPI_DOUBLE, globalBest.rank, comm));
+  ratio_.push_back(globalBest.value);
+  if (buckling_.step >= 0 || globalBest.value <= 1) PetscFunctionReturn(0);
+  buckling_ = {step, globalBest.value, where[0], where[1]};
+  PetscCall(PetscPrintf(comm,
+                        "lamina: warning: step %" PetscInt_FMT ": elastic internal buckling in the layered material: the layer-parallel compression exceeds "
+                        "the layer-parallel shear modulus (load ratio %.3g at x = %.4g, y = %.4g); growth rates are unbounded, so results depend on "
+                        "the time step and the mesh (doc/user-guide.md, \"Elastic internal buckling\")\n",
+                        step, globalBest.value, where[0], where[1]));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticLoadMonitor::diagnostics(JsonObject &out) const {
+  PetscFunctionBeginUser;
+  if (!active_) PetscFunctionReturn(0);
+  out.set("elastic_load_ratio", ratio_);
+  JsonObject b;
+  b.set("step", (long)buckling_.step);
+  b.set("ratio", buckling_.ratio);
+  b.set("x", buckling_.x);
+  b.set("y", buckling_.y);
+  out.set("internal_buckling", b);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ElasticLoadMonitor::archive(Archive &ar) {
+  PetscFunctionBeginUser;
+  if (!active_) PetscFunctionReturn(0);
+  PetscCall(ar.reals("elastic_load/ratio", &ratio_));
+  std::vector<double> b = {(double)buckling_.step, buckling_.ratio, buckling_.x, buckling_.y};
+  PetscCall(ar.reals("elastic_load/buckling", &b));
+  if (b.size() == 4) buckling_ = {(PetscInt)b[0], b[1], b[2], b[3]};
   PetscFunctionReturn(0);
 }
 

@@ -290,6 +290,7 @@ PetscErrorCode Simulation::setUp() {
   }
   if (needs_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
   gridScale_.setUp(particles_ && needs_.layered);
+  elasticLoad_.setUp(particles_ && needs_.layered && needs_.elastic, model_.stressRate() == StressRate::Jaumann);
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
   if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
   if (restart) PetscCall(readCheckpoint());
@@ -533,6 +534,7 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   if (needs_.elastic) s.set("picard_iterations", t_.picardIterations);
   s.set("stokes_residuals", t_.residuals);
   PetscCall(gridScale_.diagnostics(s));
+  PetscCall(elasticLoad_.diagnostics(s));
   wall.set("setup", setupTime_.seconds);
   wall.set("assembly", assemblyTime_.seconds);
   wall.set("solve", solveTime_.seconds);
@@ -611,6 +613,7 @@ PetscErrorCode Simulation::archive(Archive &ar) {
   PetscCall(ar.reals("run/stokes_residuals", &t_.residuals));
   PetscCall(ar.reals("run/times", &t_.times));
   PetscCall(gridScale_.archive(ar));
+  PetscCall(elasticLoad_.archive(ar));
   PetscCall(mesh_.archive(ar));
   if (needs_.stokes) PetscCall(stokes_.archive(ar));
   if (particles_) PetscCall(swarm_.archive(ar));
@@ -686,6 +689,7 @@ PetscErrorCode Simulation::run(bool *stopped) {
       PetscCall(VecGetArrayRead(velocityLocal_, &vl));
       const MaterialLookup materials = [this](PetscInt id) -> const Material & { return scene_->material(id); };
       PetscCall(gridScale_.measure(mesh_, swarm_, materials, vl, t_.step));
+      PetscCall(elasticLoad_.measure(swarm_, materials, t_.step));
       PetscCall(scene_->observer().observe(sceneState(vl)));
       PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
     }

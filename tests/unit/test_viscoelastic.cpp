@@ -209,3 +209,40 @@ TEST(MaterialModel, BendingIsTheViscoElasticModeEtaMinusEtaS) {
   m.thickness = 0;
   EXPECT_EQ(lamina::maxwellModes(m, dtE).bending, 0.0);
 }
+
+// The internal-buckling load ratio is where the Maxwell step loses its stiffness against a shear
+// wave along the layering, v = n sin(k t.x): the layer-frame shear stress of the step's linear
+// response (viscous C D plus the corotation of the carried stress, split by mode) is
+// eta_s,eff k (1 - Lambda). Built from the step's own pieces, for both spins, a tilted layering
+// and a stress with a shear part; compression along the layers only.
+TEST(Maxwell, InternalBucklingRatioIsWhereTheStepLosesShearStiffness) {
+  const double eta = 100, etaS = 4, mu = 50, muS = 2, dtE = 0.01, k = 3;
+  double etaEff, chiN, etaSEff, chiS;
+  maxwellFactors(eta, mu, dtE, &etaEff, &chiN);
+  maxwellFactors(etaS, muS, dtE, &etaSEff, &chiS);
+  const double theta = 0.4, n[2] = {-std::sin(theta), std::cos(theta)}, t[2] = {n[1], -n[0]};
+  Matrix3 C;
+  layeredViscous(etaEff, etaSEff, n, C);
+  for (bool jaumann : {false, true})
+    for (double stt : {-3.0, -0.7, 0.0, 1.5})
+      for (double stn : {0.0, 0.8}) {
+        // s = stt (t t - n n) + stn (t n + n t), deviatoric, in global components.
+        const double s[3] = {stt * (t[0] * t[0] - n[0] * n[0]) + 2 * stn * t[0] * n[0], stt * (t[1] * t[1] - n[1] * n[1]) + 2 * stn * t[1] * n[1],
+                             stt * (t[0] * t[1] - n[0] * n[1]) + stn * (t[0] * n[1] + n[0] * t[1])};
+        // L_ij = k n_i t_j at the wave's zero crossing: D = k (n t + t n) / 2.
+        const double L[2][2] = {{k * n[0] * t[0], k * n[0] * t[1]}, {k * n[1] * t[0], k * n[1] * t[1]}};
+        const double strainRate[3] = {L[0][0], L[1][1], L[0][1] + L[1][0]};
+        const double spin = jaumann ? continuumSpin(L) : directorSpin(L, n);
+        double dRot[3], corotation[3], response[3];
+        rotateStressDerivative(s, 0.0, dRot);
+        for (double &c : dRot) c *= dtE * spin;
+        historyStress(dRot, n, chiN, chiS, corotation);
+        for (int i = 0; i < 3; ++i) response[i] = C[i][0] * strainRate[0] + C[i][1] * strainRate[1] + C[i][2] * strainRate[2] + corotation[i];
+        const double shear = t[0] * n[0] * response[0] + t[1] * n[1] * response[1] + (t[0] * n[1] + t[1] * n[0]) * response[2];
+        const double lambda = internalBucklingRatio(s, n, muS, jaumann);
+        EXPECT_NEAR(shear / (etaSEff * k), 1 - (stt < 0 ? lambda : -(jaumann ? 0.5 : 1.0) * 2 * stt / muS), 1e-12)
+            << "jaumann " << jaumann << " stt " << stt << " stn " << stn;
+        if (stt >= 0) EXPECT_EQ(lambda, 0.0);  // tension along the layers stiffens: no buckling
+        else EXPECT_NEAR(lambda, (jaumann ? 0.5 : 1.0) * (-2 * stt) / muS, 1e-12);
+      }
+}
