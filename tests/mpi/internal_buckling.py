@@ -1,0 +1,82 @@
+"""Elastic internal buckling monitor (include/lamina/grid_scale.hpp, doc/theory.md §11): the
+load ratio Lambda = (s_nn - s_tt) / mu_s of the layered Maxwell layer, and what it predicts, that
+a visco-elastic fold converges in the time step while Lambda < 1 and not once Lambda > 1.
+- closed form: while the layer is elastic (t << eta / mu) it shortens with the box, s_nn - s_tt =
+  4 mu e at shortening e, so with the paper's mu / mu_s = eta / eta_s, Lambda = 4 (eta / eta_s) e
+  whatever De is: after the first step (e = 0.2%) 0.8 in case3_cs and 0.08 in case4_cs, within 5%
+  (measured 0.828 and 0.083: the maximum over the particles includes the seeded fold's bending);
+- case3_cs (the paper's case 3 with couple stresses; mu_s = mu eta_s / eta = 10) at 64 x 32:
+  Lambda passes 1 at step 2 (0.4% shortening) and one warning line ("elastic internal
+  buckling") names that step; 1 and 2 ranks give the same Lambda series to 1e-8;
+- the same layer with mu_s = 270 (mu = 1000, no -fold_De): Lambda grows ~linearly and passes 1 at
+  step 29 (5.8% shortening); at 4% (Lambda = 0.67) the mid-line amplification converges in dt:
+  dt, dt/2, dt/4 differ by d1 and d2 with d2 / d1 < 0.8 (measured 0.65; first order gives 0.5);
+- case3_cs at 4% (Lambda ~ 17): d2 / d1 > 1.1 (measured 1.30): smaller steps move the answer more,
+  the signature of unbounded growth rates (couple stresses regularise the mesh scale only);
+- a viscous layered fold (paper case 1) writes no load ratio: the monitor models only what the
+  scene has."""
+import json
+import os
+import subprocess
+import tempfile
+
+import numpy as np
+
+from lamina_test import ENV, SOURCE, check, command, finish
+
+CASE3_CS = os.path.join(SOURCE, "input/paper/case3_cs.opts")
+DT = 0.0004  # the fold scene's default step (0.2% shortening)
+
+
+def fold(options, shortening, ranks=1, k=1, extra=()):
+    with tempfile.TemporaryDirectory() as out:
+        dt = DT / k
+        args = ["-options_file", options, "-mx", 64, "-my", 32, "-max_shortening", shortening, "-dt_max", dt, "-dt_elastic", dt,
+                "-output_every", 0, "-summary", os.path.join(out, "s.json")] + list(extra)
+        proc = subprocess.run(command(args, ranks), env=ENV, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(proc.stdout + proc.stderr)
+        summary = json.load(open(os.path.join(out, "s.json")))
+    return summary, [line for line in proc.stdout.splitlines() if "elastic internal buckling" in line]
+
+
+def amplification(summary, shortening):
+    d = summary["diagnostics"]
+    A = np.array(d["amplitude"]["mid"])
+    return float(np.interp(shortening, d["shortening"], A) / A[0])
+
+
+def dt_convergence(extra, label, at=0.04):
+    runs = [fold(CASE3_CS, at, k=k, extra=extra)[0] for k in (1, 2, 4)]
+    a = [amplification(s, at) for s in runs]
+    d1, d2 = a[1] - a[0], a[2] - a[1]
+    lam = float(np.interp(at, runs[0]["diagnostics"]["shortening"], runs[0]["elastic_load_ratio"]))
+    print(f"{label}: Lambda {lam:.3g} at {at:.0%}; A/A0 at dt, dt/2, dt/4: {', '.join(f'{x:.5f}' for x in a)}; d2/d1 {d2 / d1:.3f}")
+    return lam, d2 / d1, runs[0]
+
+
+one, warnings = fold(CASE3_CS, 0.01)
+two, _ = fold(CASE3_CS, 0.01, ranks=2)
+lam1, lam2 = one["elastic_load_ratio"], two["elastic_load_ratio"]
+print(f"case3_cs: Lambda {', '.join(f'{x:.3g}' for x in lam1)}")
+print("\n".join(warnings))
+check(one["internal_buckling"]["step"] == 2 and len(warnings) == 1 and "step 2:" in warnings[0] and lam1[1] < 1 < lam1[2],
+      f"case3_cs: one warning, at step {one['internal_buckling']['step']} where Lambda passes 1")
+check(abs(lam1[1] / (4 * 100 * 0.002) - 1) < 0.05, f"case3_cs: Lambda after one step {lam1[1]:.4f}, closed form 4 (eta/eta_s) e = 0.8")
+case4, _ = fold(os.path.join(SOURCE, "input/paper/case4_cs.opts"), 0.004)
+lam4 = case4["elastic_load_ratio"][1]
+check(abs(lam4 / (4 * 10 * 0.002) - 1) < 0.05, f"case4_cs: Lambda after one step {lam4:.4f}, closed form 4 (eta/eta_s) e = 0.08")
+check(len(lam1) == one["steps"] + 1 and len(lam2) == len(lam1) and max(abs(a - b) / b for a, b in zip(lam1[1:], lam2[1:])) < 1e-8,
+      "case3_cs: one Lambda per solve, 1 and 2 ranks agree to 1e-8")
+
+stiff = ["-fold_De", 0, "-mat_2_mu", 1000, "-mat_2_mu_s", 270]
+lam, ratio, first = dt_convergence(stiff, "mu_s = 270")
+check(lam < 1 and first["internal_buckling"]["step"] == -1 and ratio < 0.8, f"mu_s = 270, Lambda {lam:.2f} < 1: converges in dt (d2/d1 {ratio:.3f} < 0.8)")
+crossing, _ = fold(CASE3_CS, 0.07, extra=stiff)
+check(crossing["internal_buckling"]["step"] == 29, f"mu_s = 270: Lambda passes 1 at step {crossing['internal_buckling']['step']} (expected 29)")
+lam, ratio, _ = dt_convergence([], "case3_cs")
+check(lam > 1 and ratio > 1.1, f"case3_cs, Lambda {lam:.3g} > 1: does not converge in dt (d2/d1 {ratio:.3f} > 1.1)")
+
+viscous, warnings = fold(os.path.join(SOURCE, "input/paper/case1_q10.opts"), 0.004)
+check("elastic_load_ratio" not in viscous and not warnings, "case 1 (viscous): no load ratio, no warning")
+finish()
