@@ -58,7 +58,7 @@ private:
   std::vector<GridScaleWarning> warnings_;
 };
 
-// Internal elastic buckling of a layered Maxwell material (doc/theory.md §11): where the
+// Internal elastic buckling of a layered Maxwell material (doc/theory.md §12): where the
 // layer-parallel compression exceeds what the layer-parallel shear modulus holds, load ratio
 //   Lambda = (s_nn - s_tt) / mu_s (director rate), (s_nn - s_tt) / (2 mu_s) (Jaumann) > 1,
 // the incremental elastic problem loses ellipticity: shear waves along the layering grow at any

@@ -18,7 +18,10 @@ public:
   PetscInt size() const { return (PetscInt)materials_.size(); }
   const Material &operator[](PetscInt k) const { return materials_[k]; }
   // Sets material k's shear modulus (a scene's Deborah-number option); mu_s follows eta_s/eta.
-  void setModulus(PetscInt k, double mu) { materials_[k].mu = mu, materials_[k].muS = 0; }
+  // A scene's modulus (e.g. from a Deborah number); a -mat_<k>_mu_s the user gave is kept.
+  void setModulus(PetscInt k, double mu) { materials_[k].mu = mu; }
+  // mu_s <= mu where both are given (one error line naming -mat_<k>_mu_s otherwise).
+  PetscErrorCode checkModuli(MPI_Comm comm, PetscInt k) const;
   bool compressible() const;
   bool layered() const;
   bool elastic() const;

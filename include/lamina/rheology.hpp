@@ -69,7 +69,7 @@ double directorSpin(const double L[2][2], const double n[2]);
 // Continuum spin W_12 = (dv_x/dy - dv_y/dx) / 2.
 double continuumSpin(const double L[2][2]);
 
-// Internal-buckling load ratio of an elastic layered material (doc/theory.md §11): a shear wave
+// Internal-buckling load ratio of an elastic layered material (doc/theory.md §12): a shear wave
 // along the layering, v = (0, sin k t.x), sees the layer-parallel shear modulus mu_s minus the
 // corotation of the carried stress, mu_s - (s_nn - s_tt) (director spin, which turns with the
 // layers at dv_n/dt) or mu_s - (s_nn - s_tt) / 2 (continuum spin). Returns

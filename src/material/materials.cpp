@@ -51,7 +51,16 @@ PetscErrorCode MaterialTable::setFromOptions(MPI_Comm comm, const std::vector<Ma
       PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_%s", k, suffix));
       PetscCheck(!PetscIsInfOrNanReal(v) && v >= 0, comm, kInputError, "option %s must be >= 0 and finite, got %g", opt, (double)v);
     }
+    PetscCall(checkModuli(comm, k));
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode MaterialTable::checkModuli(MPI_Comm comm, PetscInt k) const {
+  PetscFunctionBeginUser;
+  const Material &m = materials_[k];  // as eta_s <= eta: the bending mode mu - mu_s must not be negative
+  PetscCheck(m.muS <= 0 || m.mu <= 0 || m.muS <= m.mu, comm, kInputError, "option -mat_%" PetscInt_FMT "_mu_s must not exceed the normal modulus mu (%g > %g)", k,
+             (double)m.muS, (double)m.mu);
   PetscFunctionReturn(0);
 }
 

@@ -74,6 +74,7 @@ public:
     // (doc/paper-comparison.md): "wall" reads it per wall, giving half the modulus.
     const double deV = deVelocity == 1 ? 0.5 * V_ : V_;
     if (De > 0) materials_.setModulus(2, materials_[2].eta * deV / (De * length_));
+    PetscCall(materials_.checkModuli(comm, 2));
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {

@@ -28,6 +28,7 @@ cases = [
     (["-scene", "solcx", "-x1", "-1"], "-x1"),
     (["-scene", "rotation", "-particles_per_cell_dim", "0"], "-particles_per_cell_dim"),
     (["-scene", "rotation", "-courant", "2"], "-courant"),
+    (["-scene", "fold", "-fold_De", "5", "-mat_2_mu_s", "2000"], "-mat_2_mu_s"),  # above the mu -fold_De gives (10 for the default layer)
     (["-scene", "rayleigh_taylor", "-rayleigh_taylor_end_time", "-5"], "-rayleigh_taylor_end_time"),
     (["-scene", "compressible_layer", "-mat_1_eta_s", "5"], "-mat_1_eta_s"),
     (["-scene", "compressible_layer", "-mat_0_eta", "-1"], "-mat_0_eta"),

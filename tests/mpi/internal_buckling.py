@@ -1,4 +1,4 @@
-"""Elastic internal buckling monitor (include/lamina/grid_scale.hpp, doc/theory.md §11): the
+"""Elastic internal buckling monitor (include/lamina/grid_scale.hpp, doc/theory.md §12): the
 load ratio Lambda = (s_nn - s_tt) / mu_s of the layered Maxwell layer, and what it predicts, that
 a visco-elastic fold converges in the time step while Lambda < 1 and not once Lambda > 1.
 - closed form: while the layer is elastic (t << eta / mu) it shortens with the box, s_nn - s_tt =
