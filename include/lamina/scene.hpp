@@ -44,6 +44,7 @@ struct SceneState {
   PetscReal shortening = 0;                    // 1 - L / L0 of a shortening box
   double roughness = 0;                        // grid-scale monitor of this step (0: not measured)
   const MaterialModel *model = nullptr;
+  double loadRatio = 0;                        // elastic internal-buckling load ratio (0: not measured)
 };
 
 // Physics and fields a scene needs (nothing else is created: no rotation dof without couple

@@ -162,6 +162,7 @@ public:
     shortening_.push_back(state.shortening);
     times_.push_back(state.time);
     roughness_.push_back(state.roughness);
+    loadRatio_.push_back(state.loadRatio);
     for (size_t l = 0; l < 3; ++l) amplitude_series_[l].push_back(lineAmplitude(tracers_.lines()[l]));
     const TracerLine &mid = tracers_.lines()[1];
     std::vector<double> a = cosineSpectrum(mid, b.x0, b.x1, (int)modes_);
@@ -221,6 +222,7 @@ public:
     PetscCall(ar.reals("fold/time", &times_));
     PetscCall(ar.reals("fold/growth_rate", &growth_));
     PetscCall(ar.reals("fold/roughness", &roughness_));
+    PetscCall(ar.reals("fold/load_ratio", &loadRatio_));
     const char *names[3] = {"bottom", "mid", "top"};
     for (int l = 0; l < 3; ++l) PetscCall(ar.reals(std::string("fold/amplitude_") + names[l], &amplitude_series_[l]));
     PetscCall(ar.table("fold/spectrum", &spectrum_));
@@ -233,9 +235,9 @@ private:
     return (int)(std::max_element(a.begin(), a.end(), [](double x, double y) { return std::fabs(x) < std::fabs(y); }) - a.begin()) + 1;
   }
   // One row per observed step; the spectrum's mode m has wavenumber m pi / L(t) (q L0 / pi = m);
-  // roughness: the grid-scale monitor's (include/lamina/grid_scale.hpp).
+  // roughness and load_ratio: the grid-scale and elastic-load monitors' (include/lamina/grid_scale.hpp).
   std::string csvText() const {
-    std::string text = "step,time,shortening,amplitude_bottom,amplitude_mid,amplitude_top,growth_rate,dominant_mode,roughness";
+    std::string text = "step,time,shortening,amplitude_bottom,amplitude_mid,amplitude_top,growth_rate,dominant_mode,roughness,load_ratio";
     for (int m = 1; m <= modes_; ++m) text += ",a" + std::to_string(m);
     text += "\n";
     char buf[64];
@@ -244,7 +246,7 @@ private:
       std::snprintf(buf, sizeof buf, "%zu,%.9e,%.9e", s, times_[s], shortening_[s]);
       text += buf;
       for (int l = 0; l < 3; ++l) std::snprintf(buf, sizeof buf, ",%.9e", amplitude_series_[l][s]), text += buf;
-      std::snprintf(buf, sizeof buf, ",%.9e,%d,%.9e", growth_[s], dominantMode(a), roughness_[s]);
+      std::snprintf(buf, sizeof buf, ",%.9e,%d,%.9e,%.9e", growth_[s], dominantMode(a), roughness_[s], loadRatio_[s]);
       text += buf;
       for (double v : a) std::snprintf(buf, sizeof buf, ",%.9e", v), text += buf;
       text += "\n";
@@ -259,7 +261,7 @@ private:
   std::string csv_;
   MaterialTable materials_;
   mutable TracerLines tracers_;  // seeded with the particles, then advanced step by step
-  std::vector<double> shortening_, times_, growth_, roughness_;
+  std::vector<double> shortening_, times_, growth_, roughness_, loadRatio_;
   std::vector<double> amplitude_series_[3];
   std::vector<std::vector<double>> spectrum_;
 };

@@ -317,7 +317,8 @@ PetscErrorCode Simulation::view(PetscViewer viewer) const {
 
 SceneState Simulation::sceneState(const PetscScalar *velocityLocal) const {
   return SceneState{mesh_, needs_.stokes ? &stokes_ : nullptr, particles_ ? &swarm_ : nullptr, t_.step, t_.time, velocityLocal,
-                    t_.shortening, gridScale_.roughness().empty() ? 0.0 : gridScale_.roughness().back(), &model_};
+                    t_.shortening, gridScale_.roughness().empty() ? 0.0 : gridScale_.roughness().back(), &model_,
+                    elasticLoad_.loadRatio().empty() ? 0.0 : elasticLoad_.loadRatio().back()};
 }
 
 PetscErrorCode Simulation::updateVelocityLocal(Vec state) {

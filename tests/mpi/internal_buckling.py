@@ -7,7 +7,8 @@ a visco-elastic fold converges in the time step while Lambda < 1 and not once La
   (measured 0.828 and 0.083: the maximum over the particles includes the seeded fold's bending);
 - case3_cs (the paper's case 3 with couple stresses; mu_s = mu eta_s / eta = 10) at 64 x 32:
   Lambda passes 1 at step 2 (0.4% shortening) and one warning line ("elastic internal
-  buckling") names that step; 1 and 2 ranks give the same Lambda series to 1e-8;
+  buckling") names that step; 1 and 2 ranks give the same Lambda series to 1e-8; the fold CSV's
+  load_ratio column holds the same series;
 - the same layer with mu_s = 270 (mu = 1000, no -fold_De): Lambda grows ~linearly and passes 1 at
   step 29 (5.8% shortening); at 4% (Lambda = 0.67) the mid-line amplification converges in dt:
   dt, dt/2, dt/4 differ by d1 and d2 with d2 / d1 < 0.8 (measured 0.65; first order gives 0.5);
@@ -15,6 +16,7 @@ a visco-elastic fold converges in the time step while Lambda < 1 and not once La
   the signature of unbounded growth rates (couple stresses regularise the mesh scale only);
 - a viscous layered fold (paper case 1) writes no load ratio: the monitor models only what the
   scene has."""
+import csv
 import json
 import os
 import subprocess
@@ -28,15 +30,16 @@ CASE3_CS = os.path.join(SOURCE, "input/paper/case3_cs.opts")
 DT = 0.0004  # the fold scene's default step (0.2% shortening)
 
 
-def fold(options, shortening, ranks=1, k=1, extra=()):
+def fold(options, shortening, ranks=1, k=1, extra=(), csv_column=None):
     with tempfile.TemporaryDirectory() as out:
         dt = DT / k
         args = ["-options_file", options, "-mx", 64, "-my", 32, "-max_shortening", shortening, "-dt_max", dt, "-dt_elastic", dt,
-                "-output_every", 0, "-summary", os.path.join(out, "s.json")] + list(extra)
+                "-output_every", 0, "-summary", os.path.join(out, "s.json"), "-fold_csv", os.path.join(out, "f.csv")] + list(extra)
         proc = subprocess.run(command(args, ranks), env=ENV, capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(proc.stdout + proc.stderr)
         summary = json.load(open(os.path.join(out, "s.json")))
+        summary["csv_load_ratio"] = [float(r["load_ratio"]) for r in csv.DictReader(open(os.path.join(out, "f.csv")))]
     return summary, [line for line in proc.stdout.splitlines() if "elastic internal buckling" in line]
 
 
@@ -68,6 +71,7 @@ lam4 = case4["elastic_load_ratio"][1]
 check(abs(lam4 / (4 * 10 * 0.002) - 1) < 0.05, f"case4_cs: Lambda after one step {lam4:.4f}, closed form 4 (eta/eta_s) e = 0.08")
 check(len(lam1) == one["steps"] + 1 and len(lam2) == len(lam1) and max(abs(a - b) / b for a, b in zip(lam1[1:], lam2[1:])) < 1e-8,
       "case3_cs: one Lambda per solve, 1 and 2 ranks agree to 1e-8")
+check(one["csv_load_ratio"] == lam1 or max(abs(a - b) for a, b in zip(one["csv_load_ratio"], lam1)) < 1e-8 * max(lam1), "case3_cs: the fold CSV's load_ratio column is the summary's")
 
 stiff = ["-fold_De", 0, "-mat_2_mu", 1000, "-mat_2_mu_s", 270]
 lam, ratio, first = dt_convergence(stiff, "mu_s = 270")
