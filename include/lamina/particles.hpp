@@ -46,6 +46,19 @@ struct RungeKutta {
 };
 RungeKutta rungeKutta(AdvectionScheme scheme);
 
+// One move of the particles (and of a scene's tracers). Whole: over dt through the frozen
+// velocity with the Runge-Kutta scheme (first order in time when the flow changes). With
+// -time_order 2 a step is the explicit midpoint rule in time: Predictor saves every point's
+// start and moves it over dt/2 (the scheme's way); after the re-solve there, Corrector moves it
+// from its start over the whole dt with the velocity where it is now, the midpoint's:
+// x = x_start + dt v(x_mid), m = m_start + dt m_dot(L(x_mid), m_mid), renormalised.
+enum class AdvanceStage { Whole, Predictor, Corrector };
+struct AdvanceStep {
+  PetscReal dt;  // the move's length in time (half the step for a predictor)
+  AdvectionScheme scheme;
+  AdvanceStage stage = AdvanceStage::Whole;
+};
+
 // Global particle bookkeeping; a point is never lost silently.
 struct ParticleCounts {
   PetscInt initial = 0, added = 0, removed = 0, clamped = 0;
@@ -92,12 +105,10 @@ public:
   PetscErrorCode assignDirector(const std::function<void(const double x[2], double n[2])> &directorAt);
   // Deletes the points at which drop(x) holds (deliberately: counted as removed), re-sorts.
   PetscErrorCode removeWhere(const std::function<bool(const double x[2])> &drop, PetscInt step);
-  // Moves every point through a frozen nodal velocity field (ghosted local array, `dofs` per
-  // node, velocity in the first two), then relocates.
-  PetscErrorCode advect(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step);
-  // The first half of advect(): positions (and directors) only. A moving mesh is remapped
-  // between move() and relocate().
-  PetscErrorCode move(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step);
+  // Moves positions (and directors) through the nodal velocity field (ghosted local array,
+  // `dofs` per node, velocity in the first two) as `move` says; relocate() follows (a moving mesh
+  // is remapped in between). A predictor or corrector needs the kStart* fields.
+  PetscErrorCode move(const PetscScalar *localVelocity, const AdvanceStep &move, PetscInt step);
 
   // Velocity (and, if L is given, its gradient L_ij = dv_i/dx_j) interpolated at a point on
   // this rank (false when the point is outside the halo).
@@ -134,7 +145,8 @@ public:
   static constexpr const char *kPosition = "position", *kXi = "xi", *kCell = "cell", *kMaterial = "material",
                               *kWeight = "weight", *kDirector = "director", *kStress = "stress",
                               *kHistory = "history", *kCoupleStress = "couple_stress",
-                              *kCorotation = "corotation";
+                              *kCorotation = "corotation", *kStartPosition = "start_position",
+                              *kStartDirector = "start_director";  // -time_order 2: the step's start
   bool hasField(const std::string &name) const;
   // Director evolution (paper eq. 1) during advect(); off with -director_fixed.
   void setDirectorFrozen(bool frozen) { directorFrozen_ = frozen; }

@@ -66,9 +66,9 @@ public:
   virtual ~SceneObserver() = default;
   // Called after every solve (or velocity update); the time series grow here.
   virtual PetscErrorCode observe(const SceneState &state) { return 0; }
-  // Called before the particles move by dt through the state's velocity (and before a moving
-  // mesh is remapped): passive tracers move here.
-  virtual PetscErrorCode advance(const SceneState &state, PetscReal dt, AdvectionScheme scheme) { return 0; }
+  // Called before the particles move through the state's velocity (and before a moving mesh is
+  // remapped): passive tracers move here, as `move` says (include/lamina/particles.hpp).
+  virtual PetscErrorCode advance(const SceneState &state, const AdvanceStep &move) { return 0; }
   // Results for the summary's "diagnostics" object (written at every output step and at the end).
   virtual PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const = 0;
   virtual std::vector<SeriesFile> seriesFiles() const { return {}; }

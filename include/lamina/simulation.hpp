@@ -28,6 +28,7 @@ void requestStop(int signal);
 struct RunOptions {
   SceneDefaults run;  // the scene's run controls, overridden by the options
   PetscReal dt = 0, courant = 0.25;
+  PetscInt timeOrder = 1;  // 2: explicit midpoint in time (a second solve at t + dt/2)
   PetscReal picardRtol = 1e-8;
   PetscInt picardMaxIt = 10;
   PetscBool picardMonitor = PETSC_FALSE;
@@ -68,10 +69,13 @@ public:
 
 private:
   PetscErrorCode solveStep();
+  PetscErrorCode solveOnce(PetscInt *iterations, PetscReal *residual);
+  PetscErrorCode solveMidpoint(PetscReal time);
   PetscErrorCode assemble();
   PetscErrorCode updateVelocityLocal(Vec state);
   PetscErrorCode nextTimeStep(PetscReal *dt) const;
   PetscErrorCode advance(PetscReal dt);
+  PetscErrorCode move(const AdvanceStep &move, const Box &from);
   PetscErrorCode writeOutput(bool last);
   PetscErrorCode writeSummary(const char *status);
   PetscErrorCode checkpointDue(bool *due, int *signal);

@@ -21,10 +21,10 @@ class TracerLines {
 public:
   // n points, evenly spaced in x over [x0, x1], at height y(x).
   void add(const std::string &name, double x0, double x1, PetscInt n, const std::function<double(double)> &y);
-  // Moves every point through the frozen nodal velocity field over dt; points pushed past a
-  // wall of `box` (the walls after this step) are put back on it.
-  PetscErrorCode advect(const Mesh &mesh, const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme,
-                        const Box &box);
+  // Moves every point through the nodal velocity field as `move` says (a predictor saves the
+  // start, a corrector moves from it: include/lamina/particles.hpp); points pushed past a wall
+  // of `box` (the walls after this move) are put back on it.
+  PetscErrorCode advect(const Mesh &mesh, const PetscScalar *localVelocity, const AdvanceStep &move, const Box &box);
   // Velocity at every point (sum-reduced over the ranks).
   PetscErrorCode velocity(const Mesh &mesh, const PetscScalar *localVelocity, const std::vector<double> &points,
                           std::vector<double> *v) const;
@@ -34,6 +34,7 @@ public:
 
 private:
   std::vector<TracerLine> lines_;
+  std::vector<double> start_;  // every point at the start of a split step
 };
 
 // Cosine spectrum of a line over the box [x0, x1]: a_m = (2/L) int (y - mean) cos(m pi (x - x0)/L) dx

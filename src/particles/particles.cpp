@@ -400,55 +400,71 @@ RungeKutta rungeKutta(AdvectionScheme scheme) {
   return scheme == AdvectionScheme::RK2 ? RungeKutta{2, a2, b2} : RungeKutta{4, a4, b4};
 }
 
-PetscErrorCode Particles::advect(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step) {
-  PetscFunctionBeginUser;
-  PetscCall(move(localVelocity, dt, scheme, step));
-  PetscCall(relocate(step));
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode Particles::move(const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme, PetscInt step) {
+PetscErrorCode Particles::move(const PetscScalar *localVelocity, const AdvanceStep &move, PetscInt step) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(logEvents().advect, 0, 0, 0, 0));
   const PetscInt n = localCount();
-  const bool director = hasField(kDirector) && !directorFrozen_;
-  double *pos, *dir = nullptr;
+  const bool director = hasField(kDirector) && !directorFrozen_, split = move.stage != AdvanceStage::Whole;
+  double *pos, *dir = nullptr, *startPos = nullptr, *startDir = nullptr;
   PetscCall(get(kPosition, &pos));
   if (director) PetscCall(get(kDirector, &dir));
-  const RungeKutta rk = rungeKutta(scheme);
-  const int stages = rk.stages;
-  const double *a = rk.a, *b = rk.b;
+  if (split) {
+    PetscCheck(hasField(kStartPosition) && (!director || hasField(kStartDirector)), mesh_->comm(), PETSC_ERR_PLIB, "a split step needs the start fields");
+    PetscCall(get(kStartPosition, &startPos));
+    if (director) PetscCall(get(kStartDirector, &startDir));
+  }
+  const double dt = move.dt;
+  const RungeKutta rk = rungeKutta(move.scheme);
   PetscInt failed = 0;
   for (PetscInt k = 0; k < n && !failed; ++k) {
     double *x = &pos[2 * k], *m = director ? &dir[2 * k] : nullptr;
-    double kx[2] = {0, 0}, km[2] = {0, 0}, dx[2] = {0, 0}, dm[2] = {0, 0};
-    for (int s = 0; s < stages && !failed; ++s) {
-      // Stage point from the previous stage's slope (a[s] = 0 for the first stage).
-      const double y[2] = {x[0] + a[s] * dt * kx[0], x[1] + a[s] * dt * kx[1]};
-      double L[2][2], v[2];
-      if (!interpolate(localVelocity, y, v, director ? L : nullptr)) {
+    if (move.stage == AdvanceStage::Corrector) {  // from the start, with the midpoint's velocity
+      double L[2][2], v[2], mdot[2];
+      if (!interpolate(localVelocity, x, v, director ? L : nullptr)) {
         failed = 1;
         break;
       }
-      kx[0] = v[0], kx[1] = v[1];
-      dx[0] += b[s] * dt * kx[0], dx[1] += b[s] * dt * kx[1];
+      x[0] = startPos[2 * k] + dt * v[0], x[1] = startPos[2 * k + 1] + dt * v[1];
       if (director) {
-        const double ym[2] = {m[0] + a[s] * dt * km[0], m[1] + a[s] * dt * km[1]};
-        rheology::materialNormalRate(L, ym, km);
-        dm[0] += b[s] * dt * km[0], dm[1] += b[s] * dt * km[1];
+        rheology::materialNormalRate(L, m, mdot);
+        m[0] = startDir[2 * k] + dt * mdot[0], m[1] = startDir[2 * k + 1] + dt * mdot[1];
       }
+    } else {
+      if (move.stage == AdvanceStage::Predictor) {
+        startPos[2 * k] = x[0], startPos[2 * k + 1] = x[1];
+        if (director) startDir[2 * k] = m[0], startDir[2 * k + 1] = m[1];
+      }
+      double kx[2] = {0, 0}, km[2] = {0, 0}, dx[2] = {0, 0}, dm[2] = {0, 0};
+      for (int s = 0; s < rk.stages && !failed; ++s) {
+        // Stage point from the previous stage's slope (a[s] = 0 for the first stage).
+        const double y[2] = {x[0] + rk.a[s] * dt * kx[0], x[1] + rk.a[s] * dt * kx[1]};
+        double L[2][2], v[2];
+        if (!interpolate(localVelocity, y, v, director ? L : nullptr)) {
+          failed = 1;
+          break;
+        }
+        kx[0] = v[0], kx[1] = v[1];
+        dx[0] += rk.b[s] * dt * kx[0], dx[1] += rk.b[s] * dt * kx[1];
+        if (director) {
+          const double ym[2] = {m[0] + rk.a[s] * dt * km[0], m[1] + rk.a[s] * dt * km[1]};
+          rheology::materialNormalRate(L, ym, km);
+          dm[0] += rk.b[s] * dt * km[0], dm[1] += rk.b[s] * dt * km[1];
+        }
+      }
+      if (failed) break;
+      x[0] += dx[0], x[1] += dx[1];
+      if (director) m[0] += dm[0], m[1] += dm[1];
     }
-    if (failed) break;
-    x[0] += dx[0], x[1] += dx[1];
     if (director) {
       // The normal of a material line, renormalised: the director of paper eq. (1).
-      m[0] += dm[0], m[1] += dm[1];
       const double len = std::hypot(m[0], m[1]);
       m[0] /= len, m[1] /= len;
     }
   }
   PetscCall(restore(kPosition, &pos));
   if (director) PetscCall(restore(kDirector, &dir));
+  if (startPos) PetscCall(restore(kStartPosition, &startPos));
+  if (startDir) PetscCall(restore(kStartDirector, &startDir));
   PetscInt anyFailed;
   PetscCall(MPIU_Allreduce(&failed, &anyFailed, 1, MPIU_INT, MPI_MAX, mesh_->comm()));
   PetscCheck(!anyFailed, mesh_->comm(), kInputError,

@@ -36,20 +36,26 @@ PetscErrorCode TracerLines::velocity(const Mesh &mesh, const PetscScalar *localV
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode TracerLines::advect(const Mesh &mesh, const PetscScalar *localVelocity, PetscReal dt, AdvectionScheme scheme,
-                                   const Box &box) {
+PetscErrorCode TracerLines::advect(const Mesh &mesh, const PetscScalar *localVelocity, const AdvanceStep &move, const Box &box) {
   PetscFunctionBeginUser;
   std::vector<double> x0;
   for (const TracerLine &l : lines_)
     for (size_t i = 0; i < l.x.size(); ++i) x0.push_back(l.x[i]), x0.push_back(l.y[i]);
-  const RungeKutta rk = rungeKutta(scheme);  // the particles' scheme
-  const int stages = rk.stages;
-  const double *a = rk.a, *b = rk.b;
-  std::vector<double> k(x0.size(), 0.0), stage(x0.size()), dx(x0.size(), 0.0);
-  for (int s = 0; s < stages; ++s) {
-    for (size_t i = 0; i < x0.size(); ++i) stage[i] = x0[i] + a[s] * dt * k[i];
-    PetscCall(velocity(mesh, localVelocity, stage, &k));
-    for (size_t i = 0; i < x0.size(); ++i) dx[i] += b[s] * dt * k[i];
+  const double dt = move.dt;
+  std::vector<double> k(x0.size(), 0.0), dx(x0.size(), 0.0);
+  if (move.stage == AdvanceStage::Corrector) {  // from the start, with the midpoint's velocity
+    PetscCheck(start_.size() == x0.size(), mesh.comm(), PETSC_ERR_PLIB, "tracer corrector without a predictor");
+    PetscCall(velocity(mesh, localVelocity, x0, &k));
+    for (size_t i = 0; i < x0.size(); ++i) dx[i] = start_[i] + dt * k[i] - x0[i];
+  } else {
+    if (move.stage == AdvanceStage::Predictor) start_ = x0;
+    const RungeKutta rk = rungeKutta(move.scheme);  // the particles' scheme
+    std::vector<double> stage(x0.size());
+    for (int s = 0; s < rk.stages; ++s) {
+      for (size_t i = 0; i < x0.size(); ++i) stage[i] = x0[i] + rk.a[s] * dt * k[i];
+      PetscCall(velocity(mesh, localVelocity, stage, &k));
+      for (size_t i = 0; i < x0.size(); ++i) dx[i] += rk.b[s] * dt * k[i];
+    }
   }
   size_t i = 0;
   for (TracerLine &l : lines_)

@@ -148,11 +148,12 @@ public:
     // elsewhere the rotation has no stiffness at all and the Stokes system holds it at zero.
     if (m.thickness > 0) c.penalty = penalty_ * rheology::layerShearViscosity(c.C, c.n);
   }
-  PetscErrorCode advance(const SceneState &state, PetscReal dt, AdvectionScheme scheme) override {
+  PetscErrorCode advance(const SceneState &state, const AdvanceStep &move) override {
     PetscFunctionBeginUser;
+    // The walls after this move: a corrector starts at the midpoint's walls, half a step in.
     const Box &b = state.mesh.box();
-    const double half = 0.5 * V_ * dt;
-    PetscCall(tracers_.advect(state.mesh, state.velocityLocal, dt, scheme, Box{b.x0 + half, b.x1 - half, b.y0, b.y1}));
+    const double half = 0.5 * V_ * (move.stage == AdvanceStage::Corrector ? 0.5 * move.dt : move.dt);
+    PetscCall(tracers_.advect(state.mesh, state.velocityLocal, move, Box{b.x0 + half, b.x1 - half, b.y0, b.y1}));
     PetscFunctionReturn(0);
   }
   PetscErrorCode observe(const SceneState &state) override {

@@ -1,6 +1,7 @@
 // Advection test without a Stokes solve: particles in a prescribed rigid rotation about the box
-// centre (a disc of them, so the flow maps it onto itself), or in a simple shear that wraps them
-// through a periodic x. Diagnostic position_error: the largest distance of a particle from its
+// centre (a disc of them, so the flow maps it onto itself), optionally spinning up in time
+// (omega (1 + a t): the step-start velocity then costs first order in time, -time_order 2 the
+// second), or in a simple shear that wraps them through a periodic x. Diagnostic position_error: the largest distance of a particle from its
 // exact position at the final time.
 #include <cmath>
 #include <cstring>
@@ -23,12 +24,14 @@ public:
     PetscOptionsBegin(comm, "rotation_", "Rotation (advection test) options", NULL);
     PetscCall(LaminaOptionsEList("-flow", "Prescribed flow: rigid rotation or periodic simple shear", NULL, flows, 2, flows[flow], &flow, NULL));
     PetscCall(LaminaOptionsReal("-omega", "Angular velocity of the rigid rotation", NULL, omega_, &omega_, NULL));
+    PetscCall(LaminaOptionsReal("-spin_up", "Rigid rotation at omega (1 + a t): the rate a (0: steady)", NULL, spinUp_, &spinUp_, NULL));
     PetscCall(LaminaOptionsReal("-radius", "Particles kept within this radius of the centre (rigid)", NULL, radius_, &radius_, NULL));
     PetscCall(LaminaOptionsReal("-rate", "Shear rate of the shear flow v_x = rate (y - 1/2)", NULL, rate_, &rate_, NULL));
     PetscCall(LaminaOptionsReal("-revolutions", "Run time in revolutions (rigid) or box-width wraps of the top particles (shear)", NULL, revolutions_, &revolutions_, NULL));
     PetscOptionsEnd();
     shear_ = flow == 1;
     PetscCall(requireFinite(comm, "-rotation_omega", omega_));
+    PetscCall(requireFinite(comm, "-rotation_spin_up", spinUp_));
     PetscCheck(omega_ != 0, comm, kInputError, "option -rotation_omega must be non-zero");
     PetscCall(requirePositive(comm, "-rotation_radius", radius_));
     PetscCall(requirePositive(comm, "-rotation_rate", rate_));
@@ -75,13 +78,14 @@ public:
     rheology::isotropicViscous(1.0, c.C);
     c.eta = 1.0;
   }
-  void prescribedVelocity(const double x[2], PetscReal, double v[2]) const override {
+  void prescribedVelocity(const double x[2], PetscReal t, double v[2]) const override {
     if (shear_) {
       v[0] = rate_ * (x[1] - 0.5);
       v[1] = 0;
     } else {
-      v[0] = -omega_ * (x[1] - 0.5);
-      v[1] = omega_ * (x[0] - 0.5);
+      const double w = omega_ * (1 + spinUp_ * t);
+      v[0] = -w * (x[1] - 0.5);
+      v[1] = w * (x[0] - 0.5);
     }
   }
   void exactPosition(const double x0[2], double t, double x[2]) const {
@@ -89,7 +93,8 @@ public:
       x[0] = x0[0] + rate_ * (x0[1] - 0.5) * t;
       x[1] = x0[1];
     } else {
-      const double c = std::cos(omega_ * t), s = std::sin(omega_ * t), dx = x0[0] - 0.5, dy = x0[1] - 0.5;
+      const double angle = omega_ * (t + 0.5 * spinUp_ * t * t);
+      const double c = std::cos(angle), s = std::sin(angle), dx = x0[0] - 0.5, dy = x0[1] - 0.5;
       x[0] = 0.5 + c * dx - s * dy;
       x[1] = 0.5 + s * dx + c * dy;
     }
@@ -121,7 +126,7 @@ public:
 
 private:
   bool shear_ = false;
-  PetscReal omega_ = 2 * M_PI, radius_ = 0.45, rate_ = 1.0, revolutions_ = 1.0;
+  PetscReal omega_ = 2 * M_PI, spinUp_ = 0, radius_ = 0.45, rate_ = 1.0, revolutions_ = 1.0;
 };
 
 } // namespace

@@ -139,6 +139,8 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(LaminaOptionsReal("-max_time", "End time", NULL, run.maxTime, &run.maxTime, &timeSet));
   PetscCall(LaminaOptionsReal("-dt", "Fixed time step (0: Courant step)", NULL, dt, &dt, NULL));
   PetscCall(LaminaOptionsReal("-courant", "Fraction of an element a particle may travel per step", NULL, courant, &courant, NULL));
+  PetscCall(LaminaOptionsInt("-time_order", "Order in time of the particle, director, tracer and wall advance: 1 (the step start's velocity) or 2 (explicit midpoint: a second solve at t + dt/2)",
+                             NULL, timeOrder, &timeOrder, NULL));
   PetscCall(LaminaOptionsReal("-dt_max", "Largest time step", NULL, run.dtMax, &run.dtMax, NULL));
   PetscCall(LaminaOptionsReal("-max_shortening", "Shortening box: end the run at this shortening 1 - L/L0", NULL, run.maxShortening, &run.maxShortening, NULL));
   PetscCall(LaminaOptionsReal("-picard_rtol", "Corrector iterations stop when |du| / |u| falls below this", NULL, picardRtol, &picardRtol, NULL));
@@ -155,6 +157,7 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   if (timeSet && !stepsSet) run.maxSteps = PETSC_MAX_INT;  // the end time alone ends the run
   PetscCheck(dt >= 0 && !PetscIsInfOrNanReal(dt), comm, kInputError, "option -dt must be >= 0 and finite, got %g", (double)dt);
   PetscCheck(courant > 0 && courant <= 1, comm, kInputError, "option -courant must lie in (0, 1], got %g", (double)courant);
+  PetscCheck(timeOrder == 1 || timeOrder == 2, comm, kInputError, "option -time_order must be 1 or 2, got %" PetscInt_FMT, timeOrder);
   PetscCall(requirePositive(comm, "-max_time", run.maxTime));
   PetscCall(requirePositive(comm, "-picard_rtol", picardRtol));
   PetscCall(requireAtLeast(comm, "-picard_max_it", picardMaxIt, 0));
@@ -215,6 +218,10 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
   options_.run = defaults;
   PetscCall(options_.setFromOptions(comm));
   PetscCall(model_.setFromOptions(comm, defaults.dtElastic, needs_.elastic));
+  // The Maxwell update carries the stress over whole steps (first order in dt_e): a midpoint
+  // solve would need a half-step history it does not have.
+  PetscCheck(options_.timeOrder == 1 || !needs_.elastic, comm, kInputError,
+             "option -time_order 2: visco-elastic scenes advance at first order (the Maxwell update is first order in -dt_elastic)");
   PetscCall(quadratureOptions_.setFromOptions(comm));
   particleOptions_.minimum = defaults.particlesMin;
   PetscCall(particleOptions_.setFromOptions(comm));
@@ -280,6 +287,11 @@ PetscErrorCode Simulation::setUp() {
       if (needs_.cosserat) fields.push_back({Particles::kCoupleStress, 1, PETSC_REAL});  // the bending moment's history
       if (model_.coupling() == CorotationCoupling::Monolithic) fields.push_back({Particles::kCorotation, 3, PETSC_REAL});
     }
+    if (options_.timeOrder == 2) {  // the step's start, for the midpoint rule's corrector
+      fields.push_back({Particles::kStartPosition, 2, PETSC_REAL});
+      for (const ParticleField &f : needs_.particleFields)
+        if (f.name == Particles::kDirector) fields.push_back({Particles::kStartDirector, 2, PETSC_REAL});
+    }
     PetscCall(swarm_.create(mesh_, fields));
     swarm_.setDirectorFrozen(particleOptions_.directorFixed);
     if (!restart) {  // a restart reads the points from the checkpoint
@@ -344,13 +356,58 @@ PetscErrorCode Simulation::assemble() {
   PetscFunctionReturn(0);
 }
 
+// Assembles and solves once; a failed or inaccurate solve writes the series and a "failed"
+// summary (the last good step) and stops with the reason.
+PetscErrorCode Simulation::solveOnce(PetscInt *iterations, PetscReal *residual) {
+  PetscFunctionBeginUser;
+  PetscCheck(!particles_ || swarm_.weights().minPerElement > 0, comm_, kInputError,
+             "step %" PetscInt_FMT ": an element holds no particle; raise -particles_min or -particles_per_cell_dim", t_.step);
+  PetscCall(assemble());
+  solveTime_.begin();
+  PetscCall(PetscLogStagePush(stageSolve_));
+  SolveReport report;
+  PetscCall(stokes_.solve(&report));
+  PetscCall(PetscLogStagePop());
+  solveTime_.end();
+  *iterations = report.iterations;
+  *residual = report.residual;
+  if (report.reason <= 0 || !report.accurate()) {  // the output, series and summary keep the last good step
+    PetscCall(writeSeries());
+    PetscCall(writeSummary("failed"));
+    PetscCheck(report.finite, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the Stokes solution holds NaN or Inf (%s after %" PetscInt_FMT " iterations)",
+               t_.step, KSPConvergedReasons[report.reason], report.iterations);
+    PetscCheck(report.reason > 0, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": Stokes solve did not converge: %s after %" PetscInt_FMT " iterations (residual %g)",
+               t_.step, KSPConvergedReasons[report.reason], report.iterations, (double)report.residual);
+    SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED,
+            "step %" PetscInt_FMT ": Stokes solve inaccurate: true residual |b - Ax|/|b| = %.3g exceeds 10 x the tolerance %.3g (the KSP reported %s after %" PetscInt_FMT
+            " iterations; a preonly or richardson KSP needs an exact preconditioner)",
+            t_.step, (double)report.trueResidual, (double)report.tolerance, KSPConvergedReasons[report.reason], report.iterations);
+  }
+  PetscFunctionReturn(0);
+}
+
+// -time_order 2: the velocity at the midpoint t + dt/2 (particles, tracers and walls there).
+PetscErrorCode Simulation::solveMidpoint(PetscReal time) {
+  PetscFunctionBeginUser;
+  if (needs_.stokes) {
+    PetscInt its;
+    PetscReal residual;
+    stokes_.setReusePreconditioner(false);
+    PetscCall(solveOnce(&its, &residual));
+    t_.iterations.back() += (long)its;  // the step's count holds both solves
+    PetscCall(updateVelocityLocal(stokes_.solution()));
+  } else {
+    PetscCall(fillPrescribedVelocity(mesh_, *scene_, time, prescribed_));
+    PetscCall(updateVelocityLocal(prescribed_));
+  }
+  PetscFunctionReturn(0);
+}
+
 // One step's solves. Visco-elastic: predictor with the spin of the previous velocity (beta = 0),
 // then correctors with the spin of the latest iterate (beta = 1) until |du| / |u| < picard_rtol;
 // then the stress update.
 PetscErrorCode Simulation::solveStep() {
   PetscFunctionBeginUser;
-  PetscCheck(!particles_ || swarm_.weights().minPerElement > 0, comm_, kInputError,
-             "step %" PetscInt_FMT ": an element holds no particle; raise -particles_min or -particles_per_cell_dim", t_.step);
   const bool elastic = needs_.elastic;
   const MaterialLookup materials = [this](PetscInt id) -> const Material & { return scene_->material(id); };
   PetscInt its = 0, picard = 0;
@@ -362,30 +419,12 @@ PetscErrorCode Simulation::solveStep() {
       PetscCall(model_.prepareHistory(swarm_, vl, t_.previousDt));
       if (vl) PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
     }
-    PetscCall(assemble());
     // Fixed-point correctors change only the right-hand side (the director is held), so the
     // matrix and its preconditioner are the predictor's.
     if (needs_.stokes) stokes_.setReusePreconditioner(elastic && picard > 0 && model_.coupling() == CorotationCoupling::FixedPoint);
-    solveTime_.begin();
-    PetscCall(PetscLogStagePush(stageSolve_));
-    SolveReport report;
-    PetscCall(stokes_.solve(&report));
-    PetscCall(PetscLogStagePop());
-    solveTime_.end();
-    its += report.iterations;
-    residual = report.residual;
-    if (report.reason <= 0 || !report.accurate()) {  // the output, series and summary keep the last good step
-      PetscCall(writeSeries());
-      PetscCall(writeSummary("failed"));
-      PetscCheck(report.finite, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the Stokes solution holds NaN or Inf (%s after %" PetscInt_FMT " iterations)",
-                 t_.step, KSPConvergedReasons[report.reason], report.iterations);
-      PetscCheck(report.reason > 0, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": Stokes solve did not converge: %s after %" PetscInt_FMT " iterations (residual %g)",
-                 t_.step, KSPConvergedReasons[report.reason], report.iterations, (double)report.residual);
-      SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED,
-              "step %" PetscInt_FMT ": Stokes solve inaccurate: true residual |b - Ax|/|b| = %.3g exceeds 10 x the tolerance %.3g (the KSP reported %s after %" PetscInt_FMT
-              " iterations; a preonly or richardson KSP needs an exact preconditioner)",
-              t_.step, (double)report.trueResidual, (double)report.tolerance, KSPConvergedReasons[report.reason], report.iterations);
-    }
+    PetscInt solveIts;
+    PetscCall(solveOnce(&solveIts, &residual));
+    its += solveIts;
     if (!elastic) break;
     PetscCall(updateVelocityLocal(stokes_.solution()));
     if (options_.picardMaxIt == 0) break;  // predictor only: the corotation uses the previous step's spin
@@ -445,24 +484,40 @@ PetscErrorCode Simulation::nextTimeStep(PetscReal *dt) const {
 
 PetscErrorCode Simulation::advance(PetscReal dt) {
   PetscFunctionBeginUser;
+  const AdvectionScheme scheme = particleOptions_.advection;
+  const Box start = mesh_.box();
+  if (options_.timeOrder == 1 || !(particles_ || options_.run.closingVelocity > 0)) PetscCall(move({dt, scheme, AdvanceStage::Whole}, start));
+  else {  // explicit midpoint in time: to t + dt/2 with v(t), solve there, the whole step with that
+    PetscCall(move({0.5 * dt, scheme, AdvanceStage::Predictor}, start));
+    PetscCall(solveMidpoint(t_.time + 0.5 * dt));
+    PetscCall(move({dt, scheme, AdvanceStage::Corrector}, start));
+  }
+  PetscFunctionReturn(0);
+}
+
+// Particles, tracers and walls by one move; the walls travel V/2 move.dt each from `from`.
+// Population control and the finiteness check follow the step's last move only.
+PetscErrorCode Simulation::move(const AdvanceStep &move, const Box &from) {
+  PetscFunctionBeginUser;
   particleTime_.begin();
   PetscCall(PetscLogStagePush(stageParticles_));
   const PetscScalar *vl;
   PetscCall(VecGetArrayRead(velocityLocal_, &vl));
-  PetscCall(scene_->observer().advance(sceneState(vl), dt, particleOptions_.advection));
-  if (particles_) PetscCall(swarm_.move(vl, dt, particleOptions_.advection, t_.step + 1));
+  PetscCall(scene_->observer().advance(sceneState(vl), move));
+  if (particles_) PetscCall(swarm_.move(vl, move, t_.step + 1));
   PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
-  if (options_.run.closingVelocity > 0) {  // the walls move by V/2 dt each; the mesh follows (same element shares)
-    const Box &b = mesh_.box();
-    const double half = 0.5 * options_.run.closingVelocity * dt;
-    PetscCall(mesh_.remapX(b.x0 + half, b.x1 - half));
+  if (options_.run.closingVelocity > 0) {  // the mesh follows the walls (same element shares)
+    const double half = 0.5 * options_.run.closingVelocity * move.dt;
+    PetscCall(mesh_.remapX(from.x0 + half, from.x1 - half));
     t_.shortening = 1 - (mesh_.box().x1 - mesh_.box().x0) / length0_;
   }
   if (particles_) {
     const PetscInt clamped = swarm_.counts().clamped;
     PetscCall(swarm_.relocate(t_.step + 1));
-    PetscCall(swarm_.controlPopulation(particleOptions_.minimum, particleOptions_.maximum, t_.step + 1));
-    PetscCall(swarm_.checkFinite(t_.step + 1));
+    if (move.stage != AdvanceStage::Predictor) {
+      PetscCall(swarm_.controlPopulation(particleOptions_.minimum, particleOptions_.maximum, t_.step + 1));
+      PetscCall(swarm_.checkFinite(t_.step + 1));
+    }
     if (swarm_.counts().clamped > clamped)
       PetscCall(PetscPrintf(comm_, "lamina: warning: step %" PetscInt_FMT ": %" PetscInt_FMT " particles pushed through a wall were put back on it (time step too long?)\n",
                             t_.step, swarm_.counts().clamped - clamped));
