@@ -1,8 +1,10 @@
 // Advection test without a Stokes solve: particles in a prescribed rigid rotation about the box
 // centre (a disc of them, so the flow maps it onto itself), optionally spinning up in time
 // (omega (1 + a t): the step-start velocity then costs first order in time, -time_order 2 the
-// second), or in a simple shear that wraps them through a periodic x. Diagnostic position_error: the largest distance of a particle from its
-// exact position at the final time.
+// second), or in a simple shear that wraps them through a periodic x. Diagnostics
+// position_error: the largest distance of a particle from its exact position at the final time;
+// director_error: the largest angle between a particle's director (initially vertical, a
+// material normal: paper eq. 1) and its exact turn.
 #include <cmath>
 #include <cstring>
 
@@ -54,7 +56,7 @@ public:
     SceneNeeds n;
     n.particles = true;
     n.stokes = false;
-    n.particleFields = {{"origin", 2, PETSC_REAL}};
+    n.particleFields = {{"origin", 2, PETSC_REAL}, {Particles::kDirector, 2, PETSC_REAL}};
     return n;
   }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
@@ -71,6 +73,7 @@ public:
     std::memcpy(origin, pos, sizeof(double) * 2 * particles.localCount());
     PetscCall(particles.restore(Particles::kPosition, &pos));
     PetscCall(particles.restore("origin", &origin));
+    PetscCall(particles.assignDirector([](const double *, double n[2]) { n[0] = 0, n[1] = 1; }));
     PetscFunctionReturn(0);
   }
   void coefficient(const MaterialPoint &, const MaterialModel &, Coefficient &c) const override {
@@ -88,13 +91,14 @@ public:
       v[1] = w * (x[0] - 0.5);
     }
   }
+  // The rigid rotation's angle at time t (the shear turns no material normal of a horizontal line).
+  double angle(double t) const { return shear_ ? 0.0 : omega_ * (t + 0.5 * spinUp_ * t * t); }
   void exactPosition(const double x0[2], double t, double x[2]) const {
     if (shear_) {
       x[0] = x0[0] + rate_ * (x0[1] - 0.5) * t;
       x[1] = x0[1];
     } else {
-      const double angle = omega_ * (t + 0.5 * spinUp_ * t * t);
-      const double c = std::cos(angle), s = std::sin(angle), dx = x0[0] - 0.5, dy = x0[1] - 0.5;
+      const double c = std::cos(angle(t)), s = std::sin(angle(t)), dx = x0[0] - 0.5, dy = x0[1] - 0.5;
       x[0] = 0.5 + c * dx - s * dy;
       x[1] = 0.5 + s * dx + c * dy;
     }
@@ -102,25 +106,29 @@ public:
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     const Particles &particles = *state.particles;
-    double *pos, *origin;
+    double *pos, *origin, *n;
     PetscCall(particles.get(Particles::kPosition, &pos));
     PetscCall(particles.get("origin", &origin));
+    PetscCall(particles.get(Particles::kDirector, &n));
     const Box &b = state.mesh.box();
-    const double period = b.x1 - b.x0;
-    double err = 0;
+    const double period = b.x1 - b.x0, exactN[2] = {-std::sin(angle(state.time)), std::cos(angle(state.time))};
+    double err[2] = {0, 0};
     for (PetscInt k = 0; k < particles.localCount(); ++k) {
       double x[2];
       exactPosition(&origin[2 * k], state.time, x);
       double dx = pos[2 * k] - x[0];
       if (state.mesh.periodicX()) dx -= period * std::round(dx / period);  // nearest image
-      err = std::fmax(err, std::hypot(dx, pos[2 * k + 1] - x[1]));
+      err[0] = std::fmax(err[0], std::hypot(dx, pos[2 * k + 1] - x[1]));
+      err[1] = std::fmax(err[1], std::fabs(std::atan2(n[2 * k] * exactN[1] - n[2 * k + 1] * exactN[0], n[2 * k] * exactN[0] + n[2 * k + 1] * exactN[1])));
     }
     PetscCall(particles.restore(Particles::kPosition, &pos));
     PetscCall(particles.restore("origin", &origin));
-    double gerr;
-    PetscCall(MPIU_Allreduce(&err, &gerr, 1, MPI_DOUBLE, MPI_MAX, state.mesh.comm()));
-    out.set("position_error", gerr);
-    out.set("position_error_per_element", gerr / state.mesh.elementWidth(0));
+    PetscCall(particles.restore(Particles::kDirector, &n));
+    double gerr[2];
+    PetscCall(MPIU_Allreduce(err, gerr, 2, MPI_DOUBLE, MPI_MAX, state.mesh.comm()));
+    out.set("position_error", gerr[0]);
+    out.set("position_error_per_element", gerr[0] / state.mesh.elementWidth(0));
+    out.set("director_error", gerr[1]);
     PetscFunctionReturn(0);
   }
 

@@ -4,7 +4,8 @@ lost while they cross rank boundaries; the same for a periodic shear that wraps 
 Time order in a flow that changes: a rigid rotation spinning up, omega (1 + t), one revolution of
 omega with RK4: the step-start velocity (-time_order 1) errs at slope 1 in dt (measured 1.00:
 0.0141, 0.0071, 0.0035 at dt 0.01, 0.005, 0.0025), the explicit midpoint (-time_order 2, a second
-velocity at t + dt/2) at slope 2 (2.00: 1.87e-3, 4.67e-4, 1.17e-4); 2 ranks give the 1-rank answer."""
+velocity at t + dt/2) at slope 2 (2.00: 1.87e-3, 4.67e-4, 1.17e-4); the directors' angle errors
+likewise; 2 ranks give the 1-rank answer."""
 from lamina_test import run, slope, check, finish
 
 base = ["-scene", "rotation", "-mx", 16, "-my", 16]
@@ -18,10 +19,13 @@ for scheme, least in (("rk2", 1.9), ("rk4", 3.8)):
 spin = base + ["-advection", "rk4", "-rotation_spin_up", 1]
 dts = [0.01, 0.005, 0.0025]
 for order, lo, hi in ((1, 0.9, 1.1), (2, 1.9, 2.2)):
-    errors = [run(spin + ["-time_order", order, "-dt", dt])["diagnostics"]["position_error"] for dt in dts]
-    s = slope(dts, errors)
-    print(f"spin-up, -time_order {order}:", ["%.3e" % e for e in errors])
-    check(lo <= s <= hi, f"spin-up, -time_order {order}: position error slope {s:.3f} in [{lo}, {hi}]")
+    runs = [run(spin + ["-time_order", order, "-dt", dt])["diagnostics"] for dt in dts]
+    for key in ("position_error", "director_error"):
+        errors = [d[key] for d in runs]
+        s = slope(dts, errors)
+        print(f"spin-up, -time_order {order}, {key}:", ["%.3e" % e for e in errors])
+        check(lo <= s <= hi, f"spin-up, -time_order {order}: {key} slope {s:.3f} in [{lo}, {hi}]")
+    errors = [d["position_error"] for d in runs]
     two = run(spin + ["-time_order", order, "-dt", dts[-1]], ranks=2)["diagnostics"]["position_error"]
     check(abs(two - errors[-1]) <= 1e-12, f"spin-up, -time_order {order}: 2 ranks give the 1-rank error ({two:.6e})")
 
