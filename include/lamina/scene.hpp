@@ -98,6 +98,11 @@ public:
   // The assembly's coefficients at a point; material laws go through the model.
   virtual void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const = 0;
   virtual void prescribedVelocity(const double x[2], PetscReal t, double v[2]) const { v[0] = v[1] = 0; }
+  // A known flow (velocity v and pressure p at x) the solution is a small perturbation of, e.g.
+  // the background pure shear of a growth-rate measurement: the solves start from it and the
+  // Stokes tolerance then applies to the perturbation (relative to the initial residual), not to
+  // the background. False: none (solves start from zero).
+  virtual bool backgroundFlow(const double x[2], double v[2], double *p) const { return false; }
   virtual SceneObserver &observer() = 0;
 };
 

@@ -100,6 +100,9 @@ public:
   // The next solve's matrix equals the previous one's (fixed-point correctors): keep the
   // preconditioner.
   void setReusePreconditioner(bool reuse) { reusePreconditioner_ = reuse; }
+  // Every solve starts from this state (copied; null: from zero) and converges relative to its
+  // initial residual (KSPConvergedDefaultSetUIRNorm): the tolerance acts on the perturbation.
+  PetscErrorCode setInitialGuess(Vec guess);
   // Monolithic corotation: the assembly linearises the history about the current solution.
   void setLinearisedCorotation(bool on) { linearisedCorotation_ = on; }
   PetscErrorCode assemble(const QuadratureSource &quadrature);
@@ -156,6 +159,7 @@ private:
   bool rotationSchurStale_ = true;  // the matrices changed since its last update
   bool linearisedCorotation_ = false;
   bool reusePreconditioner_ = false;
+  Vec guess_ = nullptr;
   bool closed_ = false;  // pressure defined up to a constant
   PenaltyQuadrature penaltyQuadrature_ = PenaltyQuadrature::OnePoint;
   // Per ghosted-local nodal dof: prescribed (1) or free (0), and the prescribed value.

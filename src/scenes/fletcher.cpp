@@ -93,6 +93,13 @@ public:
     };
     return bc;
   }
+  // Pure shear of flat layers, with the pressure that keeps sigma_yy = -p + 2 eta = 0 across
+  // them: the solve then only has to find the perturbation (1e-3 of it), to its own rtol.
+  bool backgroundFlow(const double x[2], double v[2], double *p) const override {
+    boundaryConditions().velocity(x, v);
+    *p = 2 * (inLayer(x) ? R_ : 1.0);
+    return true;
+  }
   bool inLayer(const double x[2]) const { return std::fabs(x[1] - amplitude_ * std::cos(k() * x[0])) < 0.5; }
   void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
     Material m;

@@ -22,6 +22,43 @@ volatile std::sig_atomic_t gStopSignal = 0;
 
 // Fills the velocity part of the composite vector from a prescribed field (scenes without a
 // Stokes solve); the pressure part is zero.
+// The scene's background flow (Scene::backgroundFlow): velocity at the nodes, pressure at the
+// element centroids (the constant pressure mode; Q2-P1disc's slopes 0).
+PetscErrorCode fillBackgroundFlow(const Mesh &mesh, const Scene &scene, Vec state) {
+  PetscFunctionBeginUser;
+  Vec u, p;
+  PetscCall(DMCompositeGetAccess(mesh.pack(), state, &u, &p));
+  PetscCall(VecZeroEntries(p));
+  PetscScalar *a, *pa;
+  PetscCall(VecGetArray(u, &a));
+  PetscCall(VecGetArray(p, &pa));
+  PetscInt xs, nx, ys, ny;
+  mesh.ownedNodes(&xs, &nx, &ys, &ny);
+  const PetscInt dofs = mesh.nodalDofs(), nc = mesh.cellDofs();
+  double v[2], pressure;
+  for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
+    for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
+      scene.backgroundFlow(mesh.nodeCoordinates(mesh.localNodeIndex(i, j)), v, &pressure);
+      a[dofs * k] = v[0];
+      a[dofs * k + 1] = v[1];
+    }
+  const int nodes = mesh.element().nodesPerElement();
+  PetscInt ids[kMaxElementNodes];
+  double X[kMaxElementNodes][2];
+  for (PetscInt ej = mesh.ey0(); ej < mesh.ey1(); ++ej)
+    for (PetscInt ei = mesh.ex0(); ei < mesh.ex1(); ++ei) {
+      mesh.elementGeometry(ei, ej, ids, X);
+      double c[2] = {0, 0};
+      for (int n = 0; n < nodes; ++n) c[0] += X[n][0] / nodes, c[1] += X[n][1] / nodes;
+      scene.backgroundFlow(c, v, &pressure);
+      pa[mesh.cellLocalIndex(ei, ej) * nc] = pressure;
+    }
+  PetscCall(VecRestoreArray(u, &a));
+  PetscCall(VecRestoreArray(p, &pa));
+  PetscCall(DMCompositeRestoreAccess(mesh.pack(), state, &u, &p));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode fillPrescribedVelocity(const Mesh &mesh, const Scene &scene, PetscReal time, Vec state) {
   PetscFunctionBeginUser;
   Vec u, p;
@@ -275,6 +312,14 @@ PetscErrorCode Simulation::setUp() {
     // Particles as quadrature points put element-scale forcing into the right-hand side: LSC.
     stokes_.setSchurPreDefault(quadratureOptions_.kind == QuadratureKind::Particles ? SchurPre::Lsc : SchurPre::Mass);
     PetscCall(stokes_.setup(mesh_, scene_->boundaryConditions(), needs_.compressible));
+    double v[2], pressure;
+    if (scene_->backgroundFlow(mesh_.nodeCoordinates(0), v, &pressure)) {
+      Vec background;
+      PetscCall(DMCreateGlobalVector(mesh_.pack(), &background));
+      PetscCall(fillBackgroundFlow(mesh_, *scene_, background));
+      PetscCall(stokes_.setInitialGuess(background));
+      PetscCall(VecDestroy(&background));
+    }
   } else {
     PetscCall(DMCreateGlobalVector(mesh_.pack(), &prescribed_));
   }

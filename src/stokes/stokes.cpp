@@ -31,6 +31,7 @@ StokesSystem::~StokesSystem() {
   MatDestroy(&A_);
   MatDestroy(&Sp_);
   VecDestroy(&x_);
+  VecDestroy(&guess_);
   VecDestroy(&b_);
   VecDestroy(&r_);
   ISDestroy(&isVelocity_);
@@ -590,6 +591,13 @@ PetscErrorCode StokesSystem::view(PetscViewer viewer) const {
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode StokesSystem::setInitialGuess(Vec guess) {
+  PetscFunctionBeginUser;
+  if (!guess_) PetscCall(VecDuplicate(x_, &guess_));
+  PetscCall(VecCopy(guess, guess_));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscFunctionBeginUser;
   if (!solverConfigured_) PetscCall(configureSolver());
@@ -597,21 +605,45 @@ PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscCall(KSPSetReusePreconditioner(ksp_, reusePreconditioner_ ? PETSC_TRUE : PETSC_FALSE));
   PetscCall(KSPSetUp(ksp_));  // separately, so -log_view splits set-up from iterations
   if (rotationInSchur() && !reusePreconditioner_) PetscCall(setUpRotationSchur());
+  if (!r_) PetscCall(VecDuplicate(b_, &r_));
+  PetscReal r0norm = -1, userAtol = 0;  // the residual the tolerance is relative to (-1: |b|)
+  if (guess_) {
+    PetscCall(VecCopy(guess_, x_));
+    PetscCall(KSPSetInitialGuessNonzero(ksp_, PETSC_TRUE));
+    PetscCall(KSPConvergedDefaultSetUIRNorm(ksp_));
+    PetscCall(MatMult(A_, x_, r_));
+    PetscCall(VecAYPX(r_, -1.0, b_));
+    PetscCall(VecNorm(r_, NORM_2, &r0norm));
+    // rtol |r0| can lie below round-off of |b|: stop there (the user's atol if larger).
+    PetscReal rtol, dtol, bnorm0;
+    PetscInt maxIt;
+    PetscCall(VecNorm(b_, NORM_2, &bnorm0));
+    PetscCall(KSPGetTolerances(ksp_, &rtol, &userAtol, &dtol, &maxIt));
+    PetscCall(KSPSetTolerances(ksp_, rtol, std::max(userAtol, 1e-14 * bnorm0), dtol, maxIt));
+  }
   PetscCall(KSPSolve(ksp_, b_, x_));
+  if (guess_) {
+    PetscReal rtol, atol, dtol;
+    PetscInt maxIt;
+    PetscCall(KSPGetTolerances(ksp_, &rtol, &atol, &dtol, &maxIt));
+    PetscCall(KSPSetTolerances(ksp_, rtol, userAtol, dtol, maxIt));
+  }
   PetscCall(KSPGetIterationNumber(ksp_, &report->iterations));
   PetscCall(KSPGetResidualNorm(ksp_, &report->residual));
   PetscCall(KSPGetConvergedReason(ksp_, &report->reason));
   PetscReal xnorm, bnorm, rnorm, rtol, atol;
   PetscCall(VecNorm(x_, NORM_2, &xnorm));
   report->finite = !PetscIsInfOrNanReal(xnorm);
-  if (!r_) PetscCall(VecDuplicate(b_, &r_));
   PetscCall(MatMult(A_, x_, r_));
   PetscCall(VecAYPX(r_, -1.0, b_));
   PetscCall(VecNorm(r_, NORM_2, &rnorm));
   PetscCall(VecNorm(b_, NORM_2, &bnorm));
   PetscCall(KSPGetTolerances(ksp_, &rtol, &atol, NULL, NULL));
+  const PetscReal reference = r0norm >= 0 ? r0norm : bnorm;
   report->trueResidual = bnorm > 0 ? rnorm / bnorm : rnorm;
-  report->tolerance = bnorm > 0 ? std::max(rtol, atol / bnorm) : std::max(atol, rtol);
+  // (1e-14 |b|: the round-off floor of the true residual, which a tolerance relative to a small
+  // initial residual can ask below.)
+  report->tolerance = bnorm > 0 ? std::max({rtol * reference, atol, 1e-14 * bnorm}) / bnorm : std::max(atol, rtol);
   if (report->reason <= 0) PetscFunctionReturn(0);
   if (nullspace_) {
     PetscCall(MatNullSpaceRemove(nullspace_, x_));

@@ -4,12 +4,11 @@ solver (FGMRES + Schur + BoomerAMG) on 2 ranks:
   the relative error of q falls with a slope >= 1.8 in h and is within 0.3% at 64 x 128 (the
   issue asks 3%);
 - the error has the sign and size of a discretisation error: below 3% at the coarsest mesh too;
-- 1 and 2 ranks agree to solver tolerance: q is a perturbation 1e-3 the size of the background
-  flow, so the comparison tightens -stokes_ksp_rtol to 1e-12 (at the default 1e-8 they differ by
-  ~3e-5 relative, the solver error magnified by the perturbation's smallness). For the same
-  reason the convergence study solves to rtol 1e-11, so that the slope measures the
-  discretisation error alone (at 1e-8 the solver error, ~3e-5 on 2 ranks, is a tenth of the
-  64 x 128 discretisation error and depends on the AMG hierarchy)."""
+- 1 and 2 ranks agree to solver tolerance (rtol 1e-12: 1e-7 relative);
+- the solve starts from the background pure shear (Scene::backgroundFlow), so -stokes_ksp_rtol
+  acts on the perturbation, 1e-3 of the flow, that q measures: at the default rtol 1e-8, q is
+  within 1e-6 of q at rtol 1e-12 (measured 7e-9 at 32 x 64; solving from zero it was off by
+  ~3e-5 on 2 ranks, and by 29% at rtol 1e-5). The convergence study keeps rtol 1e-11."""
 from lamina_test import run, check, finish, slope, SOURCE
 
 sizes = [32, 64, 128]
@@ -27,6 +26,9 @@ for lam in [10, 15, 20, 25]:
 tight = ["-scene", "fletcher", "-mx", 32, "-my", 64, "-fletcher_layer_elements", 8, "-stokes_ksp_rtol", 1e-12]
 one, two = run(tight, ranks=1)["diagnostics"], run(tight, ranks=2)["diagnostics"]
 check(abs(one["q"] - two["q"]) < 1e-7 * abs(one["q"]), f"1 vs 2 ranks: q {one['q']:.8f} / {two['q']:.8f}")
+default = run(tight[:-2], ranks=2)["diagnostics"]
+check(abs(default["q"] - two["q"]) < 1e-6 * abs(two["q"]),
+      f"default rtol: q {default['q']:.10f} against {two['q']:.10f} at rtol 1e-12 ({abs(default['q'] / two['q'] - 1):.1e} relative)")
 # A layered layer (eta = 10, eta_s = 1 = matrix, layering parallel to the interfaces) has no
 # short-wavelength cutoff (doc/paper-comparison.md, mesh dependence): q keeps rising as the
 # wavelength shrinks, while the isotropic thick-plate rate for R = 10 falls to ~0.
