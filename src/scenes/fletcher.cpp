@@ -6,6 +6,7 @@
 // outwards, the perturbation fading linearly to the flat top and bottom walls. Diagnostic q:
 // the interface vertical velocity with the background removed, projected onto cos(k x) (like
 // LaMEM), over A and the shortening rate; averaged over both interfaces.
+#include <algorithm>
 #include <cmath>
 
 #include "lamina/fletcher.hpp"
@@ -37,17 +38,25 @@ public:
     PetscCall(LaminaOptionsReal("-amplitude", "Interface perturbation in units of H", NULL, amplitude_, &amplitude_, NULL));
     PetscCall(LaminaOptionsReal("-depth", "Matrix above and below the layer centre, in wavelengths", NULL, depth_, &depth_, NULL));
     PetscCall(LaminaOptionsReal("-eta_s", "Layer-parallel shear viscosity of a layered layer (default R: isotropic); its layering follows the interfaces", NULL, etaS_, &etaS_, &etaSSet));
-    PetscCall(LaminaOptionsInt("-layer_elements", "Elements across the layer (-my minus these is split evenly outside)", NULL, layerElements_, &layerElements_, NULL));
+    PetscCall(LaminaOptionsInt("-layer_elements", "Elements across the layer, -my minus these split evenly outside (0: -my / 8, refining with the mesh)", NULL,
+                               layerElements_, &layerElements_, NULL));
     PetscOptionsEnd();
     for (const auto &[opt, v] : {std::pair{"-fletcher_R", R_}, {"-fletcher_lambda", lambda_}, {"-fletcher_amplitude", amplitude_}, {"-fletcher_depth", depth_}})
       PetscCall(requirePositive(comm, opt, v));
-    PetscCall(requireAtLeast(comm, "-fletcher_layer_elements", layerElements_, 1));
+    PetscCall(requireAtLeast(comm, "-fletcher_layer_elements", layerElements_, 0));
     if (!etaSSet) etaS_ = R_;
     PetscCheck(etaS_ > 0 && etaS_ <= R_, comm, kInputError, "option -fletcher_eta_s must lie in (0, R], got %g", (double)etaS_);
     PetscCheck(halfDepth() > 0.5 + amplitude_, comm, kInputError, "option -fletcher_depth: the walls must lie outside the layer");
     PetscFunctionReturn(0);
   }
   double halfDepth() const { return depth_ * lambda_; }
+  // -my / 8 by default (the nearest count that leaves an even number outside), so refining
+  // -mx -my refines the layer too.
+  PetscInt layerElements(PetscInt my) const {
+    if (layerElements_ > 0) return layerElements_;
+    const PetscInt n = std::max<PetscInt>(1, (my + 4) / 8);
+    return (my - n) % 2 == 0 ? n : n + 1;
+  }
   double k() const { return 2 * M_PI / lambda_; }
   SceneDefaults defaults() const override {
     SceneDefaults d;
@@ -56,7 +65,7 @@ public:
   }
   PetscErrorCode shapeMesh(Mesh &mesh) const override {
     PetscFunctionBeginUser;
-    const PetscInt my = mesh.my(), nL = layerElements_, outside = (my - nL) / 2;
+    const PetscInt my = mesh.my(), nL = layerElements(my), outside = (my - nL) / 2;
     PetscCheck(outside >= 1 && my - nL == 2 * outside, mesh.comm(), kInputError,
                "options -my/-fletcher_layer_elements: -my minus the layer elements must be even and positive (got %" PetscInt_FMT ", %" PetscInt_FMT ")", my, nL);
     // Geometric spacing outside: first element H/nL, n = outside elements filling D - H/2.
@@ -115,7 +124,7 @@ public:
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     const Mesh &m = state.mesh;
-    const PetscInt nx = m.nodesX(), jb = (m.my() - layerElements_) / 2, rows[2] = {jb, jb + layerElements_};
+    const PetscInt nx = m.nodesX(), nL = layerElements(m.my()), jb = (m.my() - nL) / 2, rows[2] = {jb, jb + nL};
     // Per interface row: x and v_y - y (background removed) at every node, gathered by a sum.
     std::vector<double> local(4 * nx, 0.0), global(4 * nx);
     PetscInt xs, nxo, ys, nyo;
@@ -148,7 +157,7 @@ public:
 
 private:
   PetscReal R_ = 100, lambda_ = 20, amplitude_ = 1e-3, depth_ = 1, etaS_ = -1;
-  PetscInt layerElements_ = 8;
+  PetscInt layerElements_ = 0;
 };
 
 } // namespace

@@ -1,6 +1,7 @@
 """Fletcher thick-plate growth rate (benchmarks.md section 5), scene fletcher, R = 100, default
 solver (FGMRES + Schur + BoomerAMG) on 2 ranks:
-- for lambda/H = 10, 15, 20, 25 at 16 x 32, 32 x 64, 64 x 128 elements (my/8 across the layer)
+- for lambda/H = 10, 15, 20, 25 at 16 x 32, 32 x 64, 64 x 128 elements (the default my/8 across
+  the layer: refining -mx -my alone refines the layer; a fixed 8 made q settle at +0.12%)
   the relative error of q falls with a slope >= 1.8 in h and is within 0.3% at 64 x 128 (the
   issue asks 3%);
 - the error has the sign and size of a discretisation error: below 3% at the coarsest mesh too;
@@ -15,8 +16,8 @@ sizes = [32, 64, 128]
 for lam in [10, 15, 20, 25]:
     errors = []
     for my in sizes:
-        d = run(["-scene", "fletcher", "-fletcher_lambda", lam, "-mx", my // 2, "-my", my,
-                 "-fletcher_layer_elements", my // 8, "-stokes_ksp_rtol", 1e-11], ranks=2)["diagnostics"]
+        # -mx -my alone: the layer's share, -my / 8 elements, refines with them (the default)
+        d = run(["-scene", "fletcher", "-fletcher_lambda", lam, "-mx", my // 2, "-my", my, "-stokes_ksp_rtol", 1e-11], ranks=2)["diagnostics"]
         errors.append(abs(d["q_relative_error"]))
         print(f"lambda/H {lam}  {my // 2} x {my}: q {d['q']:.4f}  thick plate {d['q_thick_plate']:.4f}  error {d['q_relative_error']:+.5f}")
     s = slope([1.0 / m for m in sizes], errors)
