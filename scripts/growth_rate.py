@@ -376,9 +376,24 @@ def _director_matters(stack):
     return any(lay.anisotropic or lay.B > 0 for lay in stack.layers)
 
 
+def _phase(stack, k, q):
+    """Total phase, sum of h * max |Im m| over the layers, of the oscillatory solutions of the
+    advected layer equations at rate q: below q = 4 (eta/eta_s - 1) the layering buckles
+    internally and the roots of the secular function come about once per pi of this phase."""
+    c = k * _scale(stack)
+    tot = 0.0
+    for i, lay in enumerate(stack.seq):
+        if lay.h > 0 and (lay.anisotropic or lay.B > 0):
+            M = _layer_ode(lay, stack.d[i], k, c, 1 / (1 + q - stack.d[i]))[0]
+            tot += lay.h * np.abs(np.linalg.eigvals(M).imag).max()
+    return tot
+
+
 def advected_rate(stack, k, q_frozen=None):
     """Largest growing (q > 0) root of the advected secular function: scanned downward from
-    above every rate the stack can reach, then refined by Brent's method. None if no q > 0."""
+    above every rate the stack can reach, in steps of at most 3% in q and pi/6 in the internal
+    phase (so no pair of roots falls between two samples), then refined by Brent's method.
+    None if there is no root with q > 0."""
     if q_frozen is None:
         q_frozen = frozen_modes(stack, k)[0][0].real
     if not _director_matters(stack):
@@ -391,13 +406,17 @@ def advected_rate(stack, k, q_frozen=None):
     for big in (10 * top, 100 * top):  # nothing above: the secular function keeps its sign
         if np.sign(f(big)) != np.sign(fhi):
             raise RuntimeError(f"advected root above the scan range at k = {k}: widen the bound")
-    q = top
+    q, ph = top, _phase(stack, k, top)
     while q > 1e-9 * top:
         lo = q / 1.03
+        plo = _phase(stack, k, lo)
+        while plo - ph > math.pi / 6 and q - lo > 1e-13 * q:
+            lo = q - 0.5 * (q - lo)
+            plo = _phase(stack, k, lo)
         flo = f(lo)
         if np.sign(flo) != np.sign(fhi):
             return brentq(f, lo, q, xtol=1e-14 * q, rtol=1e-14, maxiter=200)
-        q, fhi = lo, flo
+        q, fhi, ph = lo, flo, plo
     return None
 
 
@@ -598,6 +617,17 @@ def single_stack(R, r=1.0, walls="none", depth=1.0, lam=None):
         raise InputError(f"--depth: the walls ({D:g} from the centre) must lie outside the layer")
     m = Layer(D - 0.5, 1.0)
     return Stack([m, layer, Layer(D - 0.5, 1.0)], walls, walls, 1.0)
+
+
+def fold_stack(eta, eta_s, t=0.0, pen=INF, h=0.12, matrix=0.18, height=1.2, kappa=1.0):
+    """The fold scene's box across its height (src/scenes/fold.cpp): the layer (material 2)
+    centred, incompressible matrix 1 on each side, then the compressible matrix (viscosity 1,
+    bulk viscosity kappa) to the fixed free-slip walls. The mid-line is at height / 2."""
+    outer = (height - h - 2 * matrix) / 2
+    if outer <= 0:
+        raise InputError("fold_stack: the layers do not fit in the box")
+    c, m = Layer(outer, 1.0, kappa=kappa), Layer(matrix, 1.0)
+    return Stack([c, m, Layer(h, eta, eta_s, t=t, pen=pen), m, c], "free", "free")
 
 
 def rate(stack, lam, model):

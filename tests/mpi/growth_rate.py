@@ -8,6 +8,8 @@ independent physical limit, an independent discretisation and the fletcher scene
 - a stack of N alternating isotropic sublayers (each interface a material line, so its normal
   is advected) converges at second order to the advected model of the equivalent layered layer
   (arithmetic-mean eta, harmonic-mean eta_s), and not to the frozen one;
+- large k h (lambda/H down to 0.01): the advected rate rises monotonically to the internal-
+  buckling bound 4 (eta/eta_s - 1), the seeded one settles, the shooting's sub-step is immaterial;
 - Chebyshev collocation of the fourth-order equation for W (a different formulation and
   discretisation, QZ for all eigenvalues) agrees to 1e-5 for the frozen, advected and seeded
   problems, and has no eigenvalue above the shooting's root (nothing missed by the scan);
@@ -94,6 +96,21 @@ for lam in [1.0, 5.0]:
               f"sublayers -> advected at second order in 1/N (lambda/H = 1: {errs[-1]:.1e} at N = 64)")
     else:
         check(errs[-1] < 5e-5, f"sublayers -> advected (lambda/H = 5: {errs[-1]:.1e} at N = 64; frozen differs by {rel(qf, qa):.0%})")
+
+# 2b. Large k h: R = 10, eta/eta_s = 10 down to lambda/H = 0.01 (k h = 628; the layer's fast
+# solutions grow by e^3900 across it): the advected rate rises monotonically to the internal-
+# buckling bound 4 (eta/eta_s - 1) = 36, the seeded one settles, and halving the shooting's
+# sub-step changes nothing.
+st = g.single_stack(10, 10)
+lams = [1, 0.1, 0.03, 0.01]
+qa = [g.rate(st, lam, "advected") for lam in lams]
+qs = [g.rate(st, lam, "seeded") for lam in lams]
+g._Shooter.STEP = 3.0
+qs_half = g.rate(st, 0.01, "seeded")
+g._Shooter.STEP = 6.0
+print("large k h, advected: " + ", ".join(f"{q:.5f}" for q in qa) + "; seeded: " + ", ".join(f"{q:.6f}" for q in qs))
+check(all(b > a for a, b in zip(qa, qa[1:])) and 36 - 0.1 < qa[-1] < 36, f"large k h: advected rises to the bound 36 ({qa[-1]:.4f} at lambda/H = 0.01)")
+check(rel(qs[-1], qs[-2]) < 1e-4 and rel(qs_half, qs[-1]) < 1e-10, f"large k h: seeded settles ({qs[-2]:.6f}, {qs[-1]:.6f}), sub-step halved: {rel(qs_half, qs[-1]):.0e}")
 
 # 3b. Chebyshev collocation, N = 32 per layer.
 worst, above = 0.0, 0.0
