@@ -244,7 +244,7 @@ class _Shooter:
 
 
 def _segments(stack, probes):
-    """(layer index, thickness, split-before?) pieces: layers cut at the probe heights."""
+    """(seq index, thickness, bottom height) of the pieces of stack.seq cut at the probe heights."""
     segs = []
     for i, lay in enumerate(stack.seq):
         y0, y1 = stack.seq_top(i) - lay.h, stack.seq_top(i)
@@ -362,14 +362,32 @@ def secular(stack, k, q, model):
 
 
 def mode_shape(stack, k, q, model, ys):
-    """W of the normal mode of rate q at heights ys (stack coordinates), scaled to W = 1 at the
-    bottom interface of the stiffest layer; the null vector of the top conditions carried back."""
+    """W of the normal mode of rate q at heights ys (stack coordinates, strictly inside layers),
+    scaled to W = 1 at the bottom interface of the stiffest layer (its top one on a wall); the null
+    vector of the top conditions carried back. None for heights outside the stack."""
     sh, c = _walk(stack, k, 1 + q, model, probes=ys, keep=True)
     top = _top_matrix(stack, k, c, sh.Q)
     cn = np.linalg.svd(top)[2][-1]  # the right singular vector of the (near-)zero singular value
     X = sh.back(cn[:2])
-    ref = X[("below", stack.stiffest())][1]
+    j = stack.stiffest()
+    key = ("below", j) if ("below", j) in X else ("below", j + 1)  # a wall under the layer: its top
+    ref = X[key][1] if key in X else 1.0
     return [X[("probe", y)][1] / ref if ("probe", y) in X else None for y in ys]
+
+
+def mode_kind(stack, k, q, model):
+    """'fold' if the stiffest layer's two interfaces move the same way in the normal mode of
+    rate q, 'pinch' if they move apart (the fastest mode of a weak layer under shortening);
+    None for a layer on a wall."""
+    if q is None:
+        return None
+    j = stack.stiffest()
+    sh, c = _walk(stack, k, 1 + q, model, keep=True)
+    top = _top_matrix(stack, k, c, sh.Q)
+    X = sh.back(np.linalg.svd(top)[2][-1][:2])
+    if ("below", j) not in X or ("below", j + 1) not in X:
+        return None  # the layer lies on a wall: one interface only
+    return "fold" if X[("below", j)][1] * X[("below", j + 1)][1] > 0 else "pinch"
 
 
 def _director_matters(stack):
@@ -752,6 +770,8 @@ def main(argv=None):
     for m in models:
         qs = spectrum(make, lams, m)
         out["models"][m] = {"q": qs, "dominant": dominant(make, lams, qs, m)}
+        if m != "seeded":  # which mode is the fastest: fold or (weak layers) pinch
+            out["models"][m]["mode"] = [mode_kind(make(lam), 2 * math.pi / lam, q, m) for lam, q in zip(lams, qs)]
     if a.json:
         text = json.dumps(out, indent=1)
         if a.json == "-":
@@ -760,10 +780,14 @@ def main(argv=None):
             with open(a.json, "w") as f:
                 f.write(text + "\n")
     if a.json != "-":
-        print("lambda " + " ".join(f"{m:>14s}" for m in models))
+        print("lambda    " + " ".join(f"{m:>20s}" for m in models))
         for i, lam in enumerate(lams):
-            print(f"{lam:<10.6g}" + " ".join(f"{out['models'][m]['q'][i]:14.8g}" if out['models'][m]['q'][i] is not None else f"{'-':>14s}"
-                                             for m in models))
+            cells = []
+            for m in models:
+                q = out["models"][m]["q"][i]
+                kind = out["models"][m].get("mode", [""] * len(lams))[i] or ""
+                cells.append(f"{'-':>20s}" if q is None else f"{q:14.8g} {kind:>5s}")
+            print(f"{lam:<10.6g}" + " ".join(cells))
         for m in models:
             d = out["models"][m]["dominant"]
             if d["q"] is None:
