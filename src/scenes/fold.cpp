@@ -192,10 +192,12 @@ public:
     // Dominant wavenumbers: the five largest modes of the final mid-line, their whole series.
     std::vector<int> order(modes_);
     for (int m = 0; m < modes_; ++m) order[m] = m;
-    const auto &last = spectrum_.back();
-    std::sort(order.begin(), order.end(), [&](int i, int j) { return std::fabs(last[i]) > std::fabs(last[j]); });
-    std::vector<double> top;
-    for (int r = 0; r < std::min(5, (int)modes_); ++r) top.push_back(order[r] + 1);
+    std::vector<double> top;  // none when the first solve failed (a "failed" summary)
+    if (!spectrum_.empty()) {
+      const auto &last = spectrum_.back();
+      std::sort(order.begin(), order.end(), [&](int i, int j) { return std::fabs(last[i]) > std::fabs(last[j]); });
+      for (int r = 0; r < std::min(5, (int)modes_); ++r) top.push_back(order[r] + 1);
+    }
     for (double m : top) {
       std::vector<double> series;
       for (const auto &a : spectrum_) series.push_back(a[(int)m - 1]);

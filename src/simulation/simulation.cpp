@@ -425,7 +425,7 @@ PetscErrorCode Simulation::solveOnce(PetscInt *iterations, PetscReal *residual) 
                t_.step, KSPConvergedReasons[report.reason], report.iterations, (double)report.residual);
     SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED,
             "step %" PetscInt_FMT ": Stokes solve inaccurate: true residual |b - Ax|/|b| = %.3g exceeds 10 x the tolerance %.3g (the KSP reported %s after %" PetscInt_FMT
-            " iterations; a preonly or richardson KSP needs an exact preconditioner)",
+            " iterations; a preonly or richardson KSP needs an exact preconditioner, else this system cannot reach it: loosen -stokes_ksp_rtol)",
             t_.step, (double)report.trueResidual, (double)report.tolerance, KSPConvergedReasons[report.reason], report.iterations);
   }
   PetscFunctionReturn(0);
@@ -483,7 +483,9 @@ PetscErrorCode Simulation::solveStep() {
       if (picard >= options_.picardMaxIt) {
         PetscCall(writeSeries());
         PetscCall(writeSummary("failed"));
-        SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": visco-elastic corrector did not converge in %" PetscInt_FMT " iterations (|du|/|u| = %g)",
+        SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED,
+                "step %" PetscInt_FMT ": visco-elastic corrector did not converge in %" PetscInt_FMT
+                " iterations (|du|/|u| = %g; it cannot go below the Stokes solve's accuracy: -stokes_ksp_rtol well below -picard_rtol, or a direct solver)",
                 t_.step, options_.picardMaxIt, (double)(du / un));
       }
     }

@@ -146,6 +146,15 @@ with tempfile.TemporaryDirectory() as tmp:
           s.get("status") == "failed" and rows == s.get("steps"),
           f"solver failure at step {s.get('steps')}: {lines}, summary '{s.get('status')}', series {rows} rows (every good step)")
 
+    # The same at the very first solve (no step observed yet): the summary is still written
+    # ("failed", 0 steps) instead of the fold diagnostics reading an empty series (a crash before).
+    out = os.path.join(tmp, "first_failure")
+    rc, text = lamina(FOLD + ["-max_steps", 3, "-stokes_ksp_max_it", 3], 1, out)
+    lines = [l for l in text.splitlines() if "error" in l]
+    s = summary(out) if os.path.exists(os.path.join(out, "s.json")) else {}
+    check(rc == 1 and len(lines) == 1 and "step 0: Stokes solve did not converge" in lines[0] and s.get("status") == "failed",
+          f"solver failure at the first solve: rc {rc}, {lines}, summary '{s.get('status')}'")
+
     # A restart that changes the physics is refused with one line naming the option; a file that
     # is not a checkpoint too.
     out = os.path.join(tmp, "physics")
