@@ -153,11 +153,9 @@ ROWS = [
              "step; F2 switches it off and keeps one particle per element throughout"),
     Row("F2", "1 particle / element, no refill", FOLD_SMALL + ONE_PARTICLE),
     Row("F3", "1 particle / element, particle quadrature", FOLD_SMALL + ONE_PARTICLE + ["-quadrature", "particles"], quick=True,
-        note="bug: the first solve does not converge (DIVERGED_ITS after 500 iterations with LSC, the Schur "
-             "preconditioner that -quadrature particles selects), and writing the failed run's summary then "
-             "crashes with SIGSEGV in FoldScene::diagnostics (a sort, called from Simulation::writeSummary, "
-             "gdb); without -summary the same run stops cleanly with the DIVERGED_ITS line. Any fold run whose "
-             "first solve fails crashes the same way with -summary (e.g. -stokes_ksp_max_it 3). "
+        note="the first solve does not converge (DIVERGED_ITS after 500 iterations with LSC, the Schur "
+             "preconditioner that -quadrature particles selects) and the run stops with that line and a 'failed' "
+             "summary (it crashed writing that summary before: fixed, tests/mpi/restart.py). "
              "MUMPS (F3m) and -stokes_schur_pre mass (F3s) solve it; one point per element under-integrates Q1, "
              "so these answers show stability, not accuracy"),
     Row("F3m", "1 particle / element, particle quadrature", FOLD_SMALL + ONE_PARTICLE + ["-quadrature", "particles"], solver=MUMPS),

@@ -23,9 +23,7 @@ EXPECTED = {
     "D9": ("clean stop", "visco-elastic corrector did not converge"),
     "E2": ("converged", "complete"),
     "F1": ("converged", "complete"),
-    # A known bug (the fold's summary after a failed first solve crashes): listed in the report's
-    # "FAILED rows". Fixed, the row becomes a clean stop: regenerate the report and update this line.
-    "F3": ("FAILED", "SEGV"),
+    "F3": ("clean stop", "Stokes solve did not converge"),  # crashed writing its summary before the fix
     "G1": ("converged", "complete"),
     "G5": ("clean stop", "the mesh cannot be split over 8 ranks"),
 }
