@@ -6,7 +6,7 @@
   shortening with the shortening series n V dt / L0; 1 and 2 ranks. The tracers move through the
   velocity frozen at the start of each step, which is first order in time when the field itself
   changes (here V / L(t)): the x positions drift by O(dt), so a_m must converge to A linearly in
-  dt (dt = 0.004, 0.002, 0.001).
+  dt (dt = 0.004, 0.002, 0.001); with -time_order 2 (explicit midpoint in time) quadratically.
 - Case 1 (the default materials) at 48 x 30 on 1 and 2 ranks: the amplitude series of the three
   lines agree to 1e-4 relative over 20 steps and no particle is lost."""
 from lamina_test import run, check, finish, slope
@@ -22,6 +22,13 @@ for dt in [0.004, 0.002, 0.001]:
 rate = slope([0.004, 0.002, 0.001], drifts)
 print("seeded mode drift for dt 0.004, 0.002, 0.001:", ", ".join(f"{x:.2e}" for x in drifts))
 check(0.8 < rate < 1.2 and drifts[-1] < 1e-3, f"seeded mode a_m -> A at first order in dt (slope {rate:.2f})")
+drifts2 = []
+for dt in [0.004, 0.002, 0.001]:
+    d = run(same + ["-dt_max", dt, "-time_order", 2])["diagnostics"]
+    drifts2.append(max(abs(a - A) for a in d["spectrum"][f"mode_{d['seeded_mode']}"]) / A)
+rate2 = slope([0.004, 0.002, 0.001], drifts2)
+print("-time_order 2: seeded mode drift for dt 0.004, 0.002, 0.001:", ", ".join(f"{x:.2e}" for x in drifts2))
+check(1.8 < rate2 < 2.2, f"-time_order 2 (a second solve at t + dt/2, the walls and mesh there): second order in dt (slope {rate2:.2f})")
 for ranks in [1, 2]:
     s = run(same + ["-dt_max", 0.004], ranks=ranks)
     d = s["diagnostics"]
