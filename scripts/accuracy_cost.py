@@ -61,12 +61,13 @@ def lamina(args):
 
 
 def richardson(hs, values):
-    """Extrapolated limit and observed order from the three finest (h halving) values."""
+    """Extrapolated limit and observed order from the three finest (h halving) values; limit
+    None when they do not converge (the differences do not shrink monotonically)."""
     a, b, c = values[-3:]
     ratio = (a - b) / (b - c) if b != c else float("inf")
-    order = math.log(abs(ratio)) / math.log(hs[-3] / hs[-2]) if ratio > 0 and ratio != float("inf") else float("nan")
-    limit = c + (c - b) / (abs(ratio) - 1) if ratio > 1 else c
-    return limit, order
+    if not (1 < ratio < float("inf")):
+        return None, float("nan")
+    return c + (c - b) / (ratio - 1), math.log(ratio) / math.log(hs[-3] / hs[-2])
 
 
 def fletcher_formula(R, lam):
@@ -133,15 +134,43 @@ def resolution_study(benchmark, metric, make, sizes, rows, exact=None):
     hs = [1.0 / my for _, my in sizes]
     limit, order = richardson(hs, values) if exact is None else (exact, float("nan"))
     for (label, r), v in zip(results, values):
+        # No mesh limit (e.g. a layered layer without couple stresses): no error to report.
+        error = abs(v - limit) / abs(limit) if limit is not None else None
         rows.append({"benchmark": benchmark, "knob": "resolution", "setting": label, "value": v, "reference": limit,
-                     "error": abs(v - limit) / abs(limit), "wall": r["wall"], "memory": r["memory"], "iterations": r["iterations"],
-                     "runs": r["runs"], "order": order})
-        print(f"{benchmark:9s} resolution       {label:28s} {v:.8g}  error {rows[-1]['error']:.2e}  wall {r['wall']:.2f} s", flush=True)
+                     "error": error, "wall": r["wall"], "memory": r["memory"], "iterations": r["iterations"], "runs": r["runs"], "order": order})
+        print(f"{benchmark:9s} resolution       {label:28s} {v:.8g}  error {error}  wall {r['wall']:.2f} s", flush=True)
     return limit, order
 
 
-def run_all(quick):
+def quadrature_studies(rows, notes):
+    """Particle quadrature against the element average (and the nearest particle), each
+    converged in the mesh: Fletcher's q (Gauss points see the exact geometry; particles sample
+    it) against the formula, and paper case 1 (q = 2 pi) amplification at 40% shortening against
+    each sequence's Richardson limit."""
+    # (Fletcher has no particles: its Gauss points see the exact geometry of its deformed, conforming
+    # mesh, and particles need a tensor-product mesh.) The same Schur preconditioner for all three:
+    # LSC, the -quadrature particles default, does not converge on these folds at 64 x 32.
+    case1 = ["-options_file", os.path.join(ROOT, "input", "paper", "case1_q2.opts"), "-particles_per_cell_dim", 4, "-stokes_schur_pre", "mass"]
+    sizes = [(32, 16), (64, 32), (128, 64)]
+    for label, q in [("gauss average", ["-quadrature", "gauss", "-gauss_property", "average"]),
+                     ("gauss nearest", ["-quadrature", "gauss", "-gauss_property", "nearest"]),
+                     ("particles", ["-quadrature", "particles"])]:
+        results = [lamina(case1 + ["-mx", mx, "-my", my] + q) for mx, my in sizes]
+        values = [fold_amplification(r["summary"]) for r in results]
+        limit, order = richardson([1.0 / my for _, my in sizes], values)
+        notes[f"case1_40_{label}"] = {"limit": limit, "order": order, "values": values}
+        for (mx, my), r, v in zip(sizes, results, values):
+            rows.append({"benchmark": "case1 40%", "knob": f"quadrature: {label}", "setting": f"{mx} x {my}", "value": v, "reference": limit,
+                         "error": abs(v - limit) / abs(limit) if limit is not None else None, "wall": r["wall"], "memory": r["memory"],
+                         "iterations": r["iterations"], "runs": r["runs"], "order": order})
+            print(f"case1 40% {label:16s} {mx} x {my}  {v:.8g}  limit {limit} (order {order:.2f})", flush=True)
+
+
+def run_all(quick, only=None):
     rows, notes = [], {}
+    if only == "quadrature":
+        quadrature_studies(rows, notes)
+        return rows, notes
     # --- Fletcher ---------------------------------------------------------------------------
     fl = ["-scene", "fletcher", "-fletcher_lambda", 20]
     exact = fletcher_formula(100, 20)
@@ -162,17 +191,7 @@ def run_all(quick):
     if not quick:
         limit, order = resolution_study("fold", fold_amplification, lambda mx, my: fold + ["-mx", mx, "-my", my],
                                         [(32, 16), (64, 32), (128, 64), (256, 128)], rows)
-        notes["fold_resolution_order"] = order
-        # Quadrature at two meshes against the mesh-converged amplification (all three converge to it).
-        for mx, my in [(64, 32), (128, 64)]:
-            for label, q in [("gauss average", ["-quadrature", "gauss", "-gauss_property", "average"]),
-                             ("gauss nearest", ["-quadrature", "gauss", "-gauss_property", "nearest"]),
-                             ("particles", ["-quadrature", "particles"])]:
-                r = lamina(fold + ["-mx", mx, "-my", my] + q)
-                v = fold_amplification(r["summary"])
-                rows.append({"benchmark": "fold", "knob": "quadrature", "setting": f"{label}, {mx} x {my}", "value": v, "reference": limit,
-                             "error": abs(v - limit) / limit, "wall": r["wall"], "memory": r["memory"], "iterations": r["iterations"], "runs": r["runs"]})
-                print(f"fold      quadrature       {label + ', ' + str(mx)}  {v:.8g}  error {rows[-1]['error']:.2e}", flush=True)
+        notes["fold_resolution"] = {"limit": limit, "order": order}
         study("fold", "particles/cell", fold_amplification,
               [(f"{p} x {p}", fb + ["-particles_per_cell_dim", p]) for p in (2, 3, 4, 6, 8)], "8 x 8", rows)
         study("fold", "advection", fold_amplification,
@@ -210,6 +229,8 @@ def run_all(quick):
               "-courant", 1, "-particles_min", 0, "-particles_per_cell_dim", 5, "-stokes_ksp_rtol", 1e-10]
         study("rt", "time order, dt", vrms, [(f"order {o}, dt {d:g}", rt + ["-time_order", o, "-dt", d]) for o in (1, 2) for d in (4, 2, 1, 0.5)] +
               [("order 2, dt 0.25", rt + ["-time_order", 2, "-dt", 0.25])], "order 2, dt 0.25", rows)
+    if not quick:
+        quadrature_studies(rows, notes)
     return rows, notes
 
 
@@ -218,9 +239,9 @@ def pareto(points):
     run identical to its reference, is the reference's own accuracy: not a point)."""
     front = []
     for i, p in enumerate(points):
-        if p["error"] <= 0:
+        if p["error"] is None or p["error"] <= 0:
             continue
-        if not any(q["error"] > 0 and ((q["wall"] <= p["wall"] and q["error"] < p["error"]) or (q["wall"] < p["wall"] and q["error"] <= p["error"])) for q in points):
+        if not any(q["error"] is not None and q["error"] > 0 and ((q["wall"] <= p["wall"] and q["error"] < p["error"]) or (q["wall"] < p["wall"] and q["error"] <= p["error"])) for q in points):
             front.append(i)
     return sorted(front, key=lambda i: points[i]["wall"])
 
@@ -232,7 +253,7 @@ def plots(rows, img):
     benchmarks = sorted({r["benchmark"] for r in rows})
     fig, axes = plt.subplots(1, len(benchmarks), figsize=(4.2 * len(benchmarks), 3.8))
     for ax, b in zip(axes, benchmarks):
-        pts = [r for r in rows if r["benchmark"] == b and r["error"] > 0]
+        pts = [r for r in rows if r["benchmark"] == b and r["error"] is not None and r["error"] > 0]
         for knob in sorted({r["knob"] for r in pts}):
             sel = [r for r in pts if r["knob"] == knob]
             ax.loglog([r["wall"] for r in sel], [r["error"] for r in sel], "o", ms=4, label=knob)
@@ -268,7 +289,7 @@ def recommendations(rows):
         pts = [r for r in rows if r["benchmark"] == b]
         front = [pts[i] for i in pareto(pts)]
         for use, budget in uses:
-            ok = [r for r in front if r["error"] <= budget]
+            ok = [r for r in front if r["error"] is not None and r["error"] <= budget]
             best = min(ok, key=lambda r: r["wall"]) if ok else None
             out.append((b, use, budget, best))
     return out
@@ -287,11 +308,16 @@ def write_doc(rows, notes, path, img, m=None):
     for b in sorted({r["benchmark"] for r in rows}):
         lines += [f"## {b}", "", "| knob | setting | value | reference | error | wall [s] | memory [MB] | Stokes its |", "|---|---|---|---|---|---|---|---|"]
         for r in [r for r in rows if r["benchmark"] == b]:
-            lines.append(f"| {r['knob']} | {r['setting']} | {r['value']:.8g} | {r['reference']:.8g} | {r['error']:.2e} | {r['wall']:.2f} | "
-                         f"{r['memory']:.0f} | {r['iterations']} |")
-        orders = {r["order"] for r in rows if r["benchmark"] == b and r.get("order") == r.get("order") and "order" in r}
+            ref = f"{r['reference']:.8g}" if r["reference"] is not None else "no limit"
+            err = f"{r['error']:.2e}" if r["error"] is not None else "-"
+            lines.append(f"| {r['knob']} | {r['setting']} | {r['value']:.8g} | {ref} | {err} | {r['wall']:.2f} | {r['memory']:.0f} | {r['iterations']} |")
+        orders = sorted({(r["knob"], r["order"]) for r in rows if r["benchmark"] == b and "order" in r and r["order"] == r["order"]})
         if orders:
-            lines += ["", f"Observed order of the resolution sequence (Richardson, three finest): {', '.join(f'{o:.2f}' for o in orders)}."]
+            lines += ["", "Observed orders (Richardson, three finest meshes): " + ", ".join(f"{k} {o:.2f}" for k, o in orders) + "."]
+        if any(r["reference"] is None for r in rows if r["benchmark"] == b):
+            lines += ["", "\"no limit\": the three finest meshes do not converge (their differences do not shrink), so no error is "
+                      "reported for them; the paper's layered layers without couple stresses have no short-wavelength cutoff "
+                      "(doc/paper-comparison.md, mesh dependence)."]
         lines.append("")
     lines += ["## Pareto fronts", "", f"![pareto](img/{os.path.basename(plots(rows, img))})", "",
               "## Recommendation per use (cheapest point on the front within the budget)", "",
@@ -312,7 +338,8 @@ def main():
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--doc", default=None, help="default doc/accuracy-cost.md (not with --quick)")
     ap.add_argument("--json", default=None, help="the rows as JSON")
-    ap.add_argument("--from-json", default=None, help="write the doc from the rows of an earlier --json (no runs)")
+    ap.add_argument("--from-json", nargs="+", default=None, help="write the doc from the rows of earlier --json files (no runs)")
+    ap.add_argument("--only", choices=["quadrature"], default=None, help="run only these studies (the full report runs them too)")
     a = ap.parse_args()
     if a.repeats < 1:
         ap.error("--repeats must be at least 1")
@@ -320,16 +347,20 @@ def main():
         ap.error(f"--lamina: {a.lamina} is not an executable (build first)")
     LAMINA, REPEATS = a.lamina, a.repeats
     if a.from_json:
-        with open(a.from_json) as f:
-            saved = json.load(f)
-        rows, notes, measured_on = saved["rows"], saved["notes"], saved["machine"]
+        rows, notes = [], {}
+        for path in a.from_json:
+            with open(path) as f:
+                saved = json.load(f)
+            rows += saved["rows"]
+            notes.update(saved["notes"])
+            measured_on = saved["machine"]
     else:
-        rows, notes = run_all(a.quick)
+        rows, notes = run_all(a.quick, a.only)
         measured_on = machine()
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"rows": rows, "notes": notes, "machine": measured_on}, f, indent=1)
-    doc = a.doc or (None if a.quick else os.path.join(ROOT, "doc", "accuracy-cost.md"))
+    doc = a.doc or (None if a.quick or a.only else os.path.join(ROOT, "doc", "accuracy-cost.md"))
     if doc:
         write_doc(rows, notes, doc, os.path.join(os.path.dirname(os.path.abspath(doc)), "img"), measured_on)
         print("wrote", doc)
