@@ -148,8 +148,8 @@ def quadrature_studies(rows, notes):
     it) against the formula, and paper case 1 (q = 2 pi) amplification at 40% shortening against
     each sequence's Richardson limit."""
     # (Fletcher has no particles: its Gauss points see the exact geometry of its deformed, conforming
-    # mesh, and particles need a tensor-product mesh.) The same Schur preconditioner for all three:
-    # LSC, the -quadrature particles default, does not converge on these folds at 64 x 32.
+    # mesh, and particles need a tensor-product mesh.) The same Schur preconditioner for all three
+    # (the mass matrix, the default for folds; LSC does not converge on them).
     case1 = ["-options_file", os.path.join(ROOT, "input", "paper", "case1_q2.opts"), "-particles_per_cell_dim", 4, "-stokes_schur_pre", "mass"]
     sizes = [(32, 16), (64, 32), (128, 64)]
     for label, q in [("gauss average", ["-quadrature", "gauss", "-gauss_property", "average"]),

@@ -153,11 +153,10 @@ ROWS = [
              "step; F2 switches it off and keeps one particle per element throughout"),
     Row("F2", "1 particle / element, no refill", FOLD_SMALL + ONE_PARTICLE),
     Row("F3", "1 particle / element, particle quadrature", FOLD_SMALL + ONE_PARTICLE + ["-quadrature", "particles"], quick=True,
-        note="the first solve does not converge (DIVERGED_ITS after 500 iterations with LSC, the Schur "
-             "preconditioner that -quadrature particles selects) and the run stops with that line and a 'failed' "
-             "summary (it crashed writing that summary before: fixed, tests/mpi/restart.py). "
-             "MUMPS (F3m) and -stokes_schur_pre mass (F3s) solve it; one point per element under-integrates Q1, "
-             "so these answers show stability, not accuracy"),
+        note="-quadrature particles used to select LSC, which does not converge here (DIVERGED_ITS after 500 "
+             "iterations; the run then crashed writing its summary): the mass-matrix Schur is now the default "
+             "without a body force. One point per element under-integrates Q1, so these answers show stability, "
+             "not accuracy"),
     Row("F3m", "1 particle / element, particle quadrature", FOLD_SMALL + ONE_PARTICLE + ["-quadrature", "particles"], solver=MUMPS),
     Row("F3s", "1 particle / element, particle quadrature, mass Schur", FOLD_SMALL + ONE_PARTICLE +
         ["-quadrature", "particles", "-stokes_schur_pre", "mass"]),

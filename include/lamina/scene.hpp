@@ -56,6 +56,7 @@ struct SceneNeeds {
   bool elastic = false;       // Maxwell stress and history on the particles (doc/theory.md §8)
   bool cosserat = false;      // couple stresses: a rotation dof on the nodes
   bool layered = false;       // some material is layered (eta_s != eta): grid-scale monitor
+  bool buoyancy = false;      // a body force from the materials' densities (the Schur default, below)
   std::vector<ParticleField> particleFields;  // the scene's own particle fields
 };
 

@@ -40,6 +40,7 @@ public:
   SceneNeeds needs() const override {
     SceneNeeds n;
     n.particles = true;
+    n.buoyancy = true;
     return n;
   }
   PetscErrorCode initialiseParticles(Particles &particles) const override {

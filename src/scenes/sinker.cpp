@@ -13,6 +13,11 @@ class SinkerScene final : public Scene, public SceneObserver {
 public:
   SceneObserver &observer() override { return *this; }
   const char *name() const override { return "sinker"; }
+  SceneNeeds needs() const override {
+    SceneNeeds n;
+    n.buoyancy = drho_ * gravity_ != 0;
+    return n;
+  }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(comm, "sinker_", "Sinker options", NULL);

@@ -309,8 +309,11 @@ PetscErrorCode Simulation::setUp() {
   if (needs_.stokes) {
     stokes_.setPenaltyQuadrature(stokesOptions_.penaltyQuadrature);
     stokes_.setLinearisedCorotation(needs_.elastic && model_.coupling() == CorotationCoupling::Monolithic);
-    // Particles as quadrature points put element-scale forcing into the right-hand side: LSC.
-    stokes_.setSchurPreDefault(quadratureOptions_.kind == QuadratureKind::Particles ? SchurPre::Lsc : SchurPre::Mass);
+    // Particles as quadrature points put the element-scale jumps of a particle-carried density
+    // into the right-hand side, where the mass-matrix Schur stalls (Rayleigh-Taylor): LSC. Without
+    // a body force (the folds) LSC does not converge and the mass matrix does (doc/performance.md).
+    const bool lsc = quadratureOptions_.kind == QuadratureKind::Particles && needs_.buoyancy;
+    stokes_.setSchurPreDefault(lsc ? SchurPre::Lsc : SchurPre::Mass);
     PetscCall(stokes_.setup(mesh_, scene_->boundaryConditions(), needs_.compressible));
     double v[2], pressure;
     if (scene_->backgroundFlow(mesh_.nodeCoordinates(0), v, &pressure)) {

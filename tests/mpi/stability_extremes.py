@@ -23,7 +23,7 @@ EXPECTED = {
     "D9": ("clean stop", "visco-elastic corrector did not converge"),
     "E2": ("converged", "complete"),
     "F1": ("converged", "complete"),
-    "F3": ("clean stop", "Stokes solve did not converge"),  # crashed writing its summary before the fix
+    "F3": ("converged", "complete"),  # LSC, the old particle-quadrature default, did not converge (and the summary crashed)
     "G1": ("converged", "complete"),
     "G5": ("clean stop", "the mesh cannot be split over 8 ranks"),
 }
