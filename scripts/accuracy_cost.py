@@ -166,10 +166,22 @@ def quadrature_studies(rows, notes):
             print(f"case1 40% {label:16s} {mx} x {my}  {v:.8g}  limit {limit} (order {order:.2f})", flush=True)
 
 
+def courant_study(rows):
+    """The Courant number of the default step control, Rayleigh-Taylor vrms at t = 200, against
+    -time_order 2 at dt = 0.25."""
+    rt = ["-scene", "rayleigh_taylor", "-mx", 32, "-my", 32, "-rayleigh_taylor_end_time", 200, "-rayleigh_taylor_dt_max", 100,
+          "-particles_min", 0, "-particles_per_cell_dim", 5, "-stokes_ksp_rtol", 1e-10]
+    study("rt", "Courant number", vrms, [(f"courant {c:g}", rt + ["-courant", c]) for c in (1, 0.5, 0.25, 0.125)] +
+          [("order 2, dt 0.25", rt + ["-courant", 1, "-time_order", 2, "-dt", 0.25])], "order 2, dt 0.25", rows)
+
+
 def run_all(quick, only=None):
     rows, notes = [], {}
     if only == "quadrature":
         quadrature_studies(rows, notes)
+        return rows, notes
+    if only == "courant":
+        courant_study(rows)
         return rows, notes
     # --- Fletcher ---------------------------------------------------------------------------
     fl = ["-scene", "fletcher", "-fletcher_lambda", 20]
@@ -230,6 +242,7 @@ def run_all(quick, only=None):
         study("rt", "time order, dt", vrms, [(f"order {o}, dt {d:g}", rt + ["-time_order", o, "-dt", d]) for o in (1, 2) for d in (4, 2, 1, 0.5)] +
               [("order 2, dt 0.25", rt + ["-time_order", 2, "-dt", 0.25])], "order 2, dt 0.25", rows)
     if not quick:
+        courant_study(rows)
         quadrature_studies(rows, notes)
     return rows, notes
 
@@ -339,7 +352,7 @@ def main():
     ap.add_argument("--doc", default=None, help="default doc/accuracy-cost.md (not with --quick)")
     ap.add_argument("--json", default=None, help="the rows as JSON")
     ap.add_argument("--from-json", nargs="+", default=None, help="write the doc from the rows of earlier --json files (no runs)")
-    ap.add_argument("--only", choices=["quadrature"], default=None, help="run only these studies (the full report runs them too)")
+    ap.add_argument("--only", choices=["quadrature", "courant"], default=None, help="run only these studies (the full report runs them too)")
     a = ap.parse_args()
     if a.repeats < 1:
         ap.error("--repeats must be at least 1")
