@@ -38,7 +38,7 @@ cases = [
     (["-scene", "fold", "-fold_height", "0.3"], "-fold_height"),
     (["-scene", "fold", "-max_shortening", "1.5"], "-max_shortening"),
     (["-scene", "fold", "-fold_De", "nan"], "-fold_De"),
-    (["-scene", "fletcher", "-my", "33"], "-fletcher_layer_elements"),
+    (["-scene", "fletcher", "-my", "33", "-fletcher_layer_elements", "8"], "-fletcher_layer_elements"),  # 33 - 8 is odd (the default, -my/8, fits the parity)
     (["-scene", "fletcher", "-quadrature", "particles"], "-quadrature"),
     # Solver presets naming a split the system does not have (issue 11).
     (["-scene", "fold", "-mx", "16", "-my", "8", "-mat_2_thickness", "0.024", "-stokes_fieldsplit_p_pc_type", "jacobi"],
