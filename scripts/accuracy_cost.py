@@ -166,6 +166,34 @@ def quadrature_studies(rows, notes):
             print(f"case1 40% {label:16s} {mx} x {my}  {v:.8g}  limit {limit} (order {order:.2f})", flush=True)
 
 
+def case1_linear_rate():
+    """Paper case 1's first-solve growth rate from linear stability (scripts/growth_rate.py): the
+    seeded state's total rate (d a/dt)/(a V/L) at the mid-line, q = 2 pi (doc/growth-rate.md §10)."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    import growth_rate as g
+    return 1 + g.seeded_rates(g.fold_stack(10, 1), 2 * math.pi / 1.0, [0.6])[1][0.6]
+
+
+def quadrature_first_solve(rows, notes):
+    """Particle quadrature against the element average and the nearest particle on paper case 1
+    (q = 2 pi): the first solve's growth rate against linear stability's (the meshes alone do
+    not converge monotonically here, and the 40% amplification needs 256 x 128 and more)."""
+    case1 = ["-options_file", os.path.join(ROOT, "input", "paper", "case1_q2.opts"), "-particles_per_cell_dim", 4, "-stokes_schur_pre", "mass",
+             "-max_steps", 0]
+    exact = case1_linear_rate()
+    notes["case1_first_linear"] = exact
+    for label, q in [("gauss average", ["-quadrature", "gauss", "-gauss_property", "average"]),
+                     ("gauss nearest", ["-quadrature", "gauss", "-gauss_property", "nearest"]),
+                     ("particles", ["-quadrature", "particles"])]:
+        for mx, my in [(64, 32), (128, 64), (256, 128)]:
+            r = lamina(case1 + ["-mx", mx, "-my", my] + q)
+            v = first_growth(r["summary"])
+            rows.append({"benchmark": "case1 first solve", "knob": f"quadrature: {label}", "setting": f"{mx} x {my}", "value": v,
+                         "reference": exact, "error": abs(v - exact) / exact, "wall": r["wall"], "memory": r["memory"],
+                         "iterations": r["iterations"], "runs": r["runs"]})
+            print(f"case1 first {label:16s} {mx} x {my}  {v:.8g}  linear {exact:.6g}  error {rows[-1]['error']:.2e}", flush=True)
+
+
 def courant_study(rows):
     """The Courant number of the default step control, Rayleigh-Taylor vrms at t = 200, against
     -time_order 2 at dt = 0.25."""
@@ -182,6 +210,9 @@ def run_all(quick, only=None):
         return rows, notes
     if only == "courant":
         courant_study(rows)
+        return rows, notes
+    if only == "quadrature_first":
+        quadrature_first_solve(rows, notes)
         return rows, notes
     # --- Fletcher ---------------------------------------------------------------------------
     fl = ["-scene", "fletcher", "-fletcher_lambda", 20]
@@ -206,9 +237,8 @@ def run_all(quick, only=None):
         notes["fold_resolution"] = {"limit": limit, "order": order}
         study("fold", "particles/cell", fold_amplification,
               [(f"{p} x {p}", fb + ["-particles_per_cell_dim", p]) for p in (2, 3, 4, 6, 8)], "8 x 8", rows)
-        study("fold", "advection", fold_amplification,
-              [("rk2", fb + ["-advection", "rk2"]), ("rk4", fb + ["-advection", "rk4"]),
-               ("rk4, order 2, dt/8", fb + ["-advection", "rk4", "-time_order", 2, "-dt_max", 0.00005])], "rk4, order 2, dt/8", rows)
+        # The scheme within a step only (the time error is the time-order study's).
+        study("fold", "advection", fold_amplification, [("rk2", fb + ["-advection", "rk2"]), ("rk4", fb + ["-advection", "rk4"])], "rk4", rows)
     dts = [0.0004, 0.0002] if quick else [0.0004, 0.0002, 0.0001]
     study("fold", "time order, dt", fold_amplification,
           [(f"order {o}, dt {dt:g}", fb + ["-time_order", o, "-dt_max", dt]) for o in (1, 2) for dt in dts] +
@@ -244,6 +274,7 @@ def run_all(quick, only=None):
     if not quick:
         courant_study(rows)
         quadrature_studies(rows, notes)
+        quadrature_first_solve(rows, notes)
     return rows, notes
 
 
@@ -295,16 +326,24 @@ def machine():
 
 
 def recommendations(rows):
-    """Per benchmark, the cheapest Pareto point within each error budget."""
+    """Per benchmark and use, a configuration: the error budget split evenly over the knobs that
+    have measured errors (they add, to first order), and for each knob the cheapest setting whose
+    own error fits its share (or, marked, the most accurate one measured). The estimate is the
+    sum of the chosen settings' errors."""
     uses = [("quick look", 1e-1), ("paper figure", 1e-2), ("publication-grade convergence", 1e-3)]
     out = []
     for b in sorted({r["benchmark"] for r in rows}):
-        pts = [r for r in rows if r["benchmark"] == b]
-        front = [pts[i] for i in pareto(pts)]
+        knobs = sorted({r["knob"] for r in rows if r["benchmark"] == b and r["error"] is not None})
         for use, budget in uses:
-            ok = [r for r in front if r["error"] is not None and r["error"] <= budget]
-            best = min(ok, key=lambda r: r["wall"]) if ok else None
-            out.append((b, use, budget, best))
+            share, choice, total, met = budget / len(knobs), [], 0.0, True
+            for knob in knobs:
+                pts = [r for r in rows if r["benchmark"] == b and r["knob"] == knob and r["error"] is not None]
+                ok = [r for r in pts if r["error"] <= share]
+                pick = min(ok, key=lambda r: r["wall"]) if ok else min(pts, key=lambda r: r["error"])
+                met = met and bool(ok)
+                choice.append(f"{knob}: {pick['setting']}" + ("" if ok else " (best measured)"))
+                total += pick["error"]
+            out.append((b, use, budget, choice, total, met))
     return out
 
 
@@ -333,11 +372,14 @@ def write_doc(rows, notes, path, img, m=None):
                       "(doc/paper-comparison.md, mesh dependence)."]
         lines.append("")
     lines += ["## Pareto fronts", "", f"![pareto](img/{os.path.basename(plots(rows, img))})", "",
-              "## Recommendation per use (cheapest point on the front within the budget)", "",
-              "| benchmark | use | error budget | setting | error | wall [s] |", "|---|---|---|---|---|---|"]
-    for b, use, budget, best in recommendations(rows):
-        lines.append(f"| {b} | {use} | {budget:g} | " + (f"{best['knob']}: {best['setting']} | {best['error']:.1e} | {best['wall']:.2f} |" if best
-                                                        else "none measured within the budget | | |"))
+              "Each point varies one knob alone and its error is against that knob's own converged reference, so a front shows "
+              "which knob buys accuracy cheapest, not the total error of a run (the knobs' errors add).", "",
+              "## Recommendation per use", "",
+              "The budget is split evenly over a benchmark's knobs; for each, the cheapest measured setting whose own error fits its "
+              "share (\"best measured\" where none does); the estimate is the sum of their errors.", "",
+              "| benchmark | use | error budget | settings | estimated error | budget met |", "|---|---|---|---|---|---|"]
+    for b, use, budget, choice, total, met in recommendations(rows):
+        lines.append(f"| {b} | {use} | {budget:g} | {'; '.join(choice)} | {total:.1e} | {'yes' if met else 'no'} |")
     lines.append("")
     with open(path, "w") as f:
         f.write("\n".join(lines))
@@ -352,7 +394,7 @@ def main():
     ap.add_argument("--doc", default=None, help="default doc/accuracy-cost.md (not with --quick)")
     ap.add_argument("--json", default=None, help="the rows as JSON")
     ap.add_argument("--from-json", nargs="+", default=None, help="write the doc from the rows of earlier --json files (no runs)")
-    ap.add_argument("--only", choices=["quadrature", "courant"], default=None, help="run only these studies (the full report runs them too)")
+    ap.add_argument("--only", choices=["quadrature", "courant", "quadrature_first"], default=None, help="run only these studies (the full report runs them too)")
     a = ap.parse_args()
     if a.repeats < 1:
         ap.error("--repeats must be at least 1")
