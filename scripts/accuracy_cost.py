@@ -295,8 +295,12 @@ def plots(rows, img):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     benchmarks = sorted({r["benchmark"] for r in rows})
-    fig, axes = plt.subplots(1, len(benchmarks), figsize=(4.2 * len(benchmarks), 3.8))
-    for ax, b in zip(axes, benchmarks):
+    cols = 4
+    rows_ = (len(benchmarks) + cols - 1) // cols
+    fig, axes = plt.subplots(rows_, cols, figsize=(4.2 * cols, 3.6 * rows_), squeeze=False)
+    for ax in axes.flat[len(benchmarks):]:
+        ax.axis("off")
+    for ax, b in zip(axes.flat, benchmarks):
         pts = [r for r in rows if r["benchmark"] == b and r["error"] is not None and r["error"] > 0]
         for knob in sorted({r["knob"] for r in pts}):
             sel = [r for r in pts if r["knob"] == knob]
