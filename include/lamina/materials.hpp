@@ -24,6 +24,7 @@ public:
   PetscErrorCode checkModuli(MPI_Comm comm, PetscInt k) const;
   bool compressible() const;
   bool layered() const;
+  bool buoyant() const;  // some material has a density (a body force)
   bool elastic() const;
 
 private:

@@ -76,6 +76,12 @@ bool MaterialTable::layered() const {
   return false;
 }
 
+bool MaterialTable::buoyant() const {
+  for (const Material &m : materials_)
+    if (m.density != 0) return true;
+  return false;
+}
+
 bool MaterialTable::elastic() const {
   for (const Material &m : materials_)
     if (m.elastic()) return true;

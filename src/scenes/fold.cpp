@@ -95,7 +95,7 @@ public:
     n.elastic = materials_.elastic();
     n.cosserat = cosserat();
     n.layered = materials_.layered();
-    for (PetscInt k = 0; k < materials_.size(); ++k) n.buoyancy = n.buoyancy || materials_[k].density != 0;
+    n.buoyancy = materials_.buoyant();
     n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
     return n;
   }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <sys/stat.h>
@@ -20,46 +21,10 @@ namespace {
 
 volatile std::sig_atomic_t gStopSignal = 0;
 
-// Fills the velocity part of the composite vector from a prescribed field (scenes without a
-// Stokes solve); the pressure part is zero.
-// The scene's background flow (Scene::backgroundFlow): velocity at the nodes, pressure at the
-// element centroids (the constant pressure mode; Q2-P1disc's slopes 0).
-PetscErrorCode fillBackgroundFlow(const Mesh &mesh, const Scene &scene, Vec state) {
-  PetscFunctionBeginUser;
-  Vec u, p;
-  PetscCall(DMCompositeGetAccess(mesh.pack(), state, &u, &p));
-  PetscCall(VecZeroEntries(p));
-  PetscScalar *a, *pa;
-  PetscCall(VecGetArray(u, &a));
-  PetscCall(VecGetArray(p, &pa));
-  PetscInt xs, nx, ys, ny;
-  mesh.ownedNodes(&xs, &nx, &ys, &ny);
-  const PetscInt dofs = mesh.nodalDofs(), nc = mesh.cellDofs();
-  double v[2], pressure;
-  for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
-    for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
-      scene.backgroundFlow(mesh.nodeCoordinates(mesh.localNodeIndex(i, j)), v, &pressure);
-      a[dofs * k] = v[0];
-      a[dofs * k + 1] = v[1];
-    }
-  const int nodes = mesh.element().nodesPerElement();
-  PetscInt ids[kMaxElementNodes];
-  double X[kMaxElementNodes][2];
-  for (PetscInt ej = mesh.ey0(); ej < mesh.ey1(); ++ej)
-    for (PetscInt ei = mesh.ex0(); ei < mesh.ex1(); ++ei) {
-      mesh.elementGeometry(ei, ej, ids, X);
-      double c[2] = {0, 0};
-      for (int n = 0; n < nodes; ++n) c[0] += X[n][0] / nodes, c[1] += X[n][1] / nodes;
-      scene.backgroundFlow(c, v, &pressure);
-      pa[mesh.cellLocalIndex(ei, ej) * nc] = pressure;
-    }
-  PetscCall(VecRestoreArray(u, &a));
-  PetscCall(VecRestoreArray(p, &pa));
-  PetscCall(DMCompositeRestoreAccess(mesh.pack(), state, &u, &p));
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode fillPrescribedVelocity(const Mesh &mesh, const Scene &scene, PetscReal time, Vec state) {
+// A state vector from a velocity at the nodes and, if given, a pressure at the element
+// centroids (the constant pressure mode; Q2-P1disc's slopes 0); otherwise the pressure is zero.
+PetscErrorCode fillState(const Mesh &mesh, const std::function<void(const double x[2], double v[2])> &velocity,
+                         const std::function<double(const double x[2])> &pressure, Vec state) {
   PetscFunctionBeginUser;
   Vec u, p;
   PetscCall(DMCompositeGetAccess(mesh.pack(), state, &u, &p));
@@ -72,12 +37,48 @@ PetscErrorCode fillPrescribedVelocity(const Mesh &mesh, const Scene &scene, Pets
   for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
     for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
       double v[2];
-      scene.prescribedVelocity(mesh.nodeCoordinates(mesh.localNodeIndex(i, j)), time, v);
+      velocity(mesh.nodeCoordinates(mesh.localNodeIndex(i, j)), v);
       a[dofs * k] = v[0];
       a[dofs * k + 1] = v[1];
     }
   PetscCall(VecRestoreArray(u, &a));
+  if (pressure) {
+    PetscScalar *pa;
+    PetscCall(VecGetArray(p, &pa));
+    const int nodes = mesh.element().nodesPerElement();
+    const PetscInt nc = mesh.cellDofs();
+    PetscInt ids[kMaxElementNodes];
+    double X[kMaxElementNodes][2];
+    for (PetscInt ej = mesh.ey0(); ej < mesh.ey1(); ++ej)
+      for (PetscInt ei = mesh.ex0(); ei < mesh.ex1(); ++ei) {
+        mesh.elementGeometry(ei, ej, ids, X);
+        double c[2] = {0, 0};
+        for (int n = 0; n < nodes; ++n) c[0] += X[n][0] / nodes, c[1] += X[n][1] / nodes;
+        pa[mesh.cellLocalIndex(ei, ej) * nc] = pressure(c);
+      }
+    PetscCall(VecRestoreArray(p, &pa));
+  }
   PetscCall(DMCompositeRestoreAccess(mesh.pack(), state, &u, &p));
+  PetscFunctionReturn(0);
+}
+
+// The velocity of a scene without a Stokes solve at time t; the pressure part is zero.
+PetscErrorCode fillPrescribedVelocity(const Mesh &mesh, const Scene &scene, PetscReal time, Vec state) {
+  PetscFunctionBeginUser;
+  PetscCall(fillState(mesh, [&](const double x[2], double v[2]) { scene.prescribedVelocity(x, time, v); }, nullptr, state));
+  PetscFunctionReturn(0);
+}
+
+// The scene's background flow (Scene::backgroundFlow), the initial guess of its solves.
+PetscErrorCode fillBackgroundFlow(const Mesh &mesh, const Scene &scene, Vec state) {
+  PetscFunctionBeginUser;
+  double unused;
+  const auto pressure = [&](const double x[2]) {
+    double v[2], p;
+    scene.backgroundFlow(x, v, &p);
+    return p;
+  };
+  PetscCall(fillState(mesh, [&](const double x[2], double v[2]) { scene.backgroundFlow(x, v, &unused); }, pressure, state));
   PetscFunctionReturn(0);
 }
 

@@ -606,7 +606,14 @@ PetscErrorCode StokesSystem::solve(SolveReport *report) {
   PetscCall(KSPSetUp(ksp_));  // separately, so -log_view splits set-up from iterations
   if (rotationInSchur() && !reusePreconditioner_) PetscCall(setUpRotationSchur());
   if (!r_) PetscCall(VecDuplicate(b_, &r_));
-  PetscReal r0norm = -1, userAtol = 0;  // the residual the tolerance is relative to (-1: |b|)
+  PetscReal rtol, atol, dtol, bnorm, r0norm, rnorm, xnorm;
+  PetscInt maxIt;
+  PetscCall(KSPGetTolerances(ksp_, &rtol, &atol, &dtol, &maxIt));
+  PetscCall(VecNorm(b_, NORM_2, &bnorm));
+  r0norm = bnorm;  // what rtol is relative to
+  // A guess (a background flow): rtol acts on its residual, which can put rtol |r0| below the
+  // round-off of |b|: the solve stops there (1e-14 |b|, or the user's atol if larger).
+  const PetscReal floorAtol = guess_ ? std::max(atol, 1e-14 * bnorm) : atol;
   if (guess_) {
     PetscCall(VecCopy(guess_, x_));
     PetscCall(KSPSetInitialGuessNonzero(ksp_, PETSC_TRUE));
@@ -614,36 +621,20 @@ PetscErrorCode StokesSystem::solve(SolveReport *report) {
     PetscCall(MatMult(A_, x_, r_));
     PetscCall(VecAYPX(r_, -1.0, b_));
     PetscCall(VecNorm(r_, NORM_2, &r0norm));
-    // rtol |r0| can lie below round-off of |b|: stop there (the user's atol if larger).
-    PetscReal rtol, dtol, bnorm0;
-    PetscInt maxIt;
-    PetscCall(VecNorm(b_, NORM_2, &bnorm0));
-    PetscCall(KSPGetTolerances(ksp_, &rtol, &userAtol, &dtol, &maxIt));
-    PetscCall(KSPSetTolerances(ksp_, rtol, std::max(userAtol, 1e-14 * bnorm0), dtol, maxIt));
+    PetscCall(KSPSetTolerances(ksp_, rtol, floorAtol, dtol, maxIt));
   }
   PetscCall(KSPSolve(ksp_, b_, x_));
-  if (guess_) {
-    PetscReal rtol, atol, dtol;
-    PetscInt maxIt;
-    PetscCall(KSPGetTolerances(ksp_, &rtol, &atol, &dtol, &maxIt));
-    PetscCall(KSPSetTolerances(ksp_, rtol, userAtol, dtol, maxIt));
-  }
+  if (guess_) PetscCall(KSPSetTolerances(ksp_, rtol, atol, dtol, maxIt));  // the user's again
   PetscCall(KSPGetIterationNumber(ksp_, &report->iterations));
   PetscCall(KSPGetResidualNorm(ksp_, &report->residual));
   PetscCall(KSPGetConvergedReason(ksp_, &report->reason));
-  PetscReal xnorm, bnorm, rnorm, rtol, atol;
   PetscCall(VecNorm(x_, NORM_2, &xnorm));
   report->finite = !PetscIsInfOrNanReal(xnorm);
   PetscCall(MatMult(A_, x_, r_));
   PetscCall(VecAYPX(r_, -1.0, b_));
   PetscCall(VecNorm(r_, NORM_2, &rnorm));
-  PetscCall(VecNorm(b_, NORM_2, &bnorm));
-  PetscCall(KSPGetTolerances(ksp_, &rtol, &atol, NULL, NULL));
-  const PetscReal reference = r0norm >= 0 ? r0norm : bnorm;
   report->trueResidual = bnorm > 0 ? rnorm / bnorm : rnorm;
-  // (1e-14 |b|: the round-off floor of the true residual, which a tolerance relative to a small
-  // initial residual can ask below.)
-  report->tolerance = bnorm > 0 ? std::max({rtol * reference, atol, 1e-14 * bnorm}) / bnorm : std::max(atol, rtol);
+  report->tolerance = bnorm > 0 ? std::max(rtol * r0norm, floorAtol) / bnorm : std::max(atol, rtol);
   if (report->reason <= 0) PetscFunctionReturn(0);
   if (nullspace_) {
     PetscCall(MatNullSpaceRemove(nullspace_, x_));
