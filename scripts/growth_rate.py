@@ -43,11 +43,14 @@ class InputError(ValueError):
 
 class Layer:
     """h thickness, eta normal viscosity, eta_s layer-parallel shear viscosity, kappa bulk
-    viscosity (inf: incompressible), t couple-stress thickness (0: none), pen P/eta_s."""
+    viscosity (inf: incompressible), t couple-stress thickness (0: none), pen P/eta_s;
+    eta_background: the viscosity of the background stress (default eta; a power law's secant
+    viscosity, while eta and eta_s are its tangent ones: `power_law`)."""
 
-    def __init__(self, h, eta, eta_s=None, kappa=INF, t=0.0, pen=INF):
+    def __init__(self, h, eta, eta_s=None, kappa=INF, t=0.0, pen=INF, eta_background=None):
         self.h, self.eta = float(h), float(eta)
         self.eta_s = self.eta if eta_s is None else float(eta_s)
+        self.eta_background = self.eta if eta_background is None else float(eta_background)
         self.kappa, self.t, self.pen = float(kappa), float(t), float(pen)
         for name, v, ok in (("h", self.h, self.h > 0), ("eta", self.eta, self.eta > 0), ("eta_s", self.eta_s, self.eta_s > 0),
                             ("kappa", self.kappa, self.kappa > 0), ("t", self.t, self.t >= 0), ("pen", self.pen, self.pen > 0)):
@@ -67,7 +70,7 @@ class Layer:
         return (self.eta - self.eta_s) * self.t ** 2 / 3
 
     def same(self, o):
-        return (self.eta, self.eta_s, self.kappa, self.t, self.pen) == (o.eta, o.eta_s, o.kappa, o.t, o.pen)
+        return (self.eta, self.eta_s, self.kappa, self.t, self.pen, self.eta_background) == (o.eta, o.eta_s, o.kappa, o.t, o.pen, o.eta_background)
 
     def describe(self):
         s = f"{self.h:g},{self.eta:g},{self.eta_s:g}"
@@ -179,7 +182,7 @@ def _jump(stack, i, k, c):
     with sigma_xx - sigma_yy = -2 eta (1 + D_yy) of the background."""
     a, b = stack.seq[i - 1], stack.seq[i]
     da, db = stack.d[i - 1], stack.d[i]
-    return np.array([0, -(db - da), 2 * k * (b.eta * (1 + db) - a.eta * (1 + da)) / c, 0])
+    return np.array([0, -(db - da), 2 * k * (b.eta_background * (1 + db) - a.eta_background * (1 + da)) / c, 0])
 
 
 def _halfspace_basis(stack, k, c, upper):
@@ -623,6 +626,13 @@ def collocation_seeded(stack, k, N=32):
 # ---------------------------------------------------------------------------------------------
 # Spectra
 # ---------------------------------------------------------------------------------------------
+
+def power_law(h, eta, n, eta_s=None):
+    """A power-law layer (doc/theory.md §13) linearised about the background pure shear at its
+    reference rate: the perturbation's normal mode sees the tangent viscosity eta/n, its shear
+    mode eta_s (eta when isotropic), and the background stress is the secant one, 2 eta D."""
+    return Layer(h, eta / n, eta if eta_s is None else eta_s, eta_background=eta)
+
 
 def single_stack(R, r=1.0, walls="none", depth=1.0, lam=None):
     """The fletcher scene's single layer: thickness 1, viscosity R, eta/eta_s = r, matrix 1;

@@ -16,7 +16,13 @@ struct Coefficient {
   // Cosserat (only read when the mesh carries the rotation dof): penalty P on the relative spin
   // W^n_12 + phi3, bending stiffness B of the layers (0 where the material has no couple
   // stresses), its visco-elastic history moment (its force goes to the RHS), and the director n.
+  // The penalty's history multiplier (Maxwell spin constraint: lambda = 2 P r.u + penaltyHistory)
+  // and whether the constraint is exact (P infinite) instead.
   double penalty, bending, coupleHistory, n[2];
+  double penaltyHistory;
+  bool exactConstraint;
+  // The viscosity of shear along the layering n of this C (the layer-parallel shear mode).
+  double layerShearViscosity() const;
 };
 
 } // namespace lamina

@@ -58,25 +58,31 @@ private:
   std::vector<GridScaleWarning> warnings_;
 };
 
-// Internal elastic buckling of a layered Maxwell material (doc/theory.md §12): where the
-// layer-parallel compression exceeds what the layer-parallel shear modulus holds, load ratio
-//   Lambda = (s_nn - s_tt) / mu_s (director rate), (s_nn - s_tt) / (2 mu_s) (Jaumann) > 1,
-// the incremental elastic problem loses ellipticity: shear waves along the layering grow at any
-// wavelength and, in the quasi-static Maxwell model, at unbounded rates, so the run depends on
-// the time step whatever the couple stresses do at short wavelengths (measured in
-// doc/paper-comparison.md, "Regularised elastic folding"). Every step the monitor takes the
-// largest Lambda over the particles of elastic layered materials; the first step above 1 prints
-// one warning line ("elastic internal buckling"). Series `elastic_load_ratio` in the summary.
+// Internal elastic buckling of a layered Maxwell material (doc/theory.md §12). Every step the
+// monitor takes, over the particles of elastic layered materials, the load ratio
+//   P / P_c,   P = s_nn - s_tt (the compression along the layering),
+// P_c the load at which the step's stiffness against modes that move no interface vanishes, so
+// their growth rates are unbounded and the run depends on the time step and the mesh:
+// - without couple stresses (or with the viscous spin constraint, whose tie has no memory of the
+//   accumulated moment): P_c = mu_s (director rate), 2 mu_s (Jaumann), Lambda of
+//   rheology::internalBucklingRatio, at every wavelength;
+// - with couple stresses held by the Maxwell or the exact spin constraint: the bending holds the
+//   short waves, and P_c is the clamped-layer load rheology::clampedLayerCriticalLoad of the
+//   layer thickness the scene gives (Scene::layerThickness; 0: no credit).
+// The first step above 1 prints one warning line ("elastic internal buckling"). Series
+// `elastic_load_ratio` in the summary, `internal_buckling` the first step above 1.
 struct InternalBuckling {
-  PetscInt step = -1;        // the first step with Lambda > 1 (-1: none)
-  double ratio = 0, x = 0, y = 0;  // its Lambda and where
+  PetscInt step = -1;        // the first step with P / P_c > 1 (-1: none)
+  double ratio = 0, x = 0, y = 0;  // its ratio and where
 };
 
 class ElasticLoadMonitor {
 public:
   // Active when some material is both elastic and layered and the particles carry the stress.
   void setUp(bool active, bool jaumann) { active_ = active, jaumann_ = jaumann; }
-  PetscErrorCode measure(const Particles &particles, const std::function<const Material &(PetscInt)> &materials, PetscInt step);
+  // thickness(k): the clamped thickness of couple-stress material k's layer now (0: unknown).
+  PetscErrorCode measure(const Particles &particles, const std::function<const Material &(PetscInt)> &materials,
+                         const std::function<double(PetscInt)> &thickness, PetscInt step);
   const std::vector<double> &loadRatio() const { return ratio_; }
   const InternalBuckling &buckling() const { return buckling_; }
   PetscErrorCode diagnostics(JsonObject &out) const;

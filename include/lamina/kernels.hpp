@@ -47,10 +47,18 @@ void addPressureBlock(const Coefficient &c, const double Np[], double w, Element
 // The relative spin W^n_12 + phi3 at a point as a row over the element's (u, phi3) dofs, for
 // the unit director nd.
 void relativeSpinRow(const PointGeometry &g, const double nd[2], const ElementSystem &es, double r[]);
-// Penalty P on the relative spin row r at a point of weight w: plain stiffness 2 P w r r^T, or
-// in mixed form the multiplier's row and column (w r) with -w/(2P) on its diagonal and the
-// Schur entry -w (1/(2P) + 1/etaShear); P = 0 in mixed form pins the multiplier to zero.
-void addPenalty(const double r[], double P, double w, bool mixed, double etaShear, ElementSystem &es);
+// The spin constraint at a point: multiplier lambda = 2 P r.u + history (Maxwell: the carried
+// multiplier), or r.u = 0 exactly (exact; mixed form only).
+struct SpinPenalty {
+  double P, history;
+  bool exact;
+};
+// The spin constraint on the relative spin row r at a point of weight w: plain stiffness
+// 2 P w r r^T with the history force -w r history, or in mixed form the multiplier's row and
+// column (w r) with -w/(2P) on its diagonal, -w history/(2P) on its right-hand side and the
+// Schur entry -w (1/(2P) + 1/etaShear) (exact: no diagonal, Schur -w/etaShear); P = 0 (and not
+// exact) in mixed form pins the multiplier to zero.
+void addPenalty(const double r[], const SpinPenalty &penalty, double w, bool mixed, double etaShear, ElementSystem &es);
 // The spin W_12 at the point as a row over the element's velocity dofs: the director spin
 // W^n_12 (paper eq. 1) for unit director nd, or the continuum spin when `continuum`.
 void spinRow(const PointGeometry &g, const double nd[2], bool continuum, const ElementSystem &es, double r[]);

@@ -1,9 +1,9 @@
 // The material model: one entry point from a material and the state at a point (director,
 // history stress, strain rate) to the constitutive response. The Stokes assembly (through the
 // scenes' coefficients) and the Maxwell stress update both call it, so they cannot disagree on
-// C. Also the visco-elastic step on the particles (doc/theory.md §8): before each solve the old
-// stress carried to the new frame (rotated exactly by the chosen spin over the step), after the
-// step's last solve the stress update. Options: -dt_elastic, -stress_rate.
+// C. Its per-point halves of the visco-elastic step (carryStress, blendStress) are applied to the
+// particles by include/lamina/particle_stress.hpp, a floor above: the material model knows
+// points, not particles. Options: -dt_elastic, -stress_rate, -corotation_coupling.
 #pragma once
 #include <petscsys.h>
 
@@ -15,8 +15,6 @@
 
 namespace lamina {
 
-class Particles;
-
 // What the material laws see at one quadrature point (a particle, or a Gauss point carrying a
 // particle's properties).
 struct MaterialPoint {
@@ -27,6 +25,10 @@ struct MaterialPoint {
   const double *history = nullptr;
   const double *corotation = nullptr;    // monolithic corotation: d(carried stress)/d(spin)
   const double *coupleStress = nullptr;  // visco-elastic couple stresses: the old bending moment
+  const double *spinStress = nullptr;    // and the old multiplier of the Maxwell spin constraint
+  // The strain rate (D11, D22, 2 D12) of the current velocity iterate, for strain-rate dependent
+  // laws (power law); null: none yet, the law takes its reference viscosities.
+  const double *strainRate = nullptr;
 };
 
 // Maxwell modes of a material over the elastic step: effective normal and layer-parallel shear
@@ -34,25 +36,34 @@ struct MaterialPoint {
 // stiffness B = (eta - eta_s) t^2 / 3 (paper eq. 29), visco-elastic as the mode eta - eta_s,
 // mu - mu_s (eq. C.6, C.7; doc/theory.md §9), and its history factor. mu_s absent: the same
 // relaxation time as the normal mode (the paper's eta/eta_s = mu/mu_s). Viscous material:
-// (eta, eta_s, 0, 0, B, 0).
+// (eta, eta_s, 0, 0, B, 0). The spin constraint (SpinConstraint): penalty P_bar eta_s,eff with
+// the history factor chi_s of the layer-shear mode (Maxwell; the element's modulus P_bar mu_s
+// has that mode's relaxation time) or 0 (viscous law, or no elasticity); exact: no penalty.
 struct MaxwellModes {
-  double eta, etaS, chiN, chiS, bending, chiB;
+  double eta, etaS, chiN, chiS, bending, chiB, penalty, chiP;
 };
 MaxwellModes maxwellModes(const Material &m, double dtElastic);
+// The power-law factor on m's viscosities at p (1 for a linear material or without a strain rate).
+double viscosityFactor(const Material &m, const MaterialPoint &p);
 
 // The response at one point: effective viscous matrix (Maxwell effective viscosities over dt_e
-// when the material is elastic and dt_e > 0), the scalar viscosity of the Schur preconditioner,
+// when the material is elastic and dt_e > 0, plus the Kelvin-Voigt viscosity beside it, whose
+// stress is not stored), the scalar viscosity of the Schur preconditioner,
 // the history stress (the carried old stress relaxed per mode) whose force goes to the
 // right-hand side, and, when a strain rate (D11, D22, 2 D12) is given, the stress C D + history.
 // With couple stresses also the bending stiffness, the history moment chi_B m_old and, for a
-// curvature rate kappa = t . grad phi3, the moment B kappa + history. Monolithic corotation: the
-// history's derivative with respect to the spin.
+// curvature rate kappa = t . grad phi3, the moment B kappa + history; the spin penalty P and its
+// history multiplier chi_P lambda_old (the constraint's multiplier is lambda = 2 P (W^n_12 + phi3)
+// + chi_P lambda_old), or an exact constraint. Monolithic corotation: the history's derivative
+// with respect to the spin.
 struct MaterialResponse {
   rheology::Matrix3 C;
   double eta;
   double history[3];
   double stress[3];
   double bending, coupleHistory, coupleStress;
+  double penalty, penaltyHistory;
+  bool exactConstraint;
   double corotation[3];
 };
 // The state is p's (director null: layer normal (0, 1); the others null: none); strainRate
@@ -65,8 +76,9 @@ MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, con
 // carried + min(1, dt/dt_e) (dev(r.stress) - carried), r the response to the carried stress.
 void carryStress(const double stress[3], double spin, double dt, double carried[3]);
 void blendStress(const MaterialResponse &r, const double carried[3], double dt, double dtElastic, double stress[3]);
-// The same blend for the bending moment, a scalar of the director frame (no rotation to carry).
-double blendCoupleStress(const MaterialResponse &r, double old, double dt, double dtElastic);
+// The same blend for a scalar of the director frame (no rotation to carry): the bending moment,
+// the spin constraint's multiplier: old + min(1, dt/dt_e) (updated - old).
+double blendScalar(double updated, double old, double dt, double dtElastic);
 
 enum class StressRate { Director, Jaumann };
 // How the corrector treats the spin of the new velocity in the carried stress: fixed point (the
@@ -86,20 +98,13 @@ public:
 
   // The assembly's coefficients of material m at point p (gravity acts in -y).
   void coefficient(const Material &m, const MaterialPoint &p, double gravity, Coefficient &c) const;
-  // Before each solve: the old stress carried over the advection step dt, rotated exactly by
-  // the spin of velocityLocal (null: no spin yet, the first step's predictor), deviatoric.
-  PetscErrorCode prepareHistory(Particles &particles, const PetscScalar *velocityLocal, PetscReal dt) const;
-  // After the step's last solve: stress = dev(C D + history), blended over dt / dt_e when the
-  // advection step dt is shorter than dt_e; likewise the bending moment where it is carried.
-  PetscErrorCode updateStress(const MaterialLookup &materials, Particles &particles, const PetscScalar *velocityLocal,
-                              PetscReal dt) const;
+  // The spin the stress corotates with (director or continuum; continuum without a director).
+  double spin(const double L[2][2], const double *director) const;
 
 private:
   PetscReal dtElastic_ = 0;
   StressRate stressRate_ = StressRate::Director;
   CorotationCoupling coupling_ = CorotationCoupling::FixedPoint;
-  // The spin the stress corotates with (director or continuum; continuum without a director).
-  double spin(const double L[2][2], const double *director) const;
 };
 
 } // namespace lamina

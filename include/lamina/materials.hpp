@@ -1,6 +1,8 @@
 // Materials from options: -materials N, then per material k -mat_<k>_name, _eta (normal
 // viscosity), _eta_s (layer-parallel shear viscosity; = eta: isotropic), _density,
-// _bulk_viscosity (0: incompressible), and the slots of later physics (_mu, _mu_s, _thickness).
+// _bulk_viscosity (0: incompressible), the Maxwell moduli _mu, _mu_s, the couple-stress layer
+// thickness _thickness and, for such a material, _spin_constraint (maxwell, viscous, exact); the
+// power law _n, _strain_rate, _eta_min, _eta_max.
 #pragma once
 #include <petscsys.h>
 
@@ -22,12 +24,25 @@ public:
   void setModulus(PetscInt k, double mu) { materials_[k].mu = mu; }
   // mu_s <= mu where both are given (one error line naming -mat_<k>_mu_s otherwise).
   PetscErrorCode checkModuli(MPI_Comm comm, PetscInt k) const;
+  // The scene's spin penalty P_bar = P / eta_s for every material with couple stresses.
+  void setPenalty(double penaltyBar);
   bool compressible() const;
   bool layered() const;
   bool buoyant() const;  // some material has a density (a body force)
+  // For a scene without gravity: a density would have no effect, so one error line names the
+  // first -mat_<k>_density that is set.
+  PetscErrorCode requireNoDensity(MPI_Comm comm, const char *scene) const;
   bool elastic() const;
+  bool nonlinear() const;  // some material has a power law
+  bool spinHistory() const;          // some elastic couple-stress material has the Maxwell spin constraint
+  bool exactSpinConstraint() const;  // some couple-stress material has the exact one
 
 private:
+  template <class Predicate> bool any(Predicate p) const {
+    for (const Material &m : materials_)
+      if (p(m)) return true;
+    return false;
+  }
   std::vector<Material> materials_;
 };
 

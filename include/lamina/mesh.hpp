@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "lamina/element.hpp"
+#include "lamina/field_layout.hpp"
 
 namespace lamina {
 
@@ -50,23 +51,24 @@ public:
   Mesh &operator=(const Mesh &) = delete;
   ~Mesh();
 
-  // nodalDofs: 2 (velocity) or 3 (velocity + rotation). periodicX wraps the mesh in x.
+  // layout: the fields per node and per element (its pressureDofs is set from the element).
+  // periodicX wraps the mesh in x.
   PetscErrorCode create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
-                        const Box &box, PetscInt nodalDofs, bool periodicX = false,
-                        const Grading &grading = Grading{}, PetscInt multipliers = 0);
+                        const Box &box, FieldLayout layout, bool periodicX = false,
+                        const Grading &grading = Grading{});
   // Element lines and box (they move with a shortening box's walls); deformed meshes are
   // rebuilt by their scene instead.
   PetscErrorCode archive(Archive &ar);
   PetscErrorCode view(PetscViewer viewer) const;
-  // Dofs per element in the cell DMDA: the element's pressure dofs, then `multipliers` more
-  // (the Cosserat penalty multiplier of the mixed form).
-  PetscInt cellDofs() const { return cellDofs_; }
+  const FieldLayout &layout() const { return layout_; }
+  // Dofs per element in the cell DMDA: the element's pressure dofs, then the multiplier if any.
+  PetscInt cellDofs() const { return layout_.cellDofs(); }
 
   const ElementType &element() const { return *element_; }
   MPI_Comm comm() const { return comm_; }
   PetscInt mx() const { return mx_; }
   PetscInt my() const { return my_; }
-  PetscInt nodalDofs() const { return nodalDofs_; }
+  PetscInt nodalDofs() const { return layout_.nodalDofs(); }
   const Box &box() const { return box_; }
   DM nodal() const { return nodal_; }
   DM cells() const { return cells_; }
@@ -140,7 +142,7 @@ public:
   }
   // Composite-global index of dof c of ghosted-local node, and of pressure dof k of an element.
   PetscInt nodalGlobalIndex(PetscInt localNode, PetscInt c) const {
-    return nodalGlobal_[nodalDofs_ * localNode + c];
+    return nodalGlobal_[layout_.nodalDofs() * localNode + c];
   }
   PetscInt pressureGlobalIndex(PetscInt ei, PetscInt ej, PetscInt k) const;
   // Index of an owned element in the pressure DMDA's local vector.
@@ -158,10 +160,10 @@ private:
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   const ElementType *element_ = nullptr;
-  PetscInt mx_ = 0, my_ = 0, nodalDofs_ = 2;
+  PetscInt mx_ = 0, my_ = 0;
+  FieldLayout layout_;
   bool periodicX_ = false;
   bool deformed_ = false;
-  PetscInt cellDofs_ = 1;
   PetscInt ranksX_ = 1;
   std::vector<PetscInt> cellRankX_, cellRankY_;  // owning process column / row of each element
   std::vector<double> xLines_, yLines_;            // element boundaries (mx + 1, my + 1)

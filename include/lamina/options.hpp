@@ -53,7 +53,7 @@ PetscErrorCode databaseOptions(std::map<std::string, std::string> *options);
 PetscErrorCode checkSolverNumbers(MPI_Comm comm, const char *prefix);
 
 // Options nobody read (PetscOptionsLeft): one line naming each, with the closest registered
-// option where one is near; solverToo: also -stokes_* (PETSc reads the nested solvers' options
+// option where one is near; solverToo: also -stokes_* and -snes_* (PETSc reads the nested solvers' options
 // only when they are set up, i.e. in the first solve). allowUnused turns the error into a warning.
 PetscErrorCode checkUnusedOptions(MPI_Comm comm, bool solverToo, bool allowUnused);
 

@@ -145,7 +145,7 @@ public:
   static constexpr const char *kPosition = "position", *kXi = "xi", *kCell = "cell", *kMaterial = "material",
                               *kWeight = "weight", *kDirector = "director", *kStress = "stress",
                               *kHistory = "history", *kCoupleStress = "couple_stress",
-                              *kCorotation = "corotation", *kStartPosition = "start_position",
+                              *kSpinStress = "spin_stress", *kCorotation = "corotation", *kStartPosition = "start_position",
                               *kStartDirector = "start_director";  // -time_order 2: the step's start
   bool hasField(const std::string &name) const;
   // Director evolution (paper eq. 1) during advect(); off with -director_fixed.

@@ -26,17 +26,21 @@ using CoefficientFunction = std::function<void(const MaterialPoint &, Coefficien
 
 class FunctionQuadrature final : public QuadratureSource {
 public:
-  FunctionQuadrature(const Mesh &mesh, CoefficientFunction coefficient) : mesh_(mesh), coefficient_(std::move(coefficient)) {}
+  // velocityLocal (ghosted nodal, may be null): the iterate whose strain rate the points carry.
+  FunctionQuadrature(const Mesh &mesh, CoefficientFunction coefficient, const PetscScalar *velocityLocal = nullptr)
+      : mesh_(mesh), coefficient_(std::move(coefficient)), velocity_(velocityLocal) {}
   void points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const override;
 
 private:
   const Mesh &mesh_;
   CoefficientFunction coefficient_;
+  const PetscScalar *velocity_;
 };
 
 class ParticleQuadrature final : public QuadratureSource {
 public:
-  ParticleQuadrature(const Particles &particles, CoefficientFunction coefficient, const QuadratureOptions &options);
+  ParticleQuadrature(const Particles &particles, CoefficientFunction coefficient, const QuadratureOptions &options,
+                     const PetscScalar *velocityLocal = nullptr);
   ~ParticleQuadrature() override;
   void points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const override;
 
@@ -45,7 +49,8 @@ private:
   CoefficientFunction coefficient_;
   QuadratureKind kind_;
   GaussProperty property_;
-  double *pos_ = nullptr, *xi_ = nullptr, *weight_ = nullptr, *director_ = nullptr, *history_ = nullptr, *couple_ = nullptr, *corotation_ = nullptr;
+  const PetscScalar *velocity_;
+  double *pos_ = nullptr, *xi_ = nullptr, *weight_ = nullptr, *director_ = nullptr, *history_ = nullptr, *couple_ = nullptr, *spin_ = nullptr, *corotation_ = nullptr;
   // Particle k's state as the material laws see it, at position x.
   MaterialPoint materialPoint(PetscInt k, const double x[2]) const;
   PetscInt *material_ = nullptr;
@@ -57,9 +62,12 @@ class ElementMap {
 public:
   ElementMap(const Mesh &mesh, PetscInt ei, PetscInt ej);
   void operator()(const double xi[2], double x[2]) const;
+  // The strain rate (D11, D22, 2 D12) at xi of a ghosted nodal velocity.
+  void strainRate(const double xi[2], const PetscScalar *velocityLocal, double D[3]) const;
 
 private:
   const ElementType &element_;
+  PetscInt dofs_, nodes_[kMaxElementNodes];
   double X_[kMaxElementNodes][2];
 };
 

@@ -33,6 +33,14 @@ void materialNormalRate(const double L[2][2], const double m[2], double mdot[2])
 // Unit normal of the perturbed layering y = y0 + A cos(q x) at x: n ∝ (A q sin(q x), 1).
 void perturbedLayerNormal(double x, double amplitude, double q, double n[2]);
 
+// Second invariant of the deviatoric strain rate (D11, D22, 2 D12): e_II = sqrt(d^2 + D12^2),
+// d = (D11 - D22) / 2 (simple shear at rate g: g / 2; pure shear D11 = -D22 = e: e).
+double strainRateInvariant(const double D[3]);
+// Power law (doc/theory.md §13): the factor f = (e_II / eRef)^(1/n - 1) on the viscosities at the
+// reference rate, e_II floored at 1e-12 eRef (a point at rest), then clipped so that eta f lies in
+// [etaMin, etaMax] (0: no bound). n = 1: f = 1.
+double powerLawFactor(double eII, double n, double eRef, double eta, double etaMin, double etaMax);
+
 // True when value is finite and strictly positive.
 bool isPositiveFinite(double value);
 
@@ -78,6 +86,27 @@ double continuumSpin(const double L[2][2]);
 // every wavelength along the layering grows without a length scale, and a quasi-static Maxwell
 // run depends on the time step and the mesh.
 double internalBucklingRatio(const double s[3], const double n[2], double muS, bool jaumann);
+// The load P = s_nn - s_tt of that ratio: the compression along the layering (0 under tension).
+double layerCompression(const double s[3], const double n[2]);
+
+// Elastic moduli of a layered layer with couple stresses: normal and layer-parallel shear
+// moduli, the bending modulus B = (mu - mu_s) t^2 / 3 and the spin constraint's modulus
+// (P_bar mu_s; infinite: exact constraint).
+struct LayerModuli {
+  double mu, muS, bending, penaltyModulus;
+};
+// The load P = s_nn - s_tt at which a layer of thickness H whose interfaces are held (psi =
+// psi' = 0: modes that move no interface, so a viscous matrix cannot bound their rate) first
+// loses stiffness (doc/theory.md §12): the minimum over the wavenumber k along the layer of the
+// smallest P with a clamped mode of zero energy,
+//   int mu_s psi''^2 + (4 mu - 2 mu_s + P) k^2 psi'^2 + ((mu_s - P) k^4 + B_eff k^6) psi^2 dn
+// (director rate; Jaumann: (mu_s + P/2) psi''^2 + (4 mu - 2 mu_s) k^2 psi'^2 + ((mu_s - P/2) k^4 +
+// B_eff k^6) psi^2), B_eff = 2 G B / (2 G + B k^2). Without bending (B = 0) the long waves go at
+// mu_s (2 mu_s with Jaumann), the internal-buckling load. wavenumber (may be null): the
+// critical k.
+double clampedLayerCriticalLoad(const LayerModuli &moduli, double H, bool jaumann, double *wavenumber);
+// The same at one wavenumber k (infinite when no clamped mode at k is destabilised).
+double clampedLayerCriticalLoadAt(const LayerModuli &moduli, double H, double k, bool jaumann);
 
 } // namespace rheology
 } // namespace lamina

@@ -55,8 +55,11 @@ struct SceneNeeds {
   bool compressible = false;  // some material has a finite bulk viscosity (no pressure null space)
   bool elastic = false;       // Maxwell stress and history on the particles (doc/theory.md §8)
   bool cosserat = false;      // couple stresses: a rotation dof on the nodes
+  bool spinHistory = false;   // an elastic couple-stress material with the Maxwell spin constraint: its multiplier on the particles
+  bool exactSpinConstraint = false;  // some material ties its rotation to the director spin exactly
   bool layered = false;       // some material is layered (eta_s != eta): grid-scale monitor
   bool buoyancy = false;      // a body force from the materials' densities (the Schur default, below)
+  bool nonlinear = false;     // a strain-rate dependent material (power law): the solve goes through SNES
   std::vector<ParticleField> particleFields;  // the scene's own particle fields
 };
 
@@ -77,6 +80,17 @@ public:
   virtual PetscErrorCode archive(Archive &ar) { return 0; }
 };
 
+// A scene's word on one quadrature point.
+struct PointInput {
+  const Material *material = nullptr;  // the point's material
+  bool director = false;               // a layering the scene prescribes (analytic benchmarks) ...
+  double n[2] = {0, 1};                // ... in place of the particles'
+  double force[2] = {0, 0};            // body force per unit volume besides buoyancy (manufactured solutions)
+  double gravity = 0;                  // for the materials' densities, acting in -y
+  double schurViscosity = 0;           // > 0: the Schur preconditioner's viscosity here (default: the model's)
+  bool meanSchurViscosity = false;     // the mean of the model's and the layer-shear viscosity
+};
+
 // The set-up side: geometry, materials, boundary conditions and which fields exist.
 class Scene {
 public:
@@ -90,14 +104,23 @@ public:
     static const Material viscous;
     return viscous;
   }
+  // Thickness of the layer that a couple-stress material forms when the box is `box` (its
+  // interfaces held by a viscous matrix: the bending-aware load monitor's clamped layer,
+  // doc/theory.md §12); 0: unknown, and the monitor gives the bending no credit.
+  virtual double layerThickness(PetscInt material, const Box &box) const { return 0; }
   // Assigns materials (and scene fields) to freshly created particles; may delete some.
   virtual PetscErrorCode initialiseParticles(Particles &particles) const { return 0; }
   // Moves the freshly created mesh's nodes (conforming interface perturbations; scenes without
   // particles only, the mesh is then no longer tensor-product).
   virtual PetscErrorCode shapeMesh(Mesh &mesh) const { return 0; }
   virtual BoundaryConditions boundaryConditions() const { return BoundaryConditions{}; }
-  // The assembly's coefficients at a point; material laws go through the model.
-  virtual void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const = 0;
+  // What the assembly needs of a scene at a quadrature point (PointInput); sceneCoefficient turns
+  // it into the coefficients through the material model, the one path from a material law to
+  // the assembly (a scene never evaluates a law itself). By default the table entry of
+  // p.material. Benchmark scenes with a viscosity field fill `scratch` and point to it (setting
+  // the same fields at every call: the scratch is reused over an assembly). One virtual call per
+  // point: the seam's cost in the Assembly stage.
+  virtual void pointInput(const MaterialPoint &p, Material &scratch, PointInput &in) const { in.material = &material(p.material); }
   virtual void prescribedVelocity(const double x[2], PetscReal t, double v[2]) const { v[0] = v[1] = 0; }
   // A known flow (velocity v and pressure p at x) the solution is a small perturbation of, e.g.
   // the background pure shear of a growth-rate measurement: the solves start from it and the
@@ -106,6 +129,26 @@ public:
   virtual bool backgroundFlow(const double x[2], double v[2], double *p) const { return false; }
   virtual SceneObserver &observer() = 0;
 };
+
+// The assembly's coefficients of `scene` at p: its material, director, body force and gravity,
+// evaluated by `model`. scratch: the caller's, reused over an assembly (constructing a Material
+// per point cost 14% of the Assembly stage), so a pointMaterial that fills it sets at every call
+// each field it changes.
+inline void sceneCoefficient(const Scene &scene, const MaterialModel &model, const MaterialPoint &p, Coefficient &c, Material &scratch) {
+  PointInput in;
+  scene.pointInput(p, scratch, in);
+  if (in.director) {
+    MaterialPoint q = p;
+    q.director = in.n;
+    model.coefficient(*in.material, q, in.gravity, c);
+  } else {
+    model.coefficient(*in.material, p, in.gravity, c);
+  }
+  c.f[0] += in.force[0];
+  c.f[1] += in.force[1];
+  if (in.schurViscosity > 0) c.eta = in.schurViscosity;
+  else if (in.meanSchurViscosity) c.eta = 0.5 * (c.eta + c.layerShearViscosity());
+}
 
 using SceneFactory = std::function<std::unique_ptr<Scene>()>;
 

@@ -2,6 +2,7 @@
 // system, output, scene) and the time loop, and carries the loop's state from step to step, so
 // that a checkpoint is everything in here (doc/design.md, "Structure").
 #pragma once
+#include <petscsnes.h>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,7 +47,7 @@ struct TimeState {
   PetscInt step = 0;
   PetscReal time = 0, shortening = 0;
   PetscReal previousDt = 0;  // time since the previous solve (the stress update's dt)
-  std::vector<long> iterations, picardIterations;
+  std::vector<long> iterations, picardIterations, nonlinearIterations;
   std::vector<double> residuals, times;
 };
 
@@ -70,6 +71,10 @@ public:
 private:
   PetscErrorCode solveStep();
   PetscErrorCode solveOnce(PetscInt *iterations, PetscReal *residual);
+  PetscErrorCode createNonlinearSolver();
+  PetscErrorCode solveNonlinear(PetscInt *iterations, PetscReal *residual);
+  static PetscErrorCode formFunction(SNES snes, Vec x, Vec f, void *ctx);
+  static PetscErrorCode formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ctx);
   PetscErrorCode solveMidpoint(PetscReal time);
   PetscErrorCode assemble();
   PetscErrorCode updateVelocityLocal(Vec state);
@@ -115,6 +120,12 @@ private:
   Vec prescribed_ = nullptr;    // scenes without a Stokes solve: the prescribed field
   Vec previous_ = nullptr;      // visco-elastic corrector: the last iterate
   Vec velocityLocal_ = nullptr; // ghosted nodal velocity of the latest solve
+  // Power law: the nonlinear solve (SNES around the Stokes KSP) and the iterate whose strain
+  // rate the assembly's points carry (strainRates_: off for the reference-viscosity start).
+  SNES snes_ = nullptr;
+  Vec snesResidual_ = nullptr;
+  bool strainRates_ = false;
+  Vec assembledAt_ = nullptr;  // the iterate the matrix was last assembled at
   struct Phase {
     double seconds = 0, start = 0;
     void begin() { start = MPI_Wtime(); }

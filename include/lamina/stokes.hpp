@@ -115,8 +115,18 @@ public:
 
   const Mesh &mesh() const { return *mesh_; }
   Vec solution() const { return x_; }
+  // The one-point relative spin W^n_12 + phi3 of each owned element (cellLocalIndex order) in the
+  // last solve: (lambda - history) / (2 P) from its multiplier, 0 where it has no penalty or an
+  // exact constraint. The Maxwell spin constraint's particles update their own multiplier with it.
+  PetscErrorCode relativeSpin(std::vector<double> *spin) const;
   Mat matrix() const { return A_; }
+  Vec rhs() const { return b_; }
   KSP ksp() const { return ksp_; }
+  // For a nonlinear solver (SNES) that drives this system's KSP: configure the splits and the
+  // null space once the matrix is assembled, and after the solve remove the constant pressure
+  // of a closed box from x, as solve() does.
+  PetscErrorCode prepareSolver();
+  PetscErrorCode fixPressureConstant(Vec x) const;
 
   // Velocity and pressure of the solution at reference point xi of element (ei, ej).
   void evaluate(const PetscScalar *localVelocity, const PetscScalar *cellPressure, PetscInt ei,
@@ -158,6 +168,7 @@ private:
   RotationSchurPC rotationSchur_;
   bool rotationSchurStale_ = true;  // the matrices changed since its last update
   bool linearisedCorotation_ = false;
+  std::vector<double> spinPenalty_, spinHistory_;  // per owned element: the one-point penalty and its history (mixed form)
   bool reusePreconditioner_ = false;
   Vec guess_ = nullptr;
   bool closed_ = false;  // pressure defined up to a constant

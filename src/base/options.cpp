@@ -304,7 +304,7 @@ PetscErrorCode checkUnusedOptions(MPI_Comm comm, bool solverToo, bool allowUnuse
   static const std::regex indexed("^-mat_([0-9]+)_.*");
   for (PetscInt i = 0; i < n; ++i) {
     const std::string name = std::string("-") + names[i];
-    if (!solverToo && name.compare(0, 8, "-stokes_") == 0) continue;
+    if (!solverToo && (name.compare(0, 8, "-stokes_") == 0 || name.compare(0, 6, "-snes_") == 0)) continue;
     std::string item = name;
     std::smatch m;
     if (std::regex_match(name, m, indexed) && std::stoi(m[1]) >= materials) {

@@ -203,14 +203,14 @@ PetscErrorCode OutputWriter::createOutputGrid(const Mesh &mesh) {
   PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra,
                          mesh.nodesY(), rx, ry, 2, 0, ox.data(), oy.data(), &grid_));
   PetscCall(DMSetUp(grid_));
-  if (mesh.cellDofs() > mesh.element().pressureDofsPerElement()) {
+  if (mesh.layout().multiplier) {
     const PetscInt *cx, *cy;
     PetscCall(DMDAGetOwnershipRanges(mesh.cells(), &cx, &cy, NULL));
     PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.mx(), mesh.my(), rx, ry,
                            mesh.element().pressureDofsPerElement(), 0, cx, cy, &pressureGrid_));
     PetscCall(DMSetUp(pressureGrid_));
   }
-  if (mesh.nodalDofs() > 2) {
+  if (mesh.layout().rotation) {
     PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra,
                            mesh.nodesY(), rx, ry, 1, 0, ox.data(), oy.data(), &scalarGrid_));
     PetscCall(DMSetUp(scalarGrid_));
@@ -305,7 +305,7 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
           c[2 * k + d] = mesh.nodeCoordinates(n)[d];
           v[2 * k + d] = ul[dofs * n + d];
         }
-        if (r) r[k] = ul[dofs * n + 2];
+        if (r) r[k] = ul[dofs * n + mesh.layout().rotationComponent()];
       }
     if (r) PetscCall(VecRestoreArray(rotation, &r));
     PetscCall(VecRestoreArrayRead(uLocal, &ul));

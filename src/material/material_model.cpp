@@ -1,46 +1,20 @@
 #include "lamina/material_model.hpp"
 
+#include <petscviewer.h>
+
 #include <algorithm>
 
 #include "lamina/options.hpp"
-#include "lamina/particles.hpp"
 
 namespace lamina {
 
 namespace {
 const double kUp[2] = {0, 1};
-
-// The particle fields the Maxwell update reads and writes, held for one pass.
-struct ElasticFields {
-  const Particles &particles;
-  double *pos = nullptr, *stress = nullptr, *history = nullptr, *director = nullptr, *couple = nullptr;
-  PetscInt *material = nullptr;
-  PetscErrorCode get() {
-    PetscFunctionBeginUser;
-    PetscCall(particles.get(Particles::kPosition, &pos));
-    PetscCall(particles.get(Particles::kStress, &stress));
-    PetscCall(particles.get(Particles::kHistory, &history));
-    PetscCall(particles.get(Particles::kMaterial, &material));
-    if (particles.hasField(Particles::kDirector)) PetscCall(particles.get(Particles::kDirector, &director));
-    if (particles.hasField(Particles::kCoupleStress)) PetscCall(particles.get(Particles::kCoupleStress, &couple));
-    PetscFunctionReturn(0);
-  }
-  PetscErrorCode restore() {
-    PetscFunctionBeginUser;
-    PetscCall(particles.restore(Particles::kPosition, &pos));
-    PetscCall(particles.restore(Particles::kStress, &stress));
-    PetscCall(particles.restore(Particles::kHistory, &history));
-    PetscCall(particles.restore(Particles::kMaterial, &material));
-    if (director) PetscCall(particles.restore(Particles::kDirector, &director));
-    if (couple) PetscCall(particles.restore(Particles::kCoupleStress, &couple));
-    PetscFunctionReturn(0);
-  }
-};
 } // namespace
 
 MaxwellModes maxwellModes(const Material &m, double dtElastic) {
   const double plate = m.thickness * m.thickness / 3;  // alpha t^2 with alpha = 1/3 (App. C)
-  MaxwellModes mm{m.eta, m.etaS, 0, 0, plate * (m.eta - m.etaS), 0};
+  MaxwellModes mm{m.eta, m.etaS, 0, 0, plate * (m.eta - m.etaS), 0, 0, 0};
   if (dtElastic > 0 && m.elastic()) {
     const double muS = m.layerShearModulus();
     rheology::maxwellFactors(m.eta, m.mu, dtElastic, &mm.eta, &mm.chiN);
@@ -49,12 +23,25 @@ MaxwellModes maxwellModes(const Material &m, double dtElastic) {
     rheology::maxwellFactors(m.eta - m.etaS, m.mu - muS, dtElastic, &bendingViscosity, &mm.chiB);
     mm.bending = plate * bendingViscosity;
   }
+  if (m.coupleStresses() && m.spinConstraint != SpinConstraint::Exact) {
+    mm.penalty = m.penalty * mm.etaS;
+    if (m.spinConstraint == SpinConstraint::Maxwell) mm.chiP = mm.chiS;
+  }
   return mm;
+}
+
+double viscosityFactor(const Material &m, const MaterialPoint &p) {
+  if (!m.nonlinear() || !p.strainRate) return 1;
+  return rheology::powerLawFactor(rheology::strainRateInvariant(p.strainRate), m.stressExponent, m.strainRateRef, m.eta, m.etaMin, m.etaMax);
 }
 
 MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, const double *strainRate, double curvatureRate, double dtElastic) {
   MaterialResponse r;
-  const MaxwellModes mm = maxwellModes(m, dtElastic);
+  MaxwellModes mm = maxwellModes(m, dtElastic);
+  if (m.nonlinear()) {  // viscous only (MaterialTable refuses elasticity and couple stresses): both viscosities scale
+    const double f = viscosityFactor(m, p);
+    mm.eta *= f, mm.etaS *= f;
+  }
   const double *n = p.director ? p.director : kUp;
   // Equal viscosities give the isotropic matrix whatever the director.
   rheology::layeredViscous(mm.eta, mm.etaS, n, r.C);
@@ -68,9 +55,21 @@ MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, con
     const double viscous = strainRate ? r.C[i][0] * strainRate[0] + r.C[i][1] * strainRate[1] + r.C[i][2] * strainRate[2] : 0.0;
     r.stress[i] = viscous + r.history[i];
   }
+  // A Kelvin-Voigt viscosity beside the Maxwell element: it stiffens the step (C, the Schur
+  // scale) but has no memory, so the stored stress (r.stress) is the Maxwell element's alone.
+  if (m.etaParallel > 0) {
+    rheology::Matrix3 parallel;
+    rheology::isotropicViscous(m.etaParallel, parallel);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) r.C[i][j] += parallel[i][j];
+    r.eta += m.etaParallel;
+  }
   r.bending = mm.bending;
   r.coupleHistory = mm.chiB * coupleStress;
   r.coupleStress = r.bending * curvatureRate + r.coupleHistory;
+  r.penalty = mm.penalty;
+  r.penaltyHistory = p.spinStress ? mm.chiP * *p.spinStress : 0.0;
+  r.exactConstraint = m.exactSpinConstraint();
   return r;
 }
 
@@ -89,8 +88,8 @@ void blendStress(const MaterialResponse &r, const double carried[3], double dt, 
   for (int i = 0; i < 3; ++i) stress[i] = carried[i] + blend * (target[i] - carried[i]);
 }
 
-double blendCoupleStress(const MaterialResponse &r, double old, double dt, double dtElastic) {
-  return old + std::min(1.0, dt / dtElastic) * (r.coupleStress - old);
+double blendScalar(double updated, double old, double dt, double dtElastic) {
+  return old + std::min(1.0, dt / dtElastic) * (updated - old);
 }
 
 PetscErrorCode MaterialModel::setFromOptions(MPI_Comm comm, PetscReal dtElasticDefault, bool elastic) {
@@ -121,6 +120,8 @@ PetscErrorCode MaterialModel::view(PetscViewer viewer) const {
   PetscFunctionReturn(0);
 }
 
+double Coefficient::layerShearViscosity() const { return rheology::layerShearViscosity(C, n); }
+
 void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, double gravity, Coefficient &c) const {
   const MaterialResponse r = evaluateMaterial(m, p, nullptr, 0.0, dtElastic_);
   for (int i = 0; i < 3; ++i)
@@ -130,6 +131,9 @@ void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, doubl
   c.eta = r.eta;
   c.bending = r.bending;
   c.coupleHistory = r.coupleHistory;
+  c.penalty = r.penalty;
+  c.penaltyHistory = r.penaltyHistory;
+  c.exactConstraint = r.exactConstraint;
   c.n[0] = p.director ? p.director[0] : kUp[0];
   c.n[1] = p.director ? p.director[1] : kUp[1];
   c.f[0] = 0;
@@ -140,56 +144,6 @@ void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, doubl
 double MaterialModel::spin(const double L[2][2], const double *director) const {
   // Without a director (isotropic scene) the director rate has no frame: Jaumann.
   return stressRate_ == StressRate::Jaumann || !director ? rheology::continuumSpin(L) : rheology::directorSpin(L, director);
-}
-
-PetscErrorCode MaterialModel::prepareHistory(Particles &particles, const PetscScalar *velocityLocal, PetscReal dt) const {
-  PetscFunctionBeginUser;
-  ElasticFields f{particles};
-  PetscCall(f.get());
-  double *corotation = nullptr;
-  if (coupling_ == CorotationCoupling::Monolithic) PetscCall(particles.get(Particles::kCorotation, &corotation));
-  for (PetscInt k = 0; k < particles.localCount(); ++k) {
-    double w = 0;
-    if (velocityLocal) {
-      double v[2], L[2][2];
-      particles.interpolate(velocityLocal, &f.pos[2 * k], v, L);
-      w = spin(L, f.director ? &f.director[2 * k] : nullptr);
-    }
-    carryStress(&f.stress[3 * k], w, dt, &f.history[3 * k]);
-    if (!corotation) continue;
-    // Newton for the spin: carried(w) ~ carried(w_k) + G (w - w_k), G = dt d(R s R^T)/d angle.
-    double dR[3], *G = &corotation[3 * k];
-    rheology::rotateStressDerivative(&f.stress[3 * k], w * dt, dR);
-    rheology::deviator(dR, G);
-    for (int i = 0; i < 3; ++i) G[i] *= dt;
-  }
-  if (corotation) PetscCall(particles.restore(Particles::kCorotation, &corotation));
-  PetscCall(f.restore());
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode MaterialModel::updateStress(const MaterialLookup &materials, Particles &particles,
-                                           const PetscScalar *velocityLocal, PetscReal dt) const {
-  PetscFunctionBeginUser;
-  ElasticFields f{particles};
-  PetscCall(f.get());
-  for (PetscInt k = 0; k < particles.localCount(); ++k) {
-    double v[2], L[2][2], gradPhi[2] = {0, 0};
-    particles.interpolate(velocityLocal, &f.pos[2 * k], v, L, f.couple ? gradPhi : nullptr);
-    const double D[3] = {L[0][0], L[1][1], L[0][1] + L[1][0]};
-    const double *n = f.director ? &f.director[2 * k] : kUp;
-    const double curvatureRate = -n[1] * gradPhi[0] + n[0] * gradPhi[1];  // t . grad phi3, t = (-n2, n1)
-    const double *carried = &f.history[3 * k];
-    MaterialPoint p{{f.pos[2 * k], f.pos[2 * k + 1]}, f.material[k]};
-    p.director = n;
-    p.history = carried;
-    p.coupleStress = f.couple ? &f.couple[k] : nullptr;
-    const MaterialResponse r = evaluateMaterial(materials(f.material[k]), p, D, curvatureRate, dtElastic_);
-    blendStress(r, carried, dt, dtElastic_, &f.stress[3 * k]);
-    if (f.couple) f.couple[k] = blendCoupleStress(r, f.couple[k], dt, dtElastic_);
-  }
-  PetscCall(f.restore());
-  PetscFunctionReturn(0);
 }
 
 } // namespace lamina

@@ -88,7 +88,7 @@ PetscErrorCode Mesh::view(PetscViewer viewer) const {
   PetscCall(PetscViewerASCIIPrintf(viewer, "mesh: %s, %" PetscInt_FMT " x %" PetscInt_FMT " elements, box [%g, %g] x [%g, %g]%s, %" PetscInt_FMT
                                    " nodal dofs, %" PetscInt_FMT " cell dofs, %" PetscInt_FMT " unknowns\n",
                                    element_->name(), mx_, my_, box_.x0, box_.x1, box_.y0, box_.y1, periodicX_ ? ", periodic x" : "",
-                                   nodalDofs_, cellDofs_, globalSize_));
+                                   layout_.nodalDofs(), layout_.cellDofs(), globalSize_));
   PetscFunctionReturn(0);
 }
 
@@ -140,17 +140,17 @@ std::vector<double> gradedLines(double a, double b, PetscInt m, double ratio) {
 }
 
 PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
-                            const Box &box, PetscInt nodalDofs, bool periodicX, const Grading &grading,
-                            PetscInt multipliers) {
+                            const Box &box, FieldLayout layout, bool periodicX, const Grading &grading) {
   PetscFunctionBeginUser;
   comm_ = comm;
   element_ = &element;
   mx_ = mx;
   my_ = my;
   box_ = box;
-  nodalDofs_ = nodalDofs;
+  layout.pressureDofs = element.pressureDofsPerElement();
+  layout_ = layout;
+  const PetscInt nodalDofs = layout.nodalDofs();
   periodicX_ = periodicX;
-  cellDofs_ = element.pressureDofsPerElement() + multipliers;
   const PetscInt p = element.order();
   PetscCheck(!periodicX || mx >= 3, comm, kInputError, "option -mx must be >= 3 with -periodic_x, got %" PetscInt_FMT, mx);
   xLines_ = gradedLines(box.x0, box.x1, mx, grading.ratioX);
@@ -166,7 +166,7 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   PetscCall(DMSetUp(nodal_));
   PetscCall(DMDASetFieldName(nodal_, 0, "vx"));
   PetscCall(DMDASetFieldName(nodal_, 1, "vy"));
-  if (nodalDofs > 2) PetscCall(DMDASetFieldName(nodal_, 2, "rotation"));
+  if (layout.rotation) PetscCall(DMDASetFieldName(nodal_, layout.rotationComponent(), "rotation"));
 
   PetscInt rx, ry;
   const PetscInt *lx, *ly;
@@ -177,7 +177,7 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   PetscCall(cellOwnership(comm, rx, lx, p, mx, periodicX, &cx, &cellRankX_));
   PetscCall(cellOwnership(comm, ry, ly, p, my, false, &cy, &cellRankY_));
   PetscCall(DMDACreate2d(comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mx, my, rx, ry,
-                         cellDofs_, 0, cx.data(), cy.data(), &cells_));
+                         layout_.cellDofs(), 0, cx.data(), cy.data(), &cells_));
   PetscCall(DMSetOptionsPrefix(cells_, "cells_"));
   PetscCall(DMSetUp(cells_));
   PetscCall(DMDASetFieldName(cells_, 0, "pressure"));
@@ -310,7 +310,7 @@ AxisCoupling couple(PetscInt i, PetscInt p, PetscInt m, PetscInt n0, PetscInt n1
 } // namespace
 
 void Mesh::preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *offdiag) const {
-  const PetscInt p = element_->order(), np = cellDofs_, dofs = nodalDofs_;
+  const PetscInt p = element_->order(), np = layout_.cellDofs(), dofs = layout_.nodalDofs();
   diag->clear();
   offdiag->clear();
   for (PetscInt j = ys_; j < ys_ + nyOwned_; ++j)
@@ -394,7 +394,7 @@ void Mesh::nodeGridIndex(PetscInt localNode, PetscInt *i, PetscInt *j) const {
 }
 
 PetscInt Mesh::pressureGlobalIndex(PetscInt ei, PetscInt ej, PetscInt k) const {
-  return cellGlobal_[cellLocalIndex(ei, ej) * cellDofs_ + k];
+  return cellGlobal_[cellLocalIndex(ei, ej) * layout_.cellDofs() + k];
 }
 
 } // namespace lamina

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "lamina/rheology.hpp"
@@ -60,11 +61,14 @@ double directorSpin(const double L[2][2], const double n[2]) {
   return continuumSpin(L) - (Dl12 - lD12);
 }
 
-double internalBucklingRatio(const double s[3], const double n[2], double muS, bool jaumann) {
+double layerCompression(const double s[3], const double n[2]) {
   const double t[2] = {-n[1], n[0]};
   auto normal = [s](const double a[2]) { return s[0] * a[0] * a[0] + 2 * s[2] * a[0] * a[1] + s[1] * a[1] * a[1]; };
-  const double excess = normal(n) - normal(t);  // > 0: compressed along the layering
-  return excess > 0 ? (jaumann ? 0.5 : 1.0) * excess / muS : 0.0;
+  return std::max(0.0, normal(n) - normal(t));  // > 0: compressed along the layering
+}
+
+double internalBucklingRatio(const double s[3], const double n[2], double muS, bool jaumann) {
+  return (jaumann ? 0.5 : 1.0) * layerCompression(s, n) / muS;
 }
 
 } // namespace rheology

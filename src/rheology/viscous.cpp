@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "lamina/rheology.hpp"
@@ -56,6 +57,19 @@ void perturbedLayerNormal(double x, double amplitude, double q, double n[2]) {
   const double nx = amplitude * q * std::sin(q * x), len = std::hypot(nx, 1.0);
   n[0] = nx / len;
   n[1] = 1.0 / len;
+}
+
+double strainRateInvariant(const double D[3]) {
+  const double d = 0.5 * (D[0] - D[1]), s = 0.5 * D[2];
+  return std::sqrt(d * d + s * s);
+}
+
+double powerLawFactor(double eII, double n, double eRef, double eta, double etaMin, double etaMax) {
+  if (n == 1) return 1;
+  double f = std::pow(std::max(eII, 1e-12 * eRef) / eRef, 1 / n - 1);
+  if (etaMax > 0) f = std::min(f, etaMax / eta);
+  if (etaMin > 0) f = std::max(f, etaMin / eta);
+  return f;
 }
 
 bool isPositiveFinite(double value) { return std::isfinite(value) && value > 0.0; }

@@ -34,14 +34,29 @@ public:
     grad[0] = 0.6 * M_PI * std::cos(M_PI * x[0]) * sy;
     grad[1] = 0.6 * M_PI * sx * std::cos(M_PI * x[1]);
   }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    const double *x = p.x, eta = 1.0, etaS = eta / ratio_;
+  // The analytic layering, the manufactured force, and the mean of the two viscosities for the
+  // Schur preconditioner.
+  void pointInput(const MaterialPoint &p, Material &scratch, PointInput &in) const override {
+    const double eta = 1.0, etaS = eta / ratio_;
+    scratch.eta = eta;
+    scratch.etaS = etaS;
+    in.material = &scratch;
+    double phi, g[2];
+    angle(p.x, &phi, g);
+    in.director = true;
+    in.n[0] = std::sin(phi), in.n[1] = std::cos(phi);
+    bodyForce(p.x, in.force);
+    in.schurViscosity = 0.5 * (eta + etaS);
+  }
+  // The manufactured force needs the law's C(n(x)) and its derivative along x: the one place a
+  // scene evaluates the law (test_aniso_mms_forcing.cpp checks it against the tensor form).
+  void bodyForce(const double x[2], double f[2]) const {
+    const double eta = 1.0, etaS = eta / ratio_;
     double phi, g[2];
     angle(x, &phi, g);
     const double n[2] = {std::sin(phi), std::cos(phi)};
-    rheology::layeredViscous(eta, etaS, n, c.C);
-    c.eta = 0.5 * (eta + etaS);
-    c.invKappa = 0;
+    rheology::Matrix3 C;
+    rheology::layeredViscous(eta, etaS, n, C);
     // Strain rates (Voigt) and their x and y derivatives.
     double Fx[4], Fy[4];
     doneaHuertaPolynomial(x[0], Fx);
@@ -56,12 +71,12 @@ public:
     for (int i = 0; i < 3; ++i) {
       dsx[i] = dsy[i] = 0;
       for (int j = 0; j < 3; ++j) {
-        dsx[i] += dC[i][j] * g[0] * Dv[j] + c.C[i][j] * dDx[j];
-        dsy[i] += dC[i][j] * g[1] * Dv[j] + c.C[i][j] * dDy[j];
+        dsx[i] += dC[i][j] * g[0] * Dv[j] + C[i][j] * dDx[j];
+        dsy[i] += dC[i][j] * g[1] * Dv[j] + C[i][j] * dDy[j];
       }
     }
-    c.f[0] = -(dsx[0] + dsy[2]) + (1 - 2 * x[0]);
-    c.f[1] = -(dsx[2] + dsy[1]);
+    f[0] = -(dsx[0] + dsy[2]) + (1 - 2 * x[0]);
+    f[1] = -(dsx[2] + dsy[1]);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscReal uL2, pL2;

@@ -75,9 +75,6 @@ public:
     };
     return bc;
   }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    model.coefficient(material_, p, 0.0, c);
-  }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     const Particles &particles = *state.particles;
@@ -92,10 +89,11 @@ public:
       double v[2], L[2][2];
       particles.interpolate(state.velocityLocal, &pos[2 * k], v, L);
       const double D[3] = {L[0][0], L[1][1], L[0][1] + L[1][0]};
-      rheology::Matrix3 C;
-      rheology::layeredViscous(eta_, etaS_, &n[2 * k], C);
-      local[0] += w[k] * (C[2][0] * D[0] + C[2][1] * D[1] + C[2][2] * D[2]);
-      local[1] += w[k] * (C[0][0] * D[0] + C[0][1] * D[1] + C[0][2] * D[2]);
+      MaterialPoint point{{pos[2 * k], pos[2 * k + 1]}, 0};
+      point.director = &n[2 * k];
+      const MaterialResponse r = evaluateMaterial(material_, point, D, 0.0, 0.0);  // viscous: the stress C D
+      local[0] += w[k] * r.stress[2];
+      local[1] += w[k] * r.stress[0];
       local[2] += w[k];
       double theta = std::atan2(n[2 * k], n[2 * k + 1]) * 180 / M_PI;  // from the y axis
       if (theta < 0) theta += 180;

@@ -30,6 +30,7 @@ public:
     lower.bulkViscosity = 1.0;
     upper.name = "incompressible";
     PetscCall(materials_.setFromOptions(comm, {lower, upper}));
+    PetscCall(materials_.requireNoDensity(comm, "compressible_layer"));
     PetscFunctionReturn(0);
   }
   SceneNeeds needs() const override {
@@ -52,9 +53,7 @@ public:
     };
     return bc;
   }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    model.coefficient(materials_[p.material], p, 0.0, c);
-  }
+  const Material &material(PetscInt id) const override { return materials_[id]; }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     std::vector<double> div, pre, area;

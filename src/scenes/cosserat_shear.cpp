@@ -20,6 +20,7 @@ public:
   const char *name() const override { return "cosserat_shear"; }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
+    PetscInt constraint = (PetscInt)layer_.spinConstraint;
     PetscOptionsBegin(comm, "cosserat_shear_", "Cosserat simple shear options", NULL);
     PetscCall(LaminaOptionsReal("-tau", "Shear traction on the top", NULL, tau_, &tau_, NULL));
     PetscCall(LaminaOptionsReal("-eta_ratio", "eta / eta_s", NULL, ratio_, &ratio_, NULL));
@@ -27,7 +28,10 @@ public:
     PetscCall(LaminaOptionsReal("-penalty_bar", "Penalty P / eta_s", NULL, penaltyBar_, &penaltyBar_, NULL));
     PetscCall(LaminaOptionsReal("-director_angle", "Initial director angle from the x axis [degrees]", NULL, angle_, &angle_, NULL));
     PetscCall(LaminaOptionsReal("-mu", "Shear modulus of the layer (0: viscous)", NULL, mu_, &mu_, NULL));
+    PetscCall(LaminaOptionsEList("-spin_constraint", "Rotation tied to the director spin: Maxwell element, the step's viscous penalty, or exactly", NULL,
+                                 kSpinConstraintNames, 3, kSpinConstraintNames[constraint], &constraint, NULL));
     PetscOptionsEnd();
+    layer_.spinConstraint = (SpinConstraint)constraint;
     PetscCall(requirePositive(comm, "-cosserat_shear_tau", tau_));
     PetscCheck(!PetscIsInfOrNanReal(ratio_) && ratio_ >= 1, comm, kInputError, "option -cosserat_shear_eta_ratio must be >= 1, got %g", (double)ratio_);
     PetscCall(requirePositive(comm, "-cosserat_shear_thickness_ratio", thickness_));
@@ -39,6 +43,7 @@ public:
     layer_.eta = ratio_;
     layer_.thickness = thickness_;
     layer_.mu = mu_;
+    layer_.penalty = penaltyBar_;
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {
@@ -52,6 +57,8 @@ public:
     SceneNeeds n;
     n.particles = n.cosserat = true;
     n.elastic = layer_.elastic();
+    n.spinHistory = layer_.carriesSpinStress();
+    n.exactSpinConstraint = layer_.exactSpinConstraint();
     n.layered = layer_.layered();
     n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
     return n;
@@ -69,10 +76,11 @@ public:
     return bc;
   }
   const Material &material(PetscInt) const override { return layer_; }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    model.coefficient(layer_, p, 0.0, c);  // layered C and bending B = (eta - eta_s) t^2 / 3, effective when elastic
-    c.eta = 0.5 * (c.eta + rheology::layerShearViscosity(c.C, c.n));  // Schur scaling: the mean of the two viscosities
-    c.penalty = penaltyBar_ * layer_.etaS;
+  // The layer's C, bending B = (eta - eta_s) t^2 / 3 and spin penalty come from the material
+  // model (effective when elastic); the Schur scaling is the mean of the two viscosities.
+  void pointInput(const MaterialPoint &, Material &, PointInput &in) const override {
+    in.material = &layer_;
+    in.meanSchurViscosity = true;
   }
   // benchmarks.md section 4: V_bar, and phi_bar = phi3(h/2) eta_s / tau.
   double kh() const {

@@ -38,16 +38,25 @@ public:
     PetscCall(LaminaOptionsReal("-amplitude", "Interface perturbation in units of H", NULL, amplitude_, &amplitude_, NULL));
     PetscCall(LaminaOptionsReal("-depth", "Matrix above and below the layer centre, in wavelengths", NULL, depth_, &depth_, NULL));
     PetscCall(LaminaOptionsReal("-eta_s", "Layer-parallel shear viscosity of a layered layer (default R: isotropic); its layering follows the interfaces", NULL, etaS_, &etaS_, &etaSSet));
+    PetscCall(LaminaOptionsReal("-n", "Power-law stress exponent of the layer (viscosities R, eta_s at the background rate 1)", NULL, n_, &n_, NULL));
+    PetscCall(LaminaOptionsReal("-n_matrix", "Power-law stress exponent of the matrix (viscosity 1 at the background rate)", NULL, nMatrix_, &nMatrix_, NULL));
     PetscCall(LaminaOptionsInt("-layer_elements", "Elements across the layer, -my minus these split evenly outside (0: -my / 8, refining with the mesh)", NULL,
                                layerElements_, &layerElements_, NULL));
     PetscOptionsEnd();
     for (const auto &[opt, v] : {std::pair{"-fletcher_R", R_}, {"-fletcher_lambda", lambda_}, {"-fletcher_amplitude", amplitude_}, {"-fletcher_depth", depth_}})
       PetscCall(requirePositive(comm, opt, v));
     PetscCall(requireAtLeast(comm, "-fletcher_layer_elements", layerElements_, 0));
+    PetscCall(requirePositive(comm, "-fletcher_n", n_));
+    PetscCall(requirePositive(comm, "-fletcher_n_matrix", nMatrix_));
     if (!etaSSet) etaS_ = R_;
     PetscCheck(etaS_ > 0 && etaS_ <= R_, comm, kInputError, "option -fletcher_eta_s must lie in (0, R], got %g", (double)etaS_);
     PetscCheck(halfDepth() > 0.5 + amplitude_, comm, kInputError, "option -fletcher_depth: the walls must lie outside the layer");
     PetscFunctionReturn(0);
+  }
+  SceneNeeds needs() const override {
+    SceneNeeds n;
+    n.nonlinear = n_ != 1 || nMatrix_ != 1;
+    return n;
   }
   double halfDepth() const { return depth_ * lambda_; }
   // -my / 8 by default (the nearest count that leaves an even number outside), so refining
@@ -110,16 +119,15 @@ public:
     return true;
   }
   bool inLayer(const double x[2]) const { return std::fabs(x[1] - amplitude_ * std::cos(k() * x[0])) < 0.5; }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    Material m;
+  // The layering parallel to the perturbed interfaces.
+  void pointInput(const MaterialPoint &p, Material &scratch, PointInput &in) const override {
     const bool layer = inLayer(p.x);
-    m.eta = layer ? R_ : 1.0;
-    m.etaS = layer ? etaS_ : 1.0;
-    double n[2];  // the layering parallel to the perturbed interfaces
-    rheology::perturbedLayerNormal(p.x[0], amplitude_, k(), n);
-    MaterialPoint layered = p;
-    layered.director = n;
-    model.coefficient(m, layered, 0.0, c);
+    scratch.eta = layer ? R_ : 1.0;
+    scratch.etaS = layer ? etaS_ : 1.0;
+    scratch.stressExponent = layer ? n_ : nMatrix_;  // at the background rate e_II = 1 (the default reference)
+    in.material = &scratch;
+    in.director = true;
+    rheology::perturbedLayerNormal(p.x[0], amplitude_, k(), in.n);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
@@ -156,7 +164,7 @@ public:
   }
 
 private:
-  PetscReal R_ = 100, lambda_ = 20, amplitude_ = 1e-3, depth_ = 1, etaS_ = -1;
+  PetscReal R_ = 100, lambda_ = 20, amplitude_ = 1e-3, depth_ = 1, etaS_ = -1, n_ = 1, nMatrix_ = 1;
   PetscInt layerElements_ = 0;
 };
 

@@ -42,7 +42,7 @@ public:
     PetscCall(LaminaOptionsReal("-De", "Deborah number eta V / (mu L) of the layer: sets -mat_2_mu (0: keep it)", NULL, De, &De, NULL));
     PetscCall(LaminaOptionsEList("-De_velocity", "The V of -fold_De: the total closing velocity -fold_V or the speed of one wall, -fold_V / 2", NULL,
                                  velocityNames, 2, velocityNames[deVelocity], &deVelocity, NULL));
-    PetscCall(LaminaOptionsReal("-penalty", "Couple stresses: penalty P / eta_s on the relative spin in the layer (eta_s of the step: effective when elastic)", NULL, penalty_, &penalty_, NULL));
+    PetscCall(LaminaOptionsReal("-penalty", "Couple stresses: penalty P_bar = P / eta_s on the relative spin (-mat_<k>_spin_constraint says how it acts)", NULL, penalty_, &penalty_, NULL));
     PetscCall(LaminaOptionsInt("-tracer_points", "Points per tracer line", NULL, tracerPoints_, &tracerPoints_, NULL));
     PetscCall(LaminaOptionsInt("-modes", "Cosine modes of the mid-line spectrum", NULL, modes_, &modes_, NULL));
     PetscCall(LaminaOptionsString("-csv", "Series CSV (default: <output_dir>/fold_series.csv when output is on)", NULL, csv, csv, sizeof csv, NULL));
@@ -68,12 +68,17 @@ public:
     layer.name = "layer";
     layer.eta = 10;
     layer.etaS = 1;
+    // A power law's viscosities are given at the background shortening rate V / L (its e_II), so
+    // the viscosity ratios keep their meaning at the start.
+    for (Material *m : {&outer, &matrix, &layer}) m->strainRateRef = V_ / length_;
     PetscCall(materials_.setFromOptions(comm, {outer, matrix, layer}));
+    PetscCall(materials_.requireNoDensity(comm, "fold"));
     PetscCheck(materials_.size() == 3, comm, kInputError, "option -materials: the fold scene has exactly 3 materials, got %" PetscInt_FMT, materials_.size());
     // The paper's De = eta V / (mu L) does not say whether V closes the box or moves one wall
     // (doc/paper-comparison.md): "wall" reads it per wall, giving half the modulus.
     const double deV = deVelocity == 1 ? 0.5 * V_ : V_;
     if (De > 0) materials_.setModulus(2, materials_[2].eta * deV / (De * length_));
+    materials_.setPenalty(penalty_);
     PetscCall(materials_.checkModuli(comm, 2));
     PetscFunctionReturn(0);
   }
@@ -94,17 +99,25 @@ public:
     n.compressible = materials_.compressible();
     n.elastic = materials_.elastic();
     n.cosserat = cosserat();
+    n.spinHistory = materials_.spinHistory();
+    n.exactSpinConstraint = materials_.exactSpinConstraint();
     n.layered = materials_.layered();
     n.buoyancy = materials_.buoyant();
+    n.nonlinear = materials_.nonlinear();
     n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
     return n;
   }
   bool cosserat() const {
     for (PetscInt k = 0; k < materials_.size(); ++k)
-      if (materials_[k].thickness > 0) return true;
+      if (materials_[k].coupleStresses()) return true;
     return false;
   }
+  // Each point's own material (sceneCoefficient). Couple stresses where the material has them
+  // (doc/theory.md §9): its bending stiffness and the spin constraint that ties the rotation to
+  // the director spin; elsewhere the rotation has no stiffness and the Stokes system holds it at 0.
   const Material &material(PetscInt id) const override { return materials_[id]; }
+  // The incompressible layer keeps its area h L: its mean thickness grows as the box shortens.
+  double layerThickness(PetscInt material, const Box &box) const override { return material == 2 ? h_ * length_ / (box.x1 - box.x0) : 0.0; }
 
   double centre() const { return 0.5 * height_; }
   double q() const { return qOverPi_ * M_PI; }
@@ -140,15 +153,6 @@ public:
     bc.rotationFixed = {true, true, false, false};
     return bc;
   }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    const Material &m = materials_[p.material];
-    model.coefficient(m, p, 0.0, c);  // with the bending stiffness of m's own layering
-    // Couple stresses where the material has them (doc/theory.md §9): the penalty ties the
-    // rotation to the director spin there, relative to the layer-parallel shear viscosity of
-    // the step (the Maxwell effective one when elastic: the constraint keeps its strength);
-    // elsewhere the rotation has no stiffness at all and the Stokes system holds it at zero.
-    if (m.thickness > 0) c.penalty = penalty_ * rheology::layerShearViscosity(c.C, c.n);
-  }
   PetscErrorCode advance(const SceneState &state, const AdvanceStep &move) override {
     PetscFunctionBeginUser;
     // The walls after this move: a corrector starts at the midpoint's walls, half a step in.
@@ -180,6 +184,9 @@ public:
     const std::vector<double> va = cosineSpectrum(rate, b.x0, b.x1, seeded);
     const double am = a[seeded - 1];
     growth_.push_back(std::fabs(am) > 0 ? va[seeded - 1] / (am * V_ / L) : 0.0);
+    // The same velocity over the seed amplitude: defined for every -fold_perturb (with the
+    // director alone the lines start flat), the linear response scripts/growth_rate.py predicts.
+    seedResponse_.push_back(seedAmplitude() > 0 ? va[seeded - 1] / (seedAmplitude() * V_ / L) : 0.0);
     PetscFunctionReturn(0);
   }
   int seededMode() const { return std::max(1, std::min((int)modes_, (int)std::lround(qOverPi_ * length_))); }
@@ -213,6 +220,7 @@ public:
     out.set("dominant_modes_final", top);
     out.set("spectrum", spectrum);
     out.set("growth_rate", growth_);
+    out.set("seed_response", seedResponse_);
     out.set("csv", csv_.empty() ? std::string("fold_series.csv") : csv_);
     PetscFunctionReturn(0);
   }
@@ -225,6 +233,7 @@ public:
     PetscCall(ar.reals("fold/shortening", &shortening_));
     PetscCall(ar.reals("fold/time", &times_));
     PetscCall(ar.reals("fold/growth_rate", &growth_));
+    PetscCall(ar.reals("fold/seed_response", &seedResponse_));
     PetscCall(ar.reals("fold/roughness", &roughness_));
     PetscCall(ar.reals("fold/load_ratio", &loadRatio_));
     const char *names[3] = {"bottom", "mid", "top"};
@@ -265,7 +274,7 @@ private:
   std::string csv_;
   MaterialTable materials_;
   mutable TracerLines tracers_;  // seeded with the particles, then advanced step by step
-  std::vector<double> shortening_, times_, growth_, roughness_, loadRatio_;
+  std::vector<double> shortening_, times_, growth_, seedResponse_, roughness_, loadRatio_;
   std::vector<double> amplitude_series_[3];
   std::vector<std::vector<double>> spectrum_;
 };

@@ -27,8 +27,12 @@ public:
   static void exact(const double x[2], double u[2], double *p) { doneaHuertaExact(x, u, p); }
   double viscosity(const double x[2]) const { return std::exp(beta_ * (x[0] + x[1])); }
   // f = -div(2 eta D(u)) + grad p, with div(2 eta D) = 2 D grad(eta) + eta lap(u) as div u = 0.
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    const double *x = p.x;
+  void pointInput(const MaterialPoint &p, Material &scratch, PointInput &in) const override {
+    scratch.eta = scratch.etaS = viscosity(p.x);
+    in.material = &scratch;
+    bodyForce(p.x, in.force);
+  }
+  void bodyForce(const double x[2], double f[2]) const {
     double Fx[4], Fy[4];
     doneaHuertaPolynomial(x[0], Fx);
     doneaHuertaPolynomial(x[1], Fy);
@@ -36,10 +40,8 @@ public:
     const double D11 = Fx[1] * Fy[1], D22 = -Fx[1] * Fy[1];
     const double D12 = 0.5 * (Fx[0] * Fy[2] - Fx[2] * Fy[0]);
     const double lapU = Fx[2] * Fy[1] + Fx[0] * Fy[3], lapV = -Fx[3] * Fy[0] - Fx[1] * Fy[2];
-    c.eta = eta;
-    rheology::isotropicViscous(eta, c.C);
-    c.f[0] = -(2 * (ex * D11 + ey * D12) + eta * lapU) + (1 - 2 * x[0]);
-    c.f[1] = -(2 * (ex * D12 + ey * D22) + eta * lapV);
+    f[0] = -(2 * (ex * D11 + ey * D12) + eta * lapU) + (1 - 2 * x[0]);
+    f[1] = -(2 * (ex * D12 + ey * D22) + eta * lapV);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     const StokesSystem &stokes = *state.stokes;

@@ -54,11 +54,11 @@ public:
     bc.wall = {WallType::FreeSlip, WallType::FreeSlip, WallType::NoSlip, WallType::NoSlip};
     return bc;
   }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    rheology::isotropicViscous(1.0, c.C);
-    c.eta = 1.0;
-    c.f[0] = 0;
-    c.f[1] = p.material == 1 ? -1.0 : 0.0;  // dense fluid above, density contrast 1, gravity 1
+  // Isoviscous, the dense fluid above (material 1): density contrast 1, gravity 1.
+  const Material &material(PetscInt id) const override { return fluids_[id == 1 ? 1 : 0]; }
+  void pointInput(const MaterialPoint &p, Material &, PointInput &in) const override {
+    in.material = &material(p.material);
+    in.gravity = 1.0;
   }
   PetscErrorCode observe(const SceneState &state) override {
     PetscReal uL2, pL2;
@@ -101,6 +101,11 @@ public:
 
 private:
   PetscReal amplitude_ = 0.02, endTime_ = 300, dtMax_ = 2.0;
+  const Material fluids_[2] = {Material{}, [] {
+                                 Material dense;
+                                 dense.density = 1;
+                                 return dense;
+                               }()};
   std::vector<double> times_, vrms_;
 };
 

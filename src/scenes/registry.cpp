@@ -2,6 +2,7 @@
 
 namespace lamina {
 
+
 SceneRegistry &SceneRegistry::instance() {
   static SceneRegistry registry;
   return registry;

@@ -76,11 +76,6 @@ public:
     PetscCall(particles.assignDirector([](const double *, double n[2]) { n[0] = 0, n[1] = 1; }));
     PetscFunctionReturn(0);
   }
-  void coefficient(const MaterialPoint &, const MaterialModel &, Coefficient &c) const override {
-    c = Coefficient{};
-    rheology::isotropicViscous(1.0, c.C);
-    c.eta = 1.0;
-  }
   void prescribedVelocity(const double x[2], PetscReal t, double v[2]) const override {
     if (shear_) {
       v[0] = rate_ * (x[1] - 0.5);

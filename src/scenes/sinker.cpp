@@ -38,13 +38,12 @@ public:
   bool inside(const double x[2]) const {
     return std::fabs(x[0] - 0.5) < 0.5 * size_ && std::fabs(x[1] - 0.5) < 0.5 * size_;
   }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    const double *x = p.x;
-    const bool in = inside(x);
-    c.eta = in ? eta1_ : eta0_;
-    rheology::isotropicViscous(c.eta, c.C);
-    c.f[0] = 0;
-    c.f[1] = in ? -drho_ * gravity_ : 0.0;
+  void pointInput(const MaterialPoint &p, Material &scratch, PointInput &in) const override {
+    const bool block = inside(p.x);
+    scratch.eta = scratch.etaS = block ? eta1_ : eta0_;
+    scratch.density = block ? drho_ : 0.0;
+    in.material = &scratch;
+    in.gravity = gravity_;
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     const StokesSystem &stokes = *state.stokes;

@@ -30,12 +30,10 @@ public:
     PetscFunctionReturn(0);
   }
   BoundaryConditions boundaryConditions() const override { return BoundaryConditions{}; }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    const double *x = p.x;
-    c.eta = x[0] < xc_ ? eta0_ : eta1_;
-    rheology::isotropicViscous(c.eta, c.C);
-    c.f[0] = 0;
-    c.f[1] = std::sin(nz_ * M_PI * x[1]) * std::cos(M_PI * x[0]);
+  void pointInput(const MaterialPoint &p, Material &scratch, PointInput &in) const override {
+    scratch.eta = scratch.etaS = p.x[0] < xc_ ? eta0_ : eta1_;
+    in.material = &scratch;
+    in.force[1] = std::sin(nz_ * M_PI * p.x[1]) * std::cos(M_PI * p.x[0]);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     const StokesSystem &stokes = *state.stokes;

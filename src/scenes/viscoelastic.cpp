@@ -43,9 +43,6 @@ public:
   }
   virtual std::vector<ParticleField> fields() const { return {}; }
   const Material &material(PetscInt) const override { return m_; }
-  void coefficient(const MaterialPoint &p, const MaterialModel &model, Coefficient &c) const override {
-    model.coefficient(m_, p, 0.0, c);
-  }
   PetscErrorCode observe(const SceneState &state) override {
     double s[3];
     PetscFunctionBeginUser;

@@ -106,7 +106,19 @@ PetscErrorCode GridScaleMonitor::archive(Archive &ar) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode ElasticLoadMonitor::measure(const Particles &particles, const std::function<const Material &(PetscInt)> &materials, PetscInt step) {
+// The load the material's layering carries before its step loses stiffness (see the header).
+static double criticalLoad(const Material &m, double thickness, bool jaumann) {
+  const double muS = m.layerShearModulus();
+  rheology::LayerModuli moduli{m.mu, muS, 0, INFINITY};
+  if (m.coupleStresses() && m.spinConstraint != SpinConstraint::Viscous) {
+    moduli.bending = (m.mu - muS) * m.thickness * m.thickness / 3;  // (mu - mu_s) t^2 / 3 (eq. C.7)
+    if (m.spinConstraint == SpinConstraint::Maxwell) moduli.penaltyModulus = m.penalty * muS;
+  }
+  return rheology::clampedLayerCriticalLoad(moduli, thickness, jaumann, nullptr);
+}
+
+PetscErrorCode ElasticLoadMonitor::measure(const Particles &particles, const std::function<const Material &(PetscInt)> &materials,
+                                           const std::function<double(PetscInt)> &thickness, PetscInt step) {
   PetscFunctionBeginUser;
   if (!active_) PetscFunctionReturn(0);
   const MPI_Comm comm = particles.mesh().comm();
@@ -122,10 +134,14 @@ PetscErrorCode ElasticLoadMonitor::measure(const Particles &particles, const std
     int rank;
   } best = {0, 0}, globalBest;
   double where[2] = {0, 0};
+  std::vector<double> critical;  // per material, computed once per step (the thickness changes)
   for (PetscInt k = 0, n = particles.localCount(); k < n; ++k) {
     const Material &m = materials(material[k]);
     if (!m.layered() || !m.elastic()) continue;
-    const double ratio = rheology::internalBucklingRatio(&stress[3 * k], director ? &director[2 * k] : up, m.layerShearModulus(), jaumann_);
+    if ((PetscInt)critical.size() <= material[k]) critical.resize(material[k] + 1, -1);
+    double &Pc = critical[material[k]];
+    if (Pc < 0) Pc = criticalLoad(m, thickness(material[k]), jaumann_);
+    const double ratio = rheology::layerCompression(&stress[3 * k], director ? &director[2 * k] : up) / Pc;
     if (ratio > best.value) best.value = ratio, where[0] = pos[2 * k], where[1] = pos[2 * k + 1];
   }
   PetscCall(particles.restore(Particles::kStress, &stress));
@@ -140,7 +156,7 @@ PetscErrorCode ElasticLoadMonitor::measure(const Particles &particles, const std
   buckling_ = {step, globalBest.value, where[0], where[1]};
   PetscCall(PetscPrintf(comm,
                         "lamina: warning: step %" PetscInt_FMT ": elastic internal buckling in the layered material: the layer-parallel compression exceeds "
-                        "the layer-parallel shear modulus (load ratio %.3g at x = %.4g, y = %.4g); growth rates are unbounded, so results depend on "
+                        "what the layering holds (load ratio %.3g at x = %.4g, y = %.4g); growth rates are unbounded, so results depend on "
                         "the time step and the mesh (doc/user-guide.md, \"Elastic internal buckling\")\n",
                         step, globalBest.value, where[0], where[1]));
   PetscFunctionReturn(0);

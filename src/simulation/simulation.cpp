@@ -13,6 +13,7 @@
 
 #include "lamina/archive.hpp"
 #include "lamina/options.hpp"
+#include "lamina/particle_stress.hpp"
 #include "lamina/summary.hpp"
 
 namespace lamina {
@@ -210,6 +211,9 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
 }
 
 Simulation::~Simulation() {
+  SNESDestroy(&snes_);
+  VecDestroy(&snesResidual_);
+  VecDestroy(&assembledAt_);
   VecDestroy(&prescribed_);
   VecDestroy(&previous_);
   VecDestroy(&velocityLocal_);
@@ -288,8 +292,18 @@ PetscErrorCode Simulation::setUp() {
   PetscCheck(element_, comm_, kInputError, "option -element: unknown element type '%s' (available: q1p0)", meshOptions_.element);
   // The rotation dof exists only when the scene has couple stresses.
   const bool multiplier = needs_.cosserat && stokesOptions_.multiplier();
-  PetscCall(mesh_.create(comm_, *element_, meshOptions_.mx, meshOptions_.my, meshOptions_.box, needs_.cosserat ? 3 : 2,
-                         meshOptions_.periodicX, meshOptions_.grading, multiplier ? 1 : 0));
+  // A carried or exact spin constraint lives on the one-point multiplier of the mixed form.
+  const char *constraintKind = needs_.exactSpinConstraint ? "exact" : "Maxwell (an elastic couple-stress material's default)";
+  PetscCheck(!(needs_.spinHistory || needs_.exactSpinConstraint) || stokesOptions_.penaltyQuadrature == PenaltyQuadrature::OnePoint, comm_,
+             kInputError, "option -cosserat_penalty_quadrature full: the %s spin constraint needs one_point (one multiplier per element); or -mat_<k>_spin_constraint viscous",
+             constraintKind);
+  PetscCheck(!(needs_.spinHistory || needs_.exactSpinConstraint) || multiplier, comm_, kInputError,
+             "option -cosserat_penalty_form penalty: the %s spin constraint needs the mixed form (its multiplier); or -mat_<k>_spin_constraint viscous", constraintKind);
+  FieldLayout layout;
+  layout.rotation = needs_.cosserat;
+  layout.multiplier = multiplier;
+  PetscCall(mesh_.create(comm_, *element_, meshOptions_.mx, meshOptions_.my, meshOptions_.box, layout, meshOptions_.periodicX,
+                         meshOptions_.grading));
   PetscCall(scene_->shapeMesh(mesh_));
   PetscCheck(!(particles_ && mesh_.deformed()), comm_, kInputError,
              "option -quadrature particles: scene %s deforms its mesh, and particles need a tensor-product mesh", scene_->name());
@@ -300,7 +314,7 @@ PetscErrorCode Simulation::setUp() {
       PetscCall(stokes_.setup(mesh_, scene_->boundaryConditions(), needs_.compressible));
       const Scene &scene = *scene_;
       const MaterialModel &model = model_;
-      PetscCall(stokes_.assemble(FunctionQuadrature(mesh_, [&scene, &model](const MaterialPoint &p, Coefficient &c) { scene.coefficient(p, model, c); })));
+      PetscCall(stokes_.assemble(FunctionQuadrature(mesh_, [&scene, &model, scratch = Material{}](const MaterialPoint &p, Coefficient &c) mutable { sceneCoefficient(scene, model, p, c, scratch); })));
       PetscCall(KSPSetUp(stokes_.ksp()));
     }
     PetscCall(PetscLogStagePop());
@@ -324,6 +338,7 @@ PetscErrorCode Simulation::setUp() {
       PetscCall(stokes_.setInitialGuess(background));
       PetscCall(VecDestroy(&background));
     }
+    if (needs_.nonlinear) PetscCall(createNonlinearSolver());
   } else {
     PetscCall(DMCreateGlobalVector(mesh_.pack(), &prescribed_));
   }
@@ -334,6 +349,7 @@ PetscErrorCode Simulation::setUp() {
       fields.push_back({Particles::kStress, 3, PETSC_REAL});
       fields.push_back({Particles::kHistory, 3, PETSC_REAL});
       if (needs_.cosserat) fields.push_back({Particles::kCoupleStress, 1, PETSC_REAL});  // the bending moment's history
+      if (needs_.spinHistory) fields.push_back({Particles::kSpinStress, 1, PETSC_REAL});  // the spin constraint's multiplier
       if (model_.coupling() == CorotationCoupling::Monolithic) fields.push_back({Particles::kCorotation, 3, PETSC_REAL});
     }
     if (options_.timeOrder == 2) {  // the step's start, for the midpoint rule's corrector
@@ -397,9 +413,13 @@ PetscErrorCode Simulation::assemble() {
   PetscCall(PetscLogStagePush(stageAssembly_));
   const Scene &scene = *scene_;
   const MaterialModel &model = model_;
-  CoefficientFunction coefficient = [&scene, &model](const MaterialPoint &p, Coefficient &c) { scene.coefficient(p, model, c); };
-  if (particles_) PetscCall(stokes_.assemble(ParticleQuadrature(swarm_, coefficient, quadratureOptions_)));
-  else PetscCall(stokes_.assemble(FunctionQuadrature(mesh_, coefficient)));
+  Material scratch;
+  CoefficientFunction coefficient = [&scene, &model, &scratch](const MaterialPoint &p, Coefficient &c) { sceneCoefficient(scene, model, p, c, scratch); };
+  const PetscScalar *vl = nullptr;  // a power law's iterate: its strain rate at the points
+  if (strainRates_) PetscCall(VecGetArrayRead(velocityLocal_, &vl));
+  if (particles_) PetscCall(stokes_.assemble(ParticleQuadrature(swarm_, coefficient, quadratureOptions_, vl)));
+  else PetscCall(stokes_.assemble(FunctionQuadrature(mesh_, coefficient, vl)));
+  if (vl) PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
   PetscCall(PetscLogStagePop());
   assemblyTime_.end();
   PetscFunctionReturn(0);
@@ -411,6 +431,7 @@ PetscErrorCode Simulation::solveOnce(PetscInt *iterations, PetscReal *residual) 
   PetscFunctionBeginUser;
   PetscCheck(!particles_ || swarm_.weights().minPerElement > 0, comm_, kInputError,
              "step %" PetscInt_FMT ": an element holds no particle; raise -particles_min or -particles_per_cell_dim", t_.step);
+  if (needs_.nonlinear) PetscFunctionReturn(solveNonlinear(iterations, residual));
   PetscCall(assemble());
   solveTime_.begin();
   PetscCall(PetscLogStagePush(stageSolve_));
@@ -432,6 +453,126 @@ PetscErrorCode Simulation::solveOnce(PetscInt *iterations, PetscReal *residual) 
             " iterations; a preonly or richardson KSP needs an exact preconditioner, else this system cannot reach it: loosen -stokes_ksp_rtol)",
             t_.step, (double)report.trueResidual, (double)report.tolerance, KSPConvergedReasons[report.reason], report.iterations);
   }
+  PetscFunctionReturn(0);
+}
+
+// Power law: F(u) = A(u) u - b with A assembled at the strain rate of u (the Picard operator).
+// From a zero iterate (the first step) the points take their reference viscosities.
+PetscErrorCode Simulation::formFunction(SNES, Vec x, Vec f, void *ctx) {
+  Simulation &sim = *static_cast<Simulation *>(ctx);
+  PetscReal norm;
+  PetscFunctionBeginUser;
+  PetscCall(VecNorm(x, NORM_INFINITY, &norm));
+  PetscCall(sim.updateVelocityLocal(x));
+  sim.strainRates_ = norm > 0;
+  PetscCall(sim.assemble());
+  if (!sim.assembledAt_) PetscCall(VecDuplicate(x, &sim.assembledAt_));
+  PetscCall(VecCopy(x, sim.assembledAt_));
+  PetscCall(MatMult(sim.stokes_.matrix(), x, f));
+  PetscCall(VecAXPY(f, -1.0, sim.stokes_.rhs()));
+  PetscFunctionReturn(0);
+}
+
+// The Jacobian is the Picard operator A(u), assembled by the last residual at the same u (SNES
+// evaluates F there first); Newton proper is -snes_mf_operator (A(u) then preconditions).
+PetscErrorCode Simulation::formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ctx) {
+  Simulation &sim = *static_cast<Simulation *>(ctx);
+  PetscBool same;
+  PetscFunctionBeginUser;
+  PetscCall(VecEqual(x, sim.assembledAt_, &same));
+  if (!same) {
+    Vec f;
+    PetscCall(VecDuplicate(x, &f));
+    PetscCall(formFunction(snes, x, f, ctx));
+    PetscCall(VecDestroy(&f));
+  }
+  if (J != P) {  // -snes_mf_operator: the matrix-free Jacobian takes x as its base here
+    PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
+  }
+  PetscFunctionReturn(0);
+}
+
+// SNES around the Stokes KSP, reading -snes_* (so they count as used before the first step):
+// newtonls with a full step and the Picard operator as Jacobian is Picard iteration; converged
+// when |F| falls by -snes_rtol (default 1e-6) or the update by -snes_stol (1e-10); up to 5 linear
+// solves may stop at their iteration limit (-snes_max_linear_solve_fail).
+PetscErrorCode Simulation::createNonlinearSolver() {
+  PetscFunctionBeginUser;
+  SNESLineSearch ls;
+  PetscCall(SNESCreate(comm_, &snes_));
+  PetscCall(SNESSetKSP(snes_, stokes_.ksp()));
+  PetscCall(VecDuplicate(stokes_.solution(), &snesResidual_));
+  PetscCall(SNESSetFunction(snes_, snesResidual_, formFunction, this));
+  PetscCall(SNESSetJacobian(snes_, stokes_.matrix(), stokes_.matrix(), formJacobian, this));
+  PetscCall(SNESSetType(snes_, SNESNEWTONLS));
+  PetscCall(SNESGetLineSearch(snes_, &ls));
+  PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+  PetscCall(SNESSetTolerances(snes_, 1e-50, 1e-6, 1e-10, 100, -1));
+  // A linear solve that stops at its iteration limit still gives a descent step: near the root a
+  // matrix-free Newton (-snes_mf_operator) cannot reach the KSP tolerance relative to a tiny |F|.
+  PetscCall(SNESSetMaxLinearSolveFailures(snes_, 5));
+  PetscCall(SNESSetFromOptions(snes_));
+  PetscFunctionReturn(0);
+}
+
+// The nonlinear solve of a power-law step: SNES around the Stokes KSP (-snes_* options; the
+// default newtonls with the Picard operator as Jacobian and a full step is Picard iteration).
+PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *residual) {
+  PetscFunctionBeginUser;
+  Vec x = stokes_.solution();
+  PetscReal norm;
+  PetscCall(VecNorm(x, NORM_INFINITY, &norm));
+  PetscInt startIts = 0;
+  if (norm == 0) {
+    // From rest: one linear solve with the reference viscosities first. The law is not
+    // differentiable at u = 0 (a finite-difference Newton step there sees a jump to the viscosity
+    // of a vanishing strain rate), and it is Picard's first iterate anyway.
+    strainRates_ = false;
+    PetscCall(assemble());
+    SolveReport report;
+    PetscCall(stokes_.solve(&report));
+    PetscCheck(report.reason > 0 && report.finite, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the power law's first (linear) solve did not converge: %s",
+               t_.step, KSPConvergedReasons[report.reason]);
+    startIts = report.iterations;
+  }
+  if (!assembledAt_) {  // the splits and null space need an assembled matrix
+    PetscCall(formFunction(snes_, x, snesResidual_, this));
+    PetscCall(stokes_.prepareSolver());
+  }
+  // |F| and the linear residuals cannot fall below the round-off of A u and b: absolute floors of
+  // 1e-13 |b| and 1e-14 |b| (the user's -snes_atol / -stokes_ksp_atol when larger), as the
+  // linear solve from a guess has.
+  PetscReal atol, rtol, stol, bnorm, kRtol, kAtol, kDtol;
+  PetscInt maxIt, maxF, kMaxIt;
+  KSP ksp = stokes_.ksp();
+  PetscCall(SNESGetTolerances(snes_, &atol, &rtol, &stol, &maxIt, &maxF));
+  PetscCall(KSPGetTolerances(ksp, &kRtol, &kAtol, &kDtol, &kMaxIt));
+  PetscCall(VecNorm(stokes_.rhs(), NORM_2, &bnorm));
+  PetscCall(SNESSetTolerances(snes_, std::max(atol, 1e-13 * bnorm), rtol, stol, maxIt, maxF));
+  PetscCall(KSPSetTolerances(ksp, kRtol, std::max(kAtol, 1e-14 * bnorm), kDtol, kMaxIt));
+  solveTime_.begin();
+  PetscCall(PetscLogStagePush(stageSolve_));
+  PetscCall(SNESSolve(snes_, NULL, x));
+  PetscCall(PetscLogStagePop());
+  solveTime_.end();
+  PetscCall(SNESSetTolerances(snes_, atol, rtol, stol, maxIt, maxF));
+  PetscCall(KSPSetTolerances(ksp, kRtol, kAtol, kDtol, kMaxIt));
+  SNESConvergedReason reason;
+  PetscInt its, linear;
+  PetscCall(SNESGetConvergedReason(snes_, &reason));
+  PetscCall(SNESGetIterationNumber(snes_, &its));
+  PetscCall(SNESGetLinearSolveIterations(snes_, &linear));
+  PetscCall(SNESGetFunctionNorm(snes_, residual));
+  *iterations = linear + startIts;
+  t_.nonlinearIterations.push_back((long)its);
+  if (reason <= 0) {  // the output, series and summary keep the last good step
+    PetscCall(writeSeries());
+    PetscCall(writeSummary("failed"));
+    SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the nonlinear (power-law) solve did not converge: %s after %" PetscInt_FMT " iterations, |F| = %g (-snes_* options; -snes_monitor shows the history)",
+            t_.step, SNESConvergedReasons[reason], its, (double)*residual);
+  }
+  PetscCall(stokes_.fixPressureConstant(x));
   PetscFunctionReturn(0);
 }
 
@@ -465,7 +606,7 @@ PetscErrorCode Simulation::solveStep() {
     if (elastic) {
       const PetscScalar *vl = nullptr;
       if (picard > 0 || t_.step > 0) PetscCall(VecGetArrayRead(velocityLocal_, &vl));
-      PetscCall(model_.prepareHistory(swarm_, vl, t_.previousDt));
+      PetscCall(carryParticleStress(model_, swarm_, vl, t_.previousDt));
       if (vl) PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
     }
     // Fixed-point correctors change only the right-hand side (the director is held), so the
@@ -500,8 +641,10 @@ PetscErrorCode Simulation::solveStep() {
   if (elastic) {
     t_.picardIterations.push_back((long)picard);
     const PetscScalar *vl;
+    std::vector<double> spin;  // the elements' relative spins, for the Maxwell spin constraint
+    if (needs_.spinHistory) PetscCall(stokes_.relativeSpin(&spin));
     PetscCall(VecGetArrayRead(velocityLocal_, &vl));
-    PetscCall(model_.updateStress(materials, swarm_, vl, t_.previousDt));
+    PetscCall(updateParticleStress(model_, materials, swarm_, vl, needs_.spinHistory ? spin.data() : nullptr, t_.previousDt));
     PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
   }
   PetscFunctionReturn(0);
@@ -639,6 +782,7 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   }
   s.set("stokes_iterations", t_.iterations);
   if (needs_.elastic) s.set("picard_iterations", t_.picardIterations);
+  if (needs_.nonlinear) s.set("nonlinear_iterations", t_.nonlinearIterations);
   s.set("stokes_residuals", t_.residuals);
   PetscCall(gridScale_.diagnostics(s));
   PetscCall(elasticLoad_.diagnostics(s));
@@ -717,6 +861,7 @@ PetscErrorCode Simulation::archive(Archive &ar) {
   PetscCall(ar.real("run/previous_dt", &t_.previousDt));
   PetscCall(ar.integers("run/stokes_iterations", &t_.iterations));
   PetscCall(ar.integers("run/picard_iterations", &t_.picardIterations));
+  PetscCall(ar.integers("run/nonlinear_iterations", &t_.nonlinearIterations));
   PetscCall(ar.reals("run/stokes_residuals", &t_.residuals));
   PetscCall(ar.reals("run/times", &t_.times));
   PetscCall(gridScale_.archive(ar));
@@ -796,7 +941,8 @@ PetscErrorCode Simulation::run(bool *stopped) {
       PetscCall(VecGetArrayRead(velocityLocal_, &vl));
       const MaterialLookup materials = [this](PetscInt id) -> const Material & { return scene_->material(id); };
       PetscCall(gridScale_.measure(mesh_, swarm_, materials, vl, t_.step));
-      PetscCall(elasticLoad_.measure(swarm_, materials, t_.step));
+      const Box box = mesh_.box();
+      PetscCall(elasticLoad_.measure(swarm_, materials, [this, &box](PetscInt k) { return scene_->layerThickness(k, box); }, t_.step));
       PetscCall(scene_->observer().observe(sceneState(vl)));
       PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
     }

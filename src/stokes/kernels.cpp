@@ -112,23 +112,28 @@ void addCorotation(const PointGeometry &g, const double G[3], const double r[], 
   }
 }
 
-void addPenalty(const double r[], double P, double w, bool mixed, double etaShear, ElementSystem &es) {
+void addPenalty(const double r[], const SpinPenalty &penalty, double w, bool mixed, double etaShear, ElementSystem &es) {
   const int nu = es.nu();
-  if (mixed && P <= 0) {  // no penalty here: the multiplier is simply zero
+  const double P = penalty.P;
+  if (mixed && P <= 0 && !penalty.exact) {  // no penalty here: the multiplier is simply zero
     es.e(es.multiplier(), es.multiplier()) -= w;
     es.s(es.np, es.np) -= w;
   } else if (mixed) {
-    // Multiplier lambda = 2P r on its own row, -w/(2P) on the diagonal; eliminating lambda
-    // gives back 2P w r r^T, but the (u, phi3) block stays P-free.
+    // Multiplier lambda = 2P r + history on its own row, -w/(2P) on the diagonal; eliminating
+    // lambda gives back 2P w r r^T, but the (u, phi3) block stays P-free. Exact: P infinite.
     const int l = es.multiplier();
     for (int i = 0; i < nu; ++i) es.e(l, i) += w * r[i], es.e(i, l) += w * r[i];
-    es.e(l, l) -= w / (2 * P);
+    const double compliance = penalty.exact ? 0.0 : 1 / (2 * P);
+    es.e(l, l) -= w * compliance;
+    es.F[l] -= w * compliance * penalty.history;
     // The multiplier's Schur complement -(M/(2P) + R_u K^-1 R_u^T): the spin of the director
     // costs layer-parallel shear, so R_u K^-1 R_u^T ~ M / eta_shear.
-    es.s(es.np, es.np) -= w * (1 / (2 * P) + 1 / etaShear);
+    es.s(es.np, es.np) -= w * (compliance + 1 / etaShear);
   } else {
-    for (int i = 0; i < nu; ++i)
+    for (int i = 0; i < nu; ++i) {
       for (int j = 0; j < nu; ++j) es.e(i, j) += 2 * P * w * r[i] * r[j];
+      es.F[i] -= w * r[i] * penalty.history;
+    }
   }
 }
 

@@ -22,9 +22,27 @@ PetscErrorCode QuadratureOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionReturn(0);
 }
 
-ElementMap::ElementMap(const Mesh &mesh, PetscInt ei, PetscInt ej) : element_(mesh.element()) {
-  PetscInt nodes[kMaxElementNodes];
-  mesh.elementGeometry(ei, ej, nodes, X_);
+ElementMap::ElementMap(const Mesh &mesh, PetscInt ei, PetscInt ej) : element_(mesh.element()), dofs_(mesh.nodalDofs()) {
+  mesh.elementGeometry(ei, ej, nodes_, X_);
+}
+
+void ElementMap::strainRate(const double xi[2], const PetscScalar *velocityLocal, double D[3]) const {
+  double N[kMaxElementNodes], dN[kMaxElementNodes][2], J[2][2] = {{0, 0}, {0, 0}}, L[2][2] = {{0, 0}, {0, 0}};
+  element_.shape(xi, N, dN);
+  const int nen = element_.nodesPerElement();
+  for (int a = 0; a < nen; ++a)
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) J[i][j] += X_[a][i] * dN[a][j];  // dx_i / dxi_j
+  const double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+  const double inv[2][2] = {{J[1][1] / det, -J[0][1] / det}, {-J[1][0] / det, J[0][0] / det}};  // dxi_i / dx_j
+  for (int a = 0; a < nen; ++a) {
+    const double dx[2] = {dN[a][0] * inv[0][0] + dN[a][1] * inv[1][0], dN[a][0] * inv[0][1] + dN[a][1] * inv[1][1]};
+    for (int i = 0; i < 2; ++i) {
+      const double v = PetscRealPart(velocityLocal[dofs_ * nodes_[a] + i]);
+      L[i][0] += v * dx[0], L[i][1] += v * dx[1];
+    }
+  }
+  D[0] = L[0][0], D[1] = L[1][1], D[2] = L[0][1] + L[1][0];
 }
 
 void ElementMap::operator()(const double xi[2], double x[2]) const {
@@ -41,14 +59,16 @@ void FunctionQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
     QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
     MaterialPoint mp{{0, 0}, 0};
     map(r.xi, mp.x);
+    double D[3];
+    if (velocity_) map.strainRate(r.xi, velocity_, D), mp.strainRate = D;
     coefficient_(mp, q.c);
     out.push_back(q);
   }
 }
 
 ParticleQuadrature::ParticleQuadrature(const Particles &particles, CoefficientFunction coefficient,
-                                       const QuadratureOptions &options)
-    : particles_(particles), coefficient_(std::move(coefficient)), kind_(options.kind), property_(options.property) {
+                                       const QuadratureOptions &options, const PetscScalar *velocityLocal)
+    : particles_(particles), coefficient_(std::move(coefficient)), kind_(options.kind), property_(options.property), velocity_(velocityLocal) {
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kPosition, &pos_));
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kXi, &xi_));
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kWeight, &weight_));
@@ -57,6 +77,7 @@ ParticleQuadrature::ParticleQuadrature(const Particles &particles, CoefficientFu
   if (particles.hasField(Particles::kHistory)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kHistory, &history_));
   if (particles.hasField(Particles::kCoupleStress)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kCoupleStress, &couple_));
   if (particles.hasField(Particles::kCorotation)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kCorotation, &corotation_));
+  if (particles.hasField(Particles::kSpinStress)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kSpinStress, &spin_));
 }
 
 MaterialPoint ParticleQuadrature::materialPoint(PetscInt k, const double x[2]) const {
@@ -64,6 +85,7 @@ MaterialPoint ParticleQuadrature::materialPoint(PetscInt k, const double x[2]) c
   p.director = director_ ? &director_[2 * k] : nullptr;
   p.history = history_ ? &history_[3 * k] : nullptr;
   p.coupleStress = couple_ ? &couple_[k] : nullptr;
+  p.spinStress = spin_ ? &spin_[k] : nullptr;
   p.corotation = corotation_ ? &corotation_[3 * k] : nullptr;
   return p;
 }
@@ -77,6 +99,7 @@ ParticleQuadrature::~ParticleQuadrature() {
   if (history_) particles_.restore(Particles::kHistory, &history_);
   if (couple_) particles_.restore(Particles::kCoupleStress, &couple_);
   if (corotation_) particles_.restore(Particles::kCorotation, &corotation_);
+  if (spin_) particles_.restore(Particles::kSpinStress, &spin_);
 }
 
 // Weighted sum of coefficients (the element average of the particles' properties).
@@ -92,6 +115,8 @@ static void accumulate(Coefficient &sum, const Coefficient &c, double w) {
   for (int i = 0; i < 3; ++i) sum.corotation[i] += w * c.corotation[i];
   sum.continuumSpin = c.continuumSpin;
   sum.penalty += w * c.penalty;
+  sum.penaltyHistory += w * c.penaltyHistory;
+  sum.exactConstraint = sum.exactConstraint || c.exactConstraint;
   sum.bending += w * c.bending;
   sum.n[0] += w * c.n[0];  // averaged directors are renormalised where they are used
   sum.n[1] += w * c.n[1];
@@ -105,10 +130,14 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
   const double toReference = 4.0 / (m.elementWidth(ei) * m.elementHeight(ej));
   if (kind_ == QuadratureKind::Particles) {
     // The material points are the quadrature points (paper eq. 13).
+    const ElementMap map(m, ei, ej);  // for the iterate's strain rate (power law)
     for (PetscInt t = 0; t < n; ++t) {
       const PetscInt k = pts[t];
       QuadraturePoint q{{xi_[2 * k], xi_[2 * k + 1]}, weight_[k] * toReference, {}};
-      coefficient_(materialPoint(k, &pos_[2 * k]), q.c);
+      MaterialPoint mp = materialPoint(k, &pos_[2 * k]);
+      double D[3];
+      if (velocity_) map.strainRate(q.xi, velocity_, D), mp.strainRate = D;
+      coefficient_(mp, q.c);
       out.push_back(q);
     }
     return;
@@ -118,8 +147,10 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
   const ElementMap map(m, ei, ej);
   for (const ReferencePoint &r : m.element().assemblyRule()) {
     QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
-    double x[2];
+    double x[2], D[3];
     map(r.xi, x);
+    if (velocity_) map.strainRate(r.xi, velocity_, D);
+    const double *strainRate = velocity_ ? D : nullptr;
     if (property_ == GaussProperty::Nearest) {
       double best = PETSC_MAX_REAL;
       PetscInt nearest = pts[0];
@@ -128,14 +159,18 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
         const double d = std::pow(xi_[2 * k] - r.xi[0], 2) + std::pow(xi_[2 * k + 1] - r.xi[1], 2);
         if (d < best) best = d, nearest = k;
       }
-      coefficient_(materialPoint(nearest, x), q.c);
+      MaterialPoint mp = materialPoint(nearest, x);
+      mp.strainRate = strainRate;
+      coefficient_(mp, q.c);
     } else {
       Coefficient sum{};
       double total = 0;
       for (PetscInt t = 0; t < n; ++t) {
         const PetscInt k = pts[t];
         Coefficient c{};
-        coefficient_(materialPoint(k, x), c);
+        MaterialPoint mp = materialPoint(k, x);
+        mp.strainRate = strainRate;
+        coefficient_(mp, c);
         accumulate(sum, c, weight_[k]);
         total += weight_[k];
       }

@@ -66,9 +66,9 @@ PetscErrorCode StokesSystem::markDirichlet() {
     }
     for (int c = 0; c < 2; ++c)
       if (fixed_[dofs * n + c]) fixedValue_[dofs * n + c] = noSlip ? 0.0 : value[c];
-    if (dofs > 2)
+    if (m.layout().rotation)
       for (int w = 0; w < 4; ++w)
-        if (on[w] && bc_.rotationFixed[w]) fixed_[dofs * n + 2] = 1;  // phi3 = 0
+        if (on[w] && bc_.rotationFixed[w]) fixed_[dofs * n + m.layout().rotationComponent()] = 1;  // phi3 = 0
   }
   PetscFunctionReturn(0);
 }
@@ -182,7 +182,7 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
   const int nen = el.nodesPerElement(), np = el.pressureDofsPerElement();
   const PetscInt dofs = m.nodalDofs();
   const int nc = (int)m.cellDofs();  // pressure dofs, then the penalty multiplier if any
-  const bool cosserat = dofs > 2, mixed = nc > np;  // mixed: one-point penalty with a multiplier per element
+  const bool cosserat = m.layout().rotation, mixed = m.layout().multiplier;  // mixed: one-point penalty with a multiplier per element
   ElementSystem es(nen, (int)dofs, np, nc);
   const int nu = es.nu(), n = es.n();
   PetscInt spStart;
@@ -207,6 +207,7 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
     out[0] = len > 0 ? v[0] / len : 0, out[1] = len > 0 ? v[1] / len : 1;
   };
 
+  spinPenalty_.assign(mixed ? m.ownedElements() : 0, 0.0), spinHistory_.assign(mixed ? m.ownedElements() : 0, 0.0);
   for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej) {
     for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
       m.elementGeometry(ei, ej, nodes, X);
@@ -244,29 +245,36 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
           etaShear += q.weight * rheology::layerShearViscosity(q.c.C, nd), wsum += q.weight;
         }
         etaShear /= wsum;
-        auto penaltyPoint = [&](const double xi[2], double w, double P, const double nd[2]) {
+        auto penaltyPoint = [&](const double xi[2], double w, const SpinPenalty &penalty, const double nd[2]) {
           PointGeometry g;
           kernels::mapPoint(el, X, xi, g);
           double r[kMaxDofs];
           relativeSpinRow(g, nd, es, r);
-          addPenalty(r, P, w * g.detJ, mixed, etaShear, es);
+          addPenalty(r, penalty, w * g.detJ, mixed, etaShear, es);
         };
-        double P = 0, nsum[2] = {0, 0}, total = 0;
+        SpinPenalty average{0, 0, false};
+        double nsum[2] = {0, 0}, total = 0;
         for (const QuadraturePoint &q : qps) {
           double nd[2];
           unit(q.c.n, nd);
           PointGeometry g;
           kernels::mapPoint(el, X, q.xi, g);
           addBending(g, q.c.bending, q.c.coupleHistory, nd, q.weight * g.detJ, es);
-          if (penaltyQuadrature_ == PenaltyQuadrature::Full) penaltyPoint(q.xi, q.weight, q.c.penalty, nd);
-          P += q.weight * q.c.penalty, total += q.weight;
+          if (penaltyQuadrature_ == PenaltyQuadrature::Full) penaltyPoint(q.xi, q.weight, {q.c.penalty, q.c.penaltyHistory, q.c.exactConstraint}, nd);
+          average.P += q.weight * q.c.penalty, average.history += q.weight * q.c.penaltyHistory, total += q.weight;
+          average.exact = average.exact || q.c.exactConstraint;
           nsum[0] += q.weight * q.c.n[0], nsum[1] += q.weight * q.c.n[1];
         }
         if (penaltyQuadrature_ == PenaltyQuadrature::OnePoint) {
           double nd[2];
           unit(nsum, nd);
           const double centre[2] = {0, 0};
-          penaltyPoint(centre, total, P / total, nd);
+          average.P /= total, average.history /= total;
+          penaltyPoint(centre, total, average, nd);
+          if (mixed) {
+            const PetscInt e = m.cellLocalIndex(ei, ej);
+            spinPenalty_[e] = average.exact ? 0.0 : average.P, spinHistory_[e] = average.history;
+          }
         }
       }
       // Traction on a wall's free components (natural condition), 2-point Gauss on the edge.
@@ -303,6 +311,23 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
     PetscCall(VecRestoreArrayRead(iterateNodal, &iterate));
     PetscCall(DMRestoreLocalVector(m.nodal(), &iterateNodal));
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::relativeSpin(std::vector<double> *spin) const {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  const PetscInt nc = m.cellDofs();
+  spin->assign(m.ownedElements(), 0.0);
+  if (spinPenalty_.empty()) PetscFunctionReturn(0);  // no multiplier in the last assembly
+  Vec u, p;
+  const PetscScalar *cells;
+  PetscCall(DMCompositeGetAccess(m.pack(), x_, &u, &p));
+  PetscCall(VecGetArrayRead(p, &cells));
+  for (PetscInt e = 0; e < m.ownedElements(); ++e)
+    if (spinPenalty_[e] > 0) (*spin)[e] = (PetscRealPart(cells[e * nc + m.layout().multiplierComponent()]) - spinHistory_[e]) / (2 * spinPenalty_[e]);
+  PetscCall(VecRestoreArrayRead(p, &cells));
+  PetscCall(DMCompositeRestoreAccess(m.pack(), x_, &u, &p));
   PetscFunctionReturn(0);
 }
 
@@ -353,7 +378,7 @@ PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) {
   PetscCall(MatAssemblyEnd(A_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(Sp_, MAT_FINAL_ASSEMBLY));
   PetscCall(VecAssemblyEnd(b_));
-  if (mesh_->nodalDofs() > 2) PetscCall(holdUnsupportedRotation());
+  if (mesh_->layout().rotation) PetscCall(holdUnsupportedRotation());
   PetscCall(PetscLogEventEnd(logEvents().assemble, 0, 0, 0, 0));
   rotationSchurStale_ = true;
   if (nullspace_) {
@@ -442,7 +467,7 @@ static PetscErrorCode checkSplitNames(MPI_Comm comm, const char *schurSplit) {
 
 bool StokesSystem::rotationInSchur() const {
   const Mesh &m = *mesh_;
-  return m.nodalDofs() > 2 && m.cellDofs() > m.element().pressureDofsPerElement() && rotationBlock_ == RotationBlock::Schur;
+  return m.layout().rotation && m.layout().multiplier && rotationBlock_ == RotationBlock::Schur;
 }
 
 // Split index sets of the Cosserat layout with the rotation in the Schur block: the velocity
@@ -458,22 +483,21 @@ PetscErrorCode StokesSystem::createSplitISs() {
   PetscCall(ISGetMinMax(m.velocityIS(), &first, NULL));
   PetscCall(ISGetLocalSize(m.pressureIS(), &nCell));
   PetscCall(ISGetMinMax(m.pressureIS(), &cellFirst, NULL));
-  const PetscInt nodes = nNodal / dofs;
+  const PetscInt nodes = nNodal / dofs, dim = m.layout().dim, phi = m.layout().rotationComponent();
   std::vector<PetscInt> vel, schur;
-  vel.reserve(2 * nodes);
+  vel.reserve(dim * nodes);
   schur.reserve(nodes + nCell);
   for (PetscInt k = 0; k < nodes; ++k) {
-    vel.push_back(first + dofs * k);
-    vel.push_back(first + dofs * k + 1);
-    schur.push_back(first + dofs * k + 2);
+    for (PetscInt d = 0; d < dim; ++d) vel.push_back(first + dofs * k + d);
+    schur.push_back(first + dofs * k + phi);
   }
   for (PetscInt k = 0; k < nCell; ++k) schur.push_back(cellFirst + k);
   PetscCall(ISCreateGeneral(comm, (PetscInt)vel.size(), vel.data(), PETSC_COPY_VALUES, &isVelocity_));
-  PetscCall(ISSetBlockSize(isVelocity_, 2));
+  PetscCall(ISSetBlockSize(isVelocity_, dim));
   PetscCall(ISCreateGeneral(comm, (PetscInt)schur.size(), schur.data(), PETSC_COPY_VALUES, &isSchur_));
   IS rotation, multiplier;  // rows of A the rotation Schur preconditioner extracts
-  PetscCall(ISCreateStride(comm, nodes, first + 2, dofs, &rotation));
-  PetscCall(ISCreateStride(comm, nCell / nc, cellFirst + nc - 1, nc, &multiplier));
+  PetscCall(ISCreateStride(comm, nodes, first + phi, dofs, &rotation));
+  PetscCall(ISCreateStride(comm, nCell / nc, cellFirst + m.layout().multiplierComponent(), nc, &multiplier));
   PetscCall(rotationSchur_.create(m, rotation, multiplier, isSchur_));
   PetscCall(ISDestroy(&rotation));
   PetscCall(ISDestroy(&multiplier));
@@ -595,6 +619,22 @@ PetscErrorCode StokesSystem::setInitialGuess(Vec guess) {
   PetscFunctionBeginUser;
   if (!guess_) PetscCall(VecDuplicate(x_, &guess_));
   PetscCall(VecCopy(guess, guess_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::prepareSolver() {
+  PetscFunctionBeginUser;
+  if (!solverConfigured_) PetscCall(configureSolver());
+  PetscCall(KSPSetReusePreconditioner(ksp_, PETSC_FALSE));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::fixPressureConstant(Vec x) const {
+  PetscFunctionBeginUser;
+  if (nullspace_) {
+    PetscCall(MatNullSpaceRemove(nullspace_, x));
+    PetscCall(removePressureMean(x));
+  }
   PetscFunctionReturn(0);
 }
 

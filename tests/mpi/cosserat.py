@@ -2,7 +2,8 @@
 8 x 12 elements, 16 particles each, direct solve (input/solvers/mumps.opts):
 - eta/eta_s = 2, t/h = 0.2: for P_bar = 1e-2 ... 1e6 (one per decade) the one-point V_bar is within
   1e-3 of the closed form; full integration departs from it and tends to 0 (locking);
-- eta/eta_s = 100: one-point within 2e-3 of the closed form (about 0.0587);
+- eta/eta_s = 100: one-point within 2e-3 of the closed form (about 0.0587); V_bar and the centre
+  rotation converge at second order over my = 12, 24, 48 (P_bar = 1 and 100);
 - 1 and 2 ranks agree; without couple stresses the dof count is the plain Stokes one;
 - visco-elastic bending (paper eq. C.7, doc/theory.md §9): Maxwell layer with one relaxation time
   alpha = eta/mu = 1 for every mode (normal, layer shear, bending), P_bar = 1e8 (the constraint
@@ -16,7 +17,7 @@
   not 0 in the layer, on 1 and 2 ranks."""
 import os
 
-from lamina_test import run, check, finish, SOURCE
+from lamina_test import run, check, finish, slope, SOURCE
 
 mumps = os.path.join(SOURCE, "input", "solvers", "mumps.opts")
 # The LU residual floor grows with P (conditioning ~ P): rtol 1e-6 is what a direct solve reaches at P_bar = 1e6.
@@ -38,6 +39,19 @@ check(full_values[4] < 0.5 * 0.7697, "full integration departs from the closed f
 r = run(base + ["-cosserat_shear_eta_ratio", 100, "-cosserat_shear_penalty_bar", 1e4])["diagnostics"]
 print(f"eta/eta_s = 100: one-point {r['V_bar']:.6f}, closed {r['V_bar_closed_form']:.6f}")
 check(abs(r["V_bar"] - r["V_bar_closed_form"]) < 2e-3, f"eta/eta_s = 100: one-point within 2e-3 ({abs(r['V_bar'] - r['V_bar_closed_form']):.1e})")
+# Mesh convergence across the layer (the closed form's boundary layers resolved): second order in
+# V_bar and in the centre rotation phi_bar (measured 2.00 for P_bar = 1 and 100).
+for P in (1, 100):
+    errs = {"V_bar": [], "phi_bar": []}
+    for my in (12, 24, 48):
+        d = run(["-scene", "cosserat_shear", "-mx", 4, "-my", my, "-director_fixed", "-options_file", mumps, "-stokes_ksp_rtol", "1e-10",
+                 "-cosserat_shear_eta_ratio", 100, "-cosserat_shear_penalty_bar", P])["diagnostics"]
+        for key in errs:
+            errs[key].append(abs(d[key] - d[key + "_closed_form"]))
+    for key, e in errs.items():
+        s = slope([1 / 12, 1 / 24, 1 / 48], e)
+        print(f"P_bar {P}: {key} errors " + ", ".join(f"{x:.2e}" for x in e) + f", slope {s:.2f}")
+        check(1.9 < s < 2.1, f"P_bar {P}, eta/eta_s = 100: {key} converges at second order over my = 12, 24, 48 (slope {s:.2f})")
 two = run(base + ["-cosserat_shear_eta_ratio", 100, "-cosserat_shear_penalty_bar", 1e4], ranks=2)["diagnostics"]
 check(abs(two["V_bar"] - r["V_bar"]) < 1e-8, f"1 vs 2 ranks agree ({abs(two['V_bar'] - r['V_bar']):.1e})")
 plain = run(["-scene", "aniso_shear", "-mx", 8, "-my", 12, "-director_fixed"])

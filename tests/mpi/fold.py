@@ -8,7 +8,8 @@
   changes (here V / L(t)): the x positions drift by O(dt), so a_m must converge to A linearly in
   dt (dt = 0.004, 0.002, 0.001); with -time_order 2 (explicit midpoint in time) quadratically.
 - Case 1 (the default materials) at 48 x 30 on 1 and 2 ranks: the amplitude series of the three
-  lines agree to 1e-4 relative over 20 steps and no particle is lost."""
+  lines agree to 1e-4 relative over 20 steps and no particle is lost.
+The fold's mechanics (its first solve against scripts/growth_rate.py) are tests/mpi/fold_growth.py."""
 from lamina_test import run, check, finish, slope
 
 A = 0.05 * 0.12

@@ -1,10 +1,13 @@
 """Option fuzzing (issue 13): every option Lamina registers (`lamina -list_options`, so a new
 option is fuzzed without editing this file) with the values 0, -1, nan, inf, 1e308, text and
 empty, on a small run of the scene it belongs to. Each run must either run cleanly (rc 0, no
-PETSc traceback, nothing non-finite) or stop with exactly one error line naming the option, a
+PETSc traceback, nothing non-finite printed, a summary with status "complete" and every number in
+it finite) or stop with exactly one error line naming the option, a
 non-zero exit on every rank and no output files; never hang. 1 rank for every value; 2 ranks
 for the options every scene reads (mesh, time loop, particles, output) with text, an empty
 value and 1e308."""
+import json
+import math
 import os
 import shutil
 import subprocess
@@ -40,6 +43,17 @@ def owner(option):
     return best
 
 
+def non_finite(x, path=""):
+    """Paths of the summary's null or non-finite numbers."""
+    if isinstance(x, dict):
+        return [p for k, v in x.items() for p in non_finite(v, f"{path}/{k}")]
+    if isinstance(x, list):
+        return [p for i, v in enumerate(x) for p in non_finite(v, f"{path}[{i}]")]
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return [path]
+    return []
+
+
 def one(option, value, ranks):
     scene = owner(option) or "fold"
     with tempfile.TemporaryDirectory() as tmp:
@@ -50,7 +64,8 @@ def one(option, value, ranks):
         cmd = ([LAMINA] if ranks == 1 else ["mpiexec", "-n", str(ranks), LAMINA]) + args
         for attempt in range(3):
             try:
-                p = subprocess.run(cmd, env=SINGLETON if ranks == 1 else ENV, capture_output=True, text=True, timeout=TIMEOUT)
+                # In the run's own directory: a fuzzed relative path (-summary 0) lands there.
+                p = subprocess.run(cmd, env=SINGLETON if ranks == 1 else ENV, capture_output=True, text=True, timeout=TIMEOUT, cwd=tmp)
             except subprocess.TimeoutExpired:
                 return f"hang (> {TIMEOUT} s): {' '.join(args)}"
             text = p.stdout + p.stderr
@@ -68,6 +83,17 @@ def one(option, value, ranks):
                 return f"error line but exit 0: {option} {value!r}"
             if "nan" in text.lower().replace("-nan", "nan").split("step")[-1] and "nan" not in value:
                 return f"non-finite output: {option} {value!r}"
+            # An accepted value must give a finished run: a complete summary, every number finite.
+            # (-summary itself fuzzed: the summary is at the fuzzed path, in the run's directory.)
+            path = os.path.join(tmp, value if option == "-summary" and value else "s.json")
+            try:
+                with open(path) as f:
+                    summary = json.load(f, parse_constant=lambda c: float("nan"))
+            except (OSError, ValueError) as e:
+                return f"exit 0 without a readable summary: {option} {value!r}: {e}"
+            bad = non_finite(summary)
+            if summary.get("status") != "complete" or bad:
+                return f"accepted {option} {value!r} but the summary is {summary.get('status')!r}, non-finite at {bad[:3]}"
             return None
         if len(errors) != 1 or option not in errors[0]:
             return f"not one line naming {option} for {value!r} [{ranks}], rc {p.returncode}: {errors or text[-1500:]}"

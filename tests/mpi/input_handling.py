@@ -49,6 +49,7 @@ with tempfile.TemporaryDirectory() as tmp:
     refused(FOLD + ["-stokes_ksp_rtol", "abc"], ["-stokes_ksp_rtol"], "a solver number PETSc would parse (no traceback)")
     refused(FOLD + ["-fold_q", "1e308"], ["-fold_q"], "-fold_q 1e308 (overflowing wavenumber)")
     refused(["-scene", "fletcher", "-fletcher_eta_s", 0, "-output_every", 0], ["-fletcher_eta_s"], "-fletcher_eta_s 0 (range (0, R])")
+    refused(FOLD + ["-mat_2_density", 3], ["-mat_2_density", "no gravity"], "a density in a scene without gravity (it would have no effect)")
     refused(["-scene", "rotation", "-rotation_revolutions", "1e308", "-output_every", 0], ["-rotation_revolutions"],
             "-rotation_revolutions 1e308 names itself, not -max_time")
     os.makedirs(os.path.join(tmp, "adir"))

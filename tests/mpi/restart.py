@@ -1,5 +1,6 @@
 """Checkpoint and restart (issue 12): a restarted run continues bit for bit on the same rank
-count and to solver tolerance on another; SIGTERM checkpoints and stops; a checkpoint killed
+count (fold case 1, case 3 with both stress rates and monolithic corotation, Fig. 6b, and
+Rayleigh-Taylor with population control active after the restart) and to solver tolerance on another; SIGTERM checkpoints and stops; a checkpoint killed
 while being written leaves the previous one usable; physics changes are refused."""
 import json
 import os
@@ -74,6 +75,18 @@ with tempfile.TemporaryDirectory() as tmp:
                                                     "-output_every", 3], 6, 1, tmp)
     continuation("fig6b (couple stresses) 64 x 32", ["-options_file", os.path.join(PAPER, "fig6b.opts"), "-mx", 64, "-my", 32,
                                                      "-output_every", 3], 6, 2, tmp)
+
+    continuation("case 3, Jaumann, monolithic corotation 64 x 32", ["-options_file", os.path.join(PAPER, "case3_q2.opts"), "-mx", 64,
+                 "-my", 32, "-stress_rate", "jaumann", "-corotation_coupling", "monolithic", "-output_every", 3], 6, 1, tmp)
+    # Population control across the restart: thinning to 12 and refilling to 10 per element keep
+    # adding and removing particles after step 60 (the straight run's totals minus the first half's).
+    rt = ["-scene", "rayleigh_taylor", "-mx", 16, "-my", 16, "-particles_max", 12, "-particles_min", 10, "-output_every", 60]
+    straight, _ = continuation("Rayleigh-Taylor 16 x 16, population control", rt, 120, 2, tmp)
+    half = os.path.join(tmp, "rt_half")
+    lamina(rt + ["-max_steps", 60], 2, half)
+    s0, s1 = summary(straight), summary(half)
+    added, removed = s0["particles_added"] - s1["particles_added"], s0["particles_removed"] - s1["particles_removed"]
+    check(added > 0 and removed > 0, f"Rayleigh-Taylor: after the restart step population control added {added} and removed {removed} particles")
 
     # Another rank count: a 2-rank checkpoint continued on 1 and 3 ranks, to solver tolerance. At
     # rtol 1e-12 the pressure of straight runs on 2 and 3 ranks already differs by 1e-8

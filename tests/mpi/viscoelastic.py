@@ -2,7 +2,8 @@
 - ve_buildup: the discrete stress is 2 eta D (1 - r^n), r = eta / (eta + mu dt_e), to 1e-10, and
   the error against 2 eta D (1 - exp(-mu t / eta)) falls with dt_e at slope >= 0.9;
 - ve_shear, Jaumann, isotropic eta = mu = 100, V = 0.05, h = 1, dt_e = 0.01 (2 ranks): sigma_xy(t)
-  within 1% of the closed form for t <= 1, and the steady value 4.9875 at late time;
+  within 1% of the closed form for t <= 1, within 1e-3 for 5 < t <= 20 (where a law without the
+  corotation is 2.5e-3 off), and the steady value 4.9875 at late time;
 - ve_shear, director rate, n = (0, 1): sigma_xy = eta_s g (1 - exp(-mu_s t / eta_s)) (1%),
   sigma_xx = 0 (1e-6); frozen n = (1, 0) (W^n = 2 W): within 1% of an independent 0-D ODE
   integrated here by RK4 with a tiny step;
@@ -58,6 +59,10 @@ err = max(abs(sv - exact(t)) / abs(exact(t)) for t, sv in zip(d["time"], d["sigm
 at1 = [sv for t, sv in zip(d["time"], d["sigma_xy"]) if abs(t - 1) < 1e-9][0]
 print(f"jaumann: sigma_xy(1) = {at1:.7f} (closed form {exact(1):.7f}), max error t <= 1 {err:.2e}, final {d['sigma_xy'][-1]:.7f}")
 check(err < 0.01, f"Jaumann sigma_xy(t) within 1% for t <= 1 ({err:.2%})")
+# Where the corotation shows: for 5 < t <= 20 the law without it (eta V/h (1 - exp(-t))) is 2.5e-3
+# off the closed form; the run must be within 1e-3 (measured 1.7e-4).
+late = max(abs(sv - exact(t)) / abs(exact(t)) for t, sv in zip(d["time"], d["sigma_xy"]) if 5 < t <= 20 + 1e-12)
+check(late < 1e-3, f"Jaumann sigma_xy(t) within 1e-3 for 5 < t <= 20, where dropping the corotation errs by 2.5e-3 ({late:.1e})")
 check(abs(d["sigma_xy"][-1] - 4.9875312) / 4.9875312 < 1e-3, f"late-time sigma_xy {d['sigma_xy'][-1]:.6f} near 4.9875")
 check(max(r["picard_iterations"]) <= 3, f"corrector iterations {max(r['picard_iterations'])}")
 # Predictor only (-picard_max_it 0, the corotation with the previous step's spin): here the
@@ -153,7 +158,9 @@ iterative = run(base)
 diff = max(abs(a - b) for a, b in zip(direct["diagnostics"]["sigma_xy"], iterative["diagnostics"]["sigma_xy"])) / abs(iterative["diagnostics"]["sigma_xy"][-1])
 check(direct["steps"] == 100 and diff < 1e-8, f"ve_shear 4 x 8, MUMPS: {direct['steps']} steps, sigma_xy within {diff:.1e} of the iterative solver")
 
-# Deborah sweep on a layered, evolving layer: all finite.
+# Deborah sweep on a layered, evolving layer: a stability check (finite stresses, bounded
+# correctors); the accuracy of the same two-mode law is tests/unit/test_maxwell_modes.cpp and
+# the Maxwell row of tests/mpi/fold_growth.py.
 for De in (0.05, 0.5, 5, 50):
     mu = 100.0 * 0.05 / (De * 1.0)
     r = run(["-scene", "ve_shear", "-mx", 8, "-my", 8, "-ve_shear_mu", mu, "-ve_shear_eta_s", 10, "-ve_shear_theta", 30,

@@ -180,24 +180,37 @@ TEST(Kernels, SpinRowsAndTheCorotationBlock) {
 }
 
 TEST(Kernels, MixedPenaltyEliminatesToThePlainPenalty) {
+  // With a carried multiplier H (the Maxwell spin constraint): lambda = 2 P r.u + H, so the
+  // plain form's load is -w r H and eliminating the mixed form's lambda gives the same.
   Fixture f;
-  const double P = 37, w = 0.6, nd[2] = {0.28, 0.96};
+  const double P = 37, H = 0.45, w = 0.6, nd[2] = {0.28, 0.96};
   PointGeometry g;
   const double xi[2] = {0, 0};
   mapPoint(*f.el, kX, xi, g);
   ElementSystem plain(4, 3, 1, 1), mixed(4, 3, 1, 2);
   double r[kMaxDofs];
   relativeSpinRow(g, nd, plain, r);
-  addPenalty(r, P, w, false, 1.0, plain);
+  addPenalty(r, {P, H, false}, w, false, 1.0, plain);
   relativeSpinRow(g, nd, mixed, r);
-  addPenalty(r, P, w, true, 2.0, mixed);
+  addPenalty(r, {P, H, false}, w, true, 2.0, mixed);
   const int l = mixed.multiplier();
-  for (int i = 0; i < plain.nu(); ++i)
+  for (int i = 0; i < plain.nu(); ++i) {
     for (int j = 0; j < plain.nu(); ++j) {
       const double schur = mixed.e(i, j) - mixed.e(i, l) * mixed.e(l, j) / mixed.e(l, l);
       EXPECT_NEAR(schur, plain.e(i, j), 1e-12 * P) << i << " " << j;
     }
+    EXPECT_NEAR(plain.F[i], -w * r[i] * H, 1e-15);
+    EXPECT_NEAR(mixed.F[i] - mixed.e(i, l) * mixed.F[l] / mixed.e(l, l), plain.F[i], 1e-14) << i;
+  }
   EXPECT_NEAR(mixed.S[mixed.np * mixed.nc + mixed.np], -w * (1 / (2 * P) + 1 / 2.0), 1e-15);
+  // The exact constraint: the row w r.u = 0 with no compliance and no load; its Schur entry is
+  // the spin's cost alone.
+  ElementSystem exact(4, 3, 1, 2);
+  addPenalty(r, {0, H, true}, w, true, 2.0, exact);
+  EXPECT_EQ(exact.e(l, l), 0.0);
+  EXPECT_EQ(exact.F[l], 0.0);
+  for (int i = 0; i < exact.nu(); ++i) EXPECT_EQ(exact.e(l, i), w * r[i]);
+  EXPECT_NEAR(exact.S[exact.np * exact.nc + exact.np], -w / 2.0, 1e-15);
 }
 
 TEST(Kernels, BendingCostsTheRotationGradientAlongTheLayer) {

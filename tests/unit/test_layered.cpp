@@ -139,3 +139,20 @@ TEST(LayerShearViscosity, EtaSAlongTheLayersEtaWhenIsotropic) {
     EXPECT_NEAR(layerShearViscosity(C, n), kEta, 1e-12) << "theta " << theta;
   }
 }
+
+// Power law (doc/theory.md §13): the factor (e_II / e_ref)^(1/n - 1) on both viscosities, with the
+// invariant of simple and pure shear, the cut-offs as bounds on eta f, and n = 1 exactly linear.
+TEST(PowerLaw, FactorInvariantAndCutOffs) {
+  const double simple[3] = {0, 0, 0.8}, pure[3] = {0.3, -0.3, 0};
+  EXPECT_NEAR(strainRateInvariant(simple), 0.4, 1e-15);  // shear rate g: e_II = g / 2
+  EXPECT_NEAR(strainRateInvariant(pure), 0.3, 1e-15);
+  EXPECT_EQ(powerLawFactor(0.4, 1, 2.0, 10, 0, 0), 1.0);
+  EXPECT_NEAR(powerLawFactor(0.4, 3, 2.0, 10, 0, 0), std::pow(0.2, -2.0 / 3), 1e-13);
+  EXPECT_NEAR(powerLawFactor(2.0, 5, 2.0, 10, 0, 0), 1.0, 1e-15);  // at the reference rate
+  // The stress 2 eta f e_II grows as e_II^(1/n): a decade of rate, 10^(1/3) in stress.
+  const double s1 = powerLawFactor(0.1, 3, 1, 10, 0, 0) * 0.1, s2 = powerLawFactor(1.0, 3, 1, 10, 0, 0) * 1.0;
+  EXPECT_NEAR(s2 / s1, std::pow(10.0, 1.0 / 3), 1e-12);
+  EXPECT_NEAR(powerLawFactor(1e-6, 3, 1, 10, 0, 1e3), 100.0, 1e-12);  // eta f <= eta_max
+  EXPECT_NEAR(powerLawFactor(1e6, 3, 1, 10, 2, 0), 0.2, 1e-12);       // eta f >= eta_min
+  EXPECT_TRUE(std::isfinite(powerLawFactor(0.0, 3, 1, 10, 0, 0)));    // a point at rest: floored rate
+}

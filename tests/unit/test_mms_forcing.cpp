@@ -31,7 +31,8 @@ TEST(MmsScene, ForceIsMinusDivergenceOfExactStress) {
     exact(x, y, u, &p);
     const double X[2] = {x, y};
     Coefficient c;
-    scene->coefficient(MaterialPoint{{X[0], X[1]}, 0}, MaterialModel{}, c);
+    Material scratch;
+    sceneCoefficient(*scene, MaterialModel{}, MaterialPoint{{X[0], X[1]}, 0}, c, scratch);
     const double ux = (up[0] - um[0]) / (2 * h), vy = (vp[1] - vm[1]) / (2 * h);
     const double uy = (vp[0] - vm[0]) / (2 * h), vx = (up[1] - um[1]) / (2 * h);
     s[0] = -p + 2 * c.eta * ux;
@@ -54,7 +55,8 @@ TEST(MmsScene, ForceIsMinusDivergenceOfExactStress) {
       }
       const double X[2] = {x, y};
       Coefficient c;
-      scene->coefficient(MaterialPoint{{X[0], X[1]}, 0}, MaterialModel{}, c);
+      Material scratch;
+      sceneCoefficient(*scene, MaterialModel{}, MaterialPoint{{X[0], X[1]}, 0}, c, scratch);
       EXPECT_NEAR(c.f[0], -(dsx[0] + dsy[2]), 1e-6 * (1 + std::fabs(c.f[0])));
       EXPECT_NEAR(c.f[1], -(dsx[2] + dsy[1]), 1e-6 * (1 + std::fabs(c.f[1])));
       // The viscosity ratio across the box is 100 (default).

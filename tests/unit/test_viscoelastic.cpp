@@ -199,7 +199,7 @@ TEST(MaterialModel, BendingIsTheViscoElasticModeEtaMinusEtaS) {
   for (int k = 1; k <= 30; ++k) {
     const lamina::MaterialResponse r = lamina::evaluateMaterial(m, state(n, nullptr, &moment), nullptr, kappa, dtE);
     EXPECT_NEAR(r.bending, mm.bending, 0.0);
-    moment = lamina::blendCoupleStress(r, moment, dtE, dtE);
+    moment = lamina::blendScalar(r.coupleStress, moment, dtE, dtE);
     EXPECT_NEAR(moment, (m.eta - m.etaS) * plate * kappa * (1 - std::pow(mm.chiN, k)), 1e-13);
   }
   // Viscous, or no couple stresses: B from the raw viscosities, or zero.

@@ -1,0 +1,99 @@
+#include "lamina/particle_stress.hpp"
+
+namespace lamina {
+
+namespace {
+const double kUp[2] = {0, 1};
+
+// The particle fields the Maxwell update reads and writes, held for one pass.
+struct ElasticFields {
+  const Particles &particles;
+  double *pos = nullptr, *stress = nullptr, *history = nullptr, *director = nullptr, *couple = nullptr, *spin = nullptr;
+  PetscInt *material = nullptr, *cell = nullptr;
+  PetscErrorCode get() {
+    PetscFunctionBeginUser;
+    PetscCall(particles.get(Particles::kPosition, &pos));
+    PetscCall(particles.get(Particles::kStress, &stress));
+    PetscCall(particles.get(Particles::kHistory, &history));
+    PetscCall(particles.get(Particles::kMaterial, &material));
+    if (particles.hasField(Particles::kDirector)) PetscCall(particles.get(Particles::kDirector, &director));
+    if (particles.hasField(Particles::kCoupleStress)) PetscCall(particles.get(Particles::kCoupleStress, &couple));
+    if (particles.hasField(Particles::kSpinStress)) PetscCall(particles.get(Particles::kSpinStress, &spin));
+    PetscCall(particles.get(Particles::kCell, &cell));
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode restore() {
+    PetscFunctionBeginUser;
+    PetscCall(particles.restore(Particles::kPosition, &pos));
+    PetscCall(particles.restore(Particles::kStress, &stress));
+    PetscCall(particles.restore(Particles::kHistory, &history));
+    PetscCall(particles.restore(Particles::kMaterial, &material));
+    if (director) PetscCall(particles.restore(Particles::kDirector, &director));
+    if (couple) PetscCall(particles.restore(Particles::kCoupleStress, &couple));
+    if (spin) PetscCall(particles.restore(Particles::kSpinStress, &spin));
+    PetscCall(particles.restore(Particles::kCell, &cell));
+    PetscFunctionReturn(0);
+  }
+};
+} // namespace
+
+PetscErrorCode carryParticleStress(const MaterialModel &model, Particles &particles, const PetscScalar *velocityLocal, PetscReal dt) {
+  PetscFunctionBeginUser;
+  ElasticFields f{particles};
+  PetscCall(f.get());
+  double *corotation = nullptr;
+  if (model.coupling() == CorotationCoupling::Monolithic) PetscCall(particles.get(Particles::kCorotation, &corotation));
+  for (PetscInt k = 0; k < particles.localCount(); ++k) {
+    double w = 0;
+    if (velocityLocal) {
+      double v[2], L[2][2];
+      particles.interpolate(velocityLocal, &f.pos[2 * k], v, L);
+      w = model.spin(L, f.director ? &f.director[2 * k] : nullptr);
+    }
+    carryStress(&f.stress[3 * k], w, dt, &f.history[3 * k]);
+    if (!corotation) continue;
+    // Newton for the spin: carried(w) ~ carried(w_k) + G (w - w_k), G = dt d(R s R^T)/d angle.
+    double dR[3], *G = &corotation[3 * k];
+    rheology::rotateStressDerivative(&f.stress[3 * k], w * dt, dR);
+    rheology::deviator(dR, G);
+    for (int i = 0; i < 3; ++i) G[i] *= dt;
+  }
+  if (corotation) PetscCall(particles.restore(Particles::kCorotation, &corotation));
+  PetscCall(f.restore());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode updateParticleStress(const MaterialModel &model, const MaterialLookup &materials, Particles &particles,
+                                    const PetscScalar *velocityLocal, const double *relativeSpin, PetscReal dt) {
+  PetscFunctionBeginUser;
+  ElasticFields f{particles};
+  PetscCall(f.get());
+  const Mesh &mesh = particles.mesh();
+  const PetscReal dtElastic = model.dtElastic();
+  for (PetscInt k = 0; k < particles.localCount(); ++k) {
+    double v[2], L[2][2], gradPhi[2] = {0, 0};
+    particles.interpolate(velocityLocal, &f.pos[2 * k], v, L, f.couple ? gradPhi : nullptr);
+    const double D[3] = {L[0][0], L[1][1], L[0][1] + L[1][0]};
+    const double *n = f.director ? &f.director[2 * k] : kUp;
+    const double curvatureRate = -n[1] * gradPhi[0] + n[0] * gradPhi[1];  // t . grad phi3, t = (-n2, n1)
+    const double *carried = &f.history[3 * k];
+    MaterialPoint p{{f.pos[2 * k], f.pos[2 * k + 1]}, f.material[k]};
+    p.director = n;
+    p.history = carried;
+    p.coupleStress = f.couple ? &f.couple[k] : nullptr;
+    p.spinStress = f.spin ? &f.spin[k] : nullptr;
+    const MaterialResponse r = evaluateMaterial(materials(f.material[k]), p, D, curvatureRate, dtElastic);
+    blendStress(r, carried, dt, dtElastic, &f.stress[3 * k]);
+    if (f.couple) f.couple[k] = blendScalar(r.coupleStress, f.couple[k], dt, dtElastic);
+    // The Maxwell spin constraint: the relative spin is one value per element (the one-point
+    // mixed form); each point updates its own multiplier with it, as it does its stress.
+    if (f.spin && relativeSpin && materials(f.material[k]).carriesSpinStress()) {
+      const PetscInt ei = f.cell[k] % mesh.mx(), ej = f.cell[k] / mesh.mx();
+      f.spin[k] = blendScalar(2 * r.penalty * relativeSpin[mesh.cellLocalIndex(ei, ej)] + r.penaltyHistory, f.spin[k], dt, dtElastic);
+    }
+  }
+  PetscCall(f.restore());
+  PetscFunctionReturn(0);
+}
+
+} // namespace lamina
