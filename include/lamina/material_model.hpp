@@ -29,6 +29,8 @@ struct MaterialPoint {
   // The strain rate (D11, D22, 2 D12) of the current velocity iterate, for strain-rate dependent
   // laws (power law); null: none yet, the law takes its reference viscosities.
   const double *strainRate = nullptr;
+  // Newton's Jacobian: C is the consistent tangent d s / d D at strainRate, not the secant.
+  bool tangent = false;
 };
 
 // Maxwell modes of a material over the elastic step: effective normal and layer-parallel shear

@@ -40,6 +40,13 @@ double strainRateInvariant(const double D[3]);
 // reference rate, e_II floored at 1e-12 eRef (a point at rest), then clipped so that eta f lies in
 // [etaMin, etaMax] (0: no bound). n = 1: f = 1.
 double powerLawFactor(double eII, double n, double eRef, double eta, double etaMin, double etaMax);
+// d ln f / d ln e_II of that factor: 1/n - 1 where the power law acts, 0 where a cut-off or the
+// rest floor holds f (n = 1: 0).
+double powerLawSlope(double eII, double n, double eRef, double eta, double etaMin, double etaMax);
+// The consistent tangent of s = f(e_II(D)) C D (C: the secant, f already in it): adds
+// (C D) (x) d f/dD / f = slope (C D) (x) d ln e_II / dD to C, which becomes d s / d D. Not
+// symmetric for a layered C; for an isotropic C it is Newton's 2 eta (I + slope d (x) d / e_II^2).
+void addPowerLawTangent(const double D[3], double slope, Matrix3 C);
 
 // True when value is finite and strictly positive.
 bool isPositiveFinite(double value);

@@ -77,6 +77,9 @@ private:
   static PetscErrorCode formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ctx);
   PetscErrorCode solveMidpoint(PetscReal time);
   PetscErrorCode assemble();
+  // Runs body with the assembly's quadrature (particles or the scene's functions) at the current
+  // iterate; tangent: the points give Newton's consistent tangent instead of the secant.
+  PetscErrorCode withQuadrature(bool tangent, const std::function<PetscErrorCode(const QuadratureSource &)> &body);
   PetscErrorCode updateVelocityLocal(Vec state);
   PetscErrorCode nextTimeStep(PetscReal *dt) const;
   PetscErrorCode advance(PetscReal dt);
@@ -126,6 +129,10 @@ private:
   Vec snesResidual_ = nullptr;
   bool strainRates_ = false;
   Vec assembledAt_ = nullptr;  // the iterate the matrix was last assembled at
+  Mat jacobian_ = nullptr;     // -nonlinear_jacobian newton: the consistent tangent (the Picard operator preconditions it)
+  PetscReal newtonSwitch_ = 1e-2;  // -nonlinear_newton_switch: the relative |F| below which Newton takes over from Picard
+  PetscReal initialResidual_ = 0;
+  bool newton_ = false, newtonStarted_ = false;
   struct Phase {
     double seconds = 0, start = 0;
     void begin() { start = MPI_Wtime(); }

@@ -106,6 +106,11 @@ public:
   // Monolithic corotation: the assembly linearises the history about the current solution.
   void setLinearisedCorotation(bool on) { linearisedCorotation_ = on; }
   PetscErrorCode assemble(const QuadratureSource &quadrature);
+  // Newton's Jacobian: a matrix of the assembled A's pattern and null space (the caller destroys it), and the
+  // operator alone assembled into it (the quadrature's coefficients are the tangents; the
+  // right-hand side, the Schur preconditioner and the spin multipliers stay those of assemble()).
+  PetscErrorCode createJacobian(Mat *J) const;
+  PetscErrorCode assembleJacobian(const QuadratureSource &quadrature, Mat J);
   // Solves; a solve that did not converge is reported (report->reason <= 0), not raised, so
   // that the caller can say which step failed.
   PetscErrorCode solve(SolveReport *report);
@@ -145,7 +150,7 @@ private:
   PetscErrorCode markDirichlet();
   PetscErrorCode createPressureNullSpace();
   PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature);
-  PetscErrorCode holdUnsupportedRotation();
+  PetscErrorCode holdUnsupportedRotation(Mat A);
   PetscErrorCode detectNullPivots(PC pc);
   PetscErrorCode configureSolver();
   PetscErrorCode createSplitISs();

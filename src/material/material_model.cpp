@@ -55,6 +55,9 @@ MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, con
     const double viscous = strainRate ? r.C[i][0] * strainRate[0] + r.C[i][1] * strainRate[1] + r.C[i][2] * strainRate[2] : 0.0;
     r.stress[i] = viscous + r.history[i];
   }
+  // Newton's Jacobian (after the stress, which is the secant's): the power law's tangent.
+  if (p.tangent && m.nonlinear() && p.strainRate)
+    rheology::addPowerLawTangent(p.strainRate, rheology::powerLawSlope(rheology::strainRateInvariant(p.strainRate), m.stressExponent, m.strainRateRef, m.eta, m.etaMin, m.etaMax), r.C);
   // A Kelvin-Voigt viscosity beside the Maxwell element: it stiffens the step (C, the Schur
   // scale) but has no memory, so the stored stress (r.stress) is the Maxwell element's alone.
   if (m.etaParallel > 0) {

@@ -72,6 +72,24 @@ double powerLawFactor(double eII, double n, double eRef, double eta, double etaM
   return f;
 }
 
+double powerLawSlope(double eII, double n, double eRef, double eta, double etaMin, double etaMax) {
+  if (n == 1 || eII <= 1e-12 * eRef) return 0;
+  const double f = std::pow(eII / eRef, 1 / n - 1);
+  if ((etaMax > 0 && f >= etaMax / eta) || (etaMin > 0 && f <= etaMin / eta)) return 0;
+  return 1 / n - 1;
+}
+
+void addPowerLawTangent(const double D[3], double slope, Matrix3 C) {
+  const double d = 0.5 * (D[0] - D[1]), s = 0.5 * D[2], e2 = d * d + s * s;
+  if (slope == 0 || e2 == 0) return;
+  // d ln e_II / d(D11, D22, 2 D12) = (d / 2, -d / 2, s / 2) / e_II^2
+  const double g[3] = {0.5 * slope * d / e2, -0.5 * slope * d / e2, 0.5 * slope * s / e2};
+  double stress[3];
+  for (int i = 0; i < 3; ++i) stress[i] = C[i][0] * D[0] + C[i][1] * D[1] + C[i][2] * D[2];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) C[i][j] += stress[i] * g[j];
+}
+
 bool isPositiveFinite(double value) { return std::isfinite(value) && value > 0.0; }
 
 } // namespace rheology

@@ -212,6 +212,7 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
 
 Simulation::~Simulation() {
   SNESDestroy(&snes_);
+  MatDestroy(&jacobian_);
   VecDestroy(&snesResidual_);
   VecDestroy(&assembledAt_);
   VecDestroy(&prescribed_);
@@ -411,17 +412,28 @@ PetscErrorCode Simulation::assemble() {
   PetscFunctionBeginUser;
   assemblyTime_.begin();
   PetscCall(PetscLogStagePush(stageAssembly_));
+  PetscCall(withQuadrature(false, [this](const QuadratureSource &q) { return stokes_.assemble(q); }));
+  PetscCall(PetscLogStagePop());
+  assemblyTime_.end();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::withQuadrature(bool tangent, const std::function<PetscErrorCode(const QuadratureSource &)> &body) {
+  PetscFunctionBeginUser;
   const Scene &scene = *scene_;
   const MaterialModel &model = model_;
   Material scratch;
-  CoefficientFunction coefficient = [&scene, &model, &scratch](const MaterialPoint &p, Coefficient &c) { sceneCoefficient(scene, model, p, c, scratch); };
+  CoefficientFunction coefficient = [&scene, &model, &scratch, tangent](const MaterialPoint &p, Coefficient &c) {
+    if (!tangent) return sceneCoefficient(scene, model, p, c, scratch);
+    MaterialPoint q = p;
+    q.tangent = true;
+    sceneCoefficient(scene, model, q, c, scratch);
+  };
   const PetscScalar *vl = nullptr;  // a power law's iterate: its strain rate at the points
   if (strainRates_) PetscCall(VecGetArrayRead(velocityLocal_, &vl));
-  if (particles_) PetscCall(stokes_.assemble(ParticleQuadrature(swarm_, coefficient, quadratureOptions_, vl)));
-  else PetscCall(stokes_.assemble(FunctionQuadrature(mesh_, coefficient, vl)));
+  if (particles_) PetscCall(body(ParticleQuadrature(swarm_, coefficient, quadratureOptions_, vl)));
+  else PetscCall(body(FunctionQuadrature(mesh_, coefficient, vl)));
   if (vl) PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
-  PetscCall(PetscLogStagePop());
-  assemblyTime_.end();
   PetscFunctionReturn(0);
 }
 
@@ -473,8 +485,9 @@ PetscErrorCode Simulation::formFunction(SNES, Vec x, Vec f, void *ctx) {
   PetscFunctionReturn(0);
 }
 
-// The Jacobian is the Picard operator A(u), assembled by the last residual at the same u (SNES
-// evaluates F there first); Newton proper is -snes_mf_operator (A(u) then preconditions).
+// P is the Picard operator A(u), assembled by the last residual at the same u (SNES evaluates F
+// there first). J: A(u) itself (Picard), Newton's consistent tangent dF/du
+// (-nonlinear_jacobian newton), or -snes_mf_operator's finite-difference action.
 PetscErrorCode Simulation::formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ctx) {
   Simulation &sim = *static_cast<Simulation *>(ctx);
   PetscBool same;
@@ -486,7 +499,23 @@ PetscErrorCode Simulation::formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ct
     PetscCall(formFunction(snes, x, f, ctx));
     PetscCall(VecDestroy(&f));
   }
-  if (J != P) {  // -snes_mf_operator: the matrix-free Jacobian takes x as its base here
+  PetscInt it;
+  PetscReal norm;
+  PetscCall(SNESGetIterationNumber(snes, &it));
+  PetscCall(SNESGetFunctionNorm(snes, &norm));
+  if (it == 0) sim.initialResidual_ = norm, sim.newtonStarted_ = false;
+  // Newton's basin is small from the Newtonian start: Picard steps until |F| has fallen by the
+  // switch (as LaMEM and pTatin3d do), then the tangent to the end of the solve.
+  sim.newtonStarted_ = sim.newtonStarted_ || norm <= sim.newtonSwitch_ * sim.initialResidual_;
+  if (J == sim.jacobian_ && !sim.newtonStarted_) {
+    PetscCall(MatCopy(P, J, SAME_NONZERO_PATTERN));
+  } else if (J == sim.jacobian_) {
+    sim.assemblyTime_.begin();
+    PetscCall(PetscLogStagePush(sim.stageAssembly_));
+    PetscCall(sim.withQuadrature(true, [&sim, J](const QuadratureSource &q) { return sim.stokes_.assembleJacobian(q, J); }));
+    PetscCall(PetscLogStagePop());
+    sim.assemblyTime_.end();
+  } else if (J != P) {  // -snes_mf_operator: the matrix-free Jacobian takes x as its base here
     PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
   }
@@ -494,20 +523,32 @@ PetscErrorCode Simulation::formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ct
 }
 
 // SNES around the Stokes KSP, reading -snes_* (so they count as used before the first step):
-// newtonls with a full step and the Picard operator as Jacobian is Picard iteration; converged
-// when |F| falls by -snes_rtol (default 1e-6) or the update by -snes_stol (1e-10); up to 5 linear
-// solves may stop at their iteration limit (-snes_max_linear_solve_fail).
+// newtonls with a full step and the Picard operator as Jacobian is Picard iteration; with
+// -nonlinear_jacobian newton the Jacobian is the consistent tangent (preconditioned by the
+// Picard operator, which is symmetric and suits the AMG) with a backtracking line search;
+// converged when |F| falls by -snes_rtol (default 1e-6) or the update by -snes_stol (1e-10); up to
+// 5 linear solves may stop at their iteration limit (-snes_max_linear_solve_fail).
 PetscErrorCode Simulation::createNonlinearSolver() {
   PetscFunctionBeginUser;
+  const char *jacobians[] = {"picard", "newton"};
+  PetscInt jacobian = 0;
+  PetscOptionsBegin(comm_, NULL, "Nonlinear (power-law) solve options", NULL);
+  PetscCall(LaminaOptionsEList("-nonlinear_jacobian", "Jacobian of the power-law solve: the Picard operator A(u) or Newton's consistent tangent", NULL, jacobians, 2,
+                               jacobians[jacobian], &jacobian, NULL));
+  PetscCall(LaminaOptionsReal("-nonlinear_newton_switch", "Newton: Picard steps until |F| < switch |F_0|, then the tangent (0: Picard throughout, 1: Newton from the start)", NULL,
+                               newtonSwitch_, &newtonSwitch_, NULL));
+  PetscOptionsEnd();
+  PetscCheck(newtonSwitch_ >= 0 && newtonSwitch_ <= 1, comm_, kInputError, "option -nonlinear_newton_switch must lie in [0, 1], got %g", (double)newtonSwitch_);
   SNESLineSearch ls;
   PetscCall(SNESCreate(comm_, &snes_));
   PetscCall(SNESSetKSP(snes_, stokes_.ksp()));
   PetscCall(VecDuplicate(stokes_.solution(), &snesResidual_));
   PetscCall(SNESSetFunction(snes_, snesResidual_, formFunction, this));
+  newton_ = jacobian == 1;  // its matrix is made once A is assembled (solveNonlinear)
   PetscCall(SNESSetJacobian(snes_, stokes_.matrix(), stokes_.matrix(), formJacobian, this));
   PetscCall(SNESSetType(snes_, SNESNEWTONLS));
   PetscCall(SNESGetLineSearch(snes_, &ls));
-  PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+  PetscCall(SNESLineSearchSetType(ls, newton_ ? SNESLINESEARCHBT : SNESLINESEARCHBASIC));
   PetscCall(SNESSetTolerances(snes_, 1e-50, 1e-6, 1e-10, 100, -1));
   // A linear solve that stops at its iteration limit still gives a descent step: near the root a
   // matrix-free Newton (-snes_mf_operator) cannot reach the KSP tolerance relative to a tiny |F|.
@@ -530,6 +571,7 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
     // of a vanishing strain rate), and it is Picard's first iterate anyway.
     strainRates_ = false;
     PetscCall(assemble());
+    PetscCall(KSPSetOperators(stokes_.ksp(), stokes_.matrix(), stokes_.matrix()));  // not Newton's J (SNES sets its own)
     SolveReport report;
     PetscCall(stokes_.solve(&report));
     PetscCheck(report.reason > 0 && report.finite, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the power law's first (linear) solve did not converge: %s",
@@ -539,6 +581,10 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
   if (!assembledAt_) {  // the splits and null space need an assembled matrix
     PetscCall(formFunction(snes_, x, snesResidual_, this));
     PetscCall(stokes_.prepareSolver());
+  }
+  if (newton_ && !jacobian_) {  // A's pattern is known now
+    PetscCall(stokes_.createJacobian(&jacobian_));
+    PetscCall(SNESSetJacobian(snes_, jacobian_, stokes_.matrix(), formJacobian, this));
   }
   // |F| and the linear residuals cannot fall below the round-off of A u and b: absolute floors of
   // 1e-13 |b| and 1e-14 |b| (the user's -snes_atol / -stokes_ksp_atol when larger), as the

@@ -185,8 +185,9 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
   const bool cosserat = m.layout().rotation, mixed = m.layout().multiplier;  // mixed: one-point penalty with a multiplier per element
   ElementSystem es(nen, (int)dofs, np, nc);
   const int nu = es.nu(), n = es.n();
-  PetscInt spStart;
-  PetscCall(MatGetOwnershipRange(Sp, &spStart, NULL));
+  PetscInt spStart = 0;
+  if (Sp) PetscCall(MatGetOwnershipRange(Sp, &spStart, NULL));
+  const bool operatorOnly = !b;  // Newton's Jacobian: the spin multipliers stay assemble()'s
   PetscInt nodes[kMaxElementNodes], idx[kMaxDofs];
   double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
   std::vector<QuadraturePoint> qps;
@@ -207,7 +208,7 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
     out[0] = len > 0 ? v[0] / len : 0, out[1] = len > 0 ? v[1] / len : 1;
   };
 
-  spinPenalty_.assign(mixed ? m.ownedElements() : 0, 0.0), spinHistory_.assign(mixed ? m.ownedElements() : 0, 0.0);
+  if (!operatorOnly) spinPenalty_.assign(mixed ? m.ownedElements() : 0, 0.0), spinHistory_.assign(mixed ? m.ownedElements() : 0, 0.0);
   for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej) {
     for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
       m.elementGeometry(ei, ej, nodes, X);
@@ -271,7 +272,7 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
           const double centre[2] = {0, 0};
           average.P /= total, average.history /= total;
           penaltyPoint(centre, total, average, nd);
-          if (mixed) {
+          if (mixed && !operatorOnly) {
             const PetscInt e = m.cellLocalIndex(ei, ej);
             spinPenalty_[e] = average.exact ? 0.0 : average.P, spinHistory_[e] = average.history;
           }
@@ -301,6 +302,7 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
         }
       eliminateDirichlet(fixed, values, es);
       PetscCall(MatSetValues(A, n, idx, n, idx, es.E, ADD_VALUES));
+      if (operatorOnly) continue;
       PetscCall(VecSetValues(b, n, idx, es.F, ADD_VALUES));
       PetscInt rows[kMaxCell];
       for (int k = 0; k < nc; ++k) rows[k] = spStart + m.cellLocalIndex(ei, ej) * nc + k;
@@ -334,12 +336,12 @@ PetscErrorCode StokesSystem::relativeSpin(std::vector<double> *spin) const {
 // Couple stresses live only where a material has them (bending, penalty). A rotation dof all of
 // whose elements lack both has an empty row and column: it is held at phi3 = 0 by a diagonal
 // entry of the size of the supported rotation rows (its right-hand side is zero already).
-PetscErrorCode StokesSystem::holdUnsupportedRotation() {
+PetscErrorCode StokesSystem::holdUnsupportedRotation(Mat A) {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
   Vec diag, hold;
-  PetscCall(MatCreateVecs(A_, &diag, NULL));
-  PetscCall(MatGetDiagonal(A_, diag));
+  PetscCall(MatCreateVecs(A, &diag, NULL));
+  PetscCall(MatGetDiagonal(A, diag));
   PetscCall(VecDuplicate(diag, &hold));
   PetscCall(VecZeroEntries(hold));
   PetscInt start, xs, nx, ys, ny;
@@ -359,7 +361,7 @@ PetscErrorCode StokesSystem::holdUnsupportedRotation() {
     if (d[row] == 0.0) h[row] = scale > 0 ? scale : 1.0;
   PetscCall(VecRestoreArrayRead(diag, &d));
   PetscCall(VecRestoreArray(hold, &h));
-  PetscCall(MatDiagonalSet(A_, hold, ADD_VALUES));
+  PetscCall(MatDiagonalSet(A, hold, ADD_VALUES));
   PetscCall(VecDestroy(&diag));
   PetscCall(VecDestroy(&hold));
   PetscFunctionReturn(0);
@@ -378,7 +380,7 @@ PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) {
   PetscCall(MatAssemblyEnd(A_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(Sp_, MAT_FINAL_ASSEMBLY));
   PetscCall(VecAssemblyEnd(b_));
-  if (mesh_->layout().rotation) PetscCall(holdUnsupportedRotation());
+  if (mesh_->layout().rotation) PetscCall(holdUnsupportedRotation(A_));
   PetscCall(PetscLogEventEnd(logEvents().assemble, 0, 0, 0, 0));
   rotationSchurStale_ = true;
   if (nullspace_) {
@@ -392,6 +394,25 @@ PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) {
       PetscCall(PetscPrintf(mesh_->comm(), "pressure null space verified\n"));
     }
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::createJacobian(Mat *J) const {
+  PetscFunctionBeginUser;
+  PetscCall(MatDuplicate(A_, MAT_DO_NOT_COPY_VALUES, J));
+  if (nullspace_) PetscCall(MatSetNullSpace(*J, nullspace_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::assembleJacobian(const QuadratureSource &quadrature, Mat J) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(logEvents().assemble, 0, 0, 0, 0));
+  PetscCall(MatZeroEntries(J));
+  PetscCall(assemblyLoop(J, NULL, NULL, quadrature));
+  PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
+  if (mesh_->layout().rotation) PetscCall(holdUnsupportedRotation(J));
+  PetscCall(PetscLogEventEnd(logEvents().assemble, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 

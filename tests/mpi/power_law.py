@@ -7,7 +7,9 @@
   at n = 3 reach the same answer (their errors to the closed form within 1e-6 u_max at -snes_rtol 1e-9);
   Picard converges linearly at about 1 - 1/n per iteration (n = 3: >= 20 iterations), Newton
   quadratically at the end (<= 12 iterations from the Newtonian start, order > 1.8 above the
-  round-off floor);
+  round-off floor); the assembled consistent tangent (-nonlinear_jacobian newton, Picard until
+  |F| falls by 1e-2) the same answer, <= 15 iterations, order > 1.8, and on a layered n = 5 law
+  at most half Picard's iterations; 1 and 2 ranks agree;
 - a linear material does exactly one linear solve and has no SNES (-snes_* options unused);
 - 1 and 2 ranks with the default iterative solver agree (their errors within 1e-6 u_max);
 - bad input: -mat_0_n <= 0, eta_min > eta_max, a power law with elasticity or couple stresses:
@@ -71,9 +73,28 @@ above = [r for r in nn if r > 1e-11]
 order = [math.log(above[k + 2] / above[k + 1]) / math.log(above[k + 1] / above[k]) for k in range(len(above) - 2)]
 check(len(nn) - 1 <= 12 and max(order) > 1.8, f"Newton: {len(nn) - 1} iterations, largest convergence order {max(order):.2f} (> 1.8)")
 
+# The assembled consistent tangent (-nonlinear_jacobian newton: Picard steps until |F| falls by
+# 1e-2, then Newton): the same answer, quadratic at the end, and on the layered n = 5 law (where
+# Picard contracts slowly) far fewer iterations than Picard.
+assembled, an = monitored(law + ["-nonlinear_jacobian", "newton"])
+da = assembled["diagnostics"]["u_L2"]
+above = [r for r in an if r > 1e-11]
+order = [math.log(above[k + 2] / above[k + 1]) / math.log(above[k + 1] / above[k]) for k in range(len(above) - 2)]
+print("n = 3, assembled Newton: " + ", ".join(f"{x:.1e}" for x in an))
+check(abs(dp - da) < 1e-6 * umax, f"Picard and assembled Newton: the same solution ({dp:.8e}, {da:.8e})")
+check(len(an) - 1 <= 15 and max(order) > 1.8, f"assembled Newton: {len(an) - 1} iterations, largest convergence order {max(order):.2f} (> 1.8)")
+layered = ["-mat_0_n", 5, "-mat_0_eta", 10, "-mat_0_eta_s", 1, "-mat_0_eta_min", 2, "-mat_0_eta_max", 1e4, "-snes_rtol", 1e-10, "-snes_max_it", 200] + MUMPS
+lp, lpn = monitored(layered)
+ln, lnn = monitored(layered + ["-nonlinear_jacobian", "newton"])
+print(f"layered n = 5: Picard {len(lpn) - 1} iterations, assembled Newton {len(lnn) - 1}")
+check(abs(lp["diagnostics"]["u_L2"] - ln["diagnostics"]["u_L2"]) < 1e-6 * lp["diagnostics"]["u_max_exact"] and 2 * (len(lnn) - 1) < len(lpn) - 1,
+      f"layered n = 5: Newton ({len(lnn) - 1}) at most half Picard's iterations ({len(lpn) - 1}), the same solution")
+
 tight = ["-mat_0_n", 3, "-mat_0_eta_max", 1e4, "-snes_rtol", 1e-8]
 one, two = (channel(tight, 32, ranks=r)["diagnostics"]["u_L2"] for r in (1, 2))
 check(abs(one - two) < 1e-6 * umax, f"1 and 2 ranks, iterative default solver: u_L2 {one:.8e}, {two:.8e} (within 1e-6 u_max)")
+one, two = (channel(tight + ["-nonlinear_jacobian", "newton"], 32, ranks=r)["diagnostics"]["u_L2"] for r in (1, 2))
+check(abs(one - two) < 1e-6 * umax, f"assembled Newton, 1 and 2 ranks, iterative default solver: u_L2 {one:.8e}, {two:.8e}")
 
 
 def refused(args, names, what):
@@ -84,6 +105,7 @@ def refused(args, names, what):
 
 
 refused(["-mat_0_n", 0], ["-mat_0_n"], "n = 0")
+refused(["-mat_0_n", 3, "-nonlinear_newton_switch", 2], ["-nonlinear_newton_switch"], "Newton switch above 1")
 refused(["-mat_0_n", -1], ["-mat_0_n"], "n = -1")
 refused(["-mat_0_n", 3, "-mat_0_eta_min", 10, "-mat_0_eta_max", 5], ["-mat_0_eta_min", "-mat_0_eta_max"], "eta_min > eta_max")
 refused(["-scene", "fold", "-mat_2_n", 3, "-mat_2_mu", 100], ["-mat_2_n"], "power law with elasticity")

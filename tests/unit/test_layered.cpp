@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "lamina/material_model.hpp"
 #include "lamina/rheology.hpp"
 
 using namespace lamina::rheology;
@@ -155,4 +156,48 @@ TEST(PowerLaw, FactorInvariantAndCutOffs) {
   EXPECT_NEAR(powerLawFactor(1e-6, 3, 1, 10, 0, 1e3), 100.0, 1e-12);  // eta f <= eta_max
   EXPECT_NEAR(powerLawFactor(1e6, 3, 1, 10, 2, 0), 0.2, 1e-12);       // eta f >= eta_min
   EXPECT_TRUE(std::isfinite(powerLawFactor(0.0, 3, 1, 10, 0, 0)));    // a point at rest: floored rate
+}
+
+// Newton's consistent tangent d s / d D of the layered power law against central differences of
+// the secant stress s = f(e_II(D)) C(n) D (tilted director: the tangent is not symmetric), and
+// the cut-offs: where eta_max holds the factor the tangent is the secant.
+TEST(PowerLaw, ConsistentTangentAgainstDifferences) {
+  const double theta = 0.6, n[2] = {std::sin(theta), std::cos(theta)};
+  const double D[3] = {0.7, -0.4, 0.9};
+  for (double exponent : {3.0, 5.0}) {
+    for (double etaMax : {0.0, 0.5}) {  // 0.5: below eta f at this rate (1.19, 0.83), so the cut-off holds
+      lamina::Material m;
+      m.eta = kEta, m.etaS = kEtaS, m.stressExponent = exponent, m.strainRateRef = 0.05, m.etaMax = etaMax;
+      auto stress = [&](const double d[3], double s[3]) {
+        lamina::MaterialPoint p{{0, 0}, 0};
+        p.director = n, p.strainRate = d;
+        const lamina::MaterialResponse r = lamina::evaluateMaterial(m, p, d, 0.0, 0.0);
+        for (int i = 0; i < 3; ++i) s[i] = r.stress[i];
+      };
+      lamina::MaterialPoint p{{0, 0}, 0};
+      p.director = n, p.strainRate = D, p.tangent = true;
+      const lamina::MaterialResponse tangent = lamina::evaluateMaterial(m, p, nullptr, 0.0, 0.0);
+      p.tangent = false;
+      const lamina::MaterialResponse secant = lamina::evaluateMaterial(m, p, nullptr, 0.0, 0.0);
+      double asymmetry = 0, differsFromSecant = 0;
+      for (int j = 0; j < 3; ++j) {
+        const double h = 1e-6;
+        double Dp[3] = {D[0], D[1], D[2]}, Dm[3] = {D[0], D[1], D[2]}, sp[3], sm[3];
+        Dp[j] += h, Dm[j] -= h;
+        stress(Dp, sp), stress(Dm, sm);
+        for (int i = 0; i < 3; ++i) {
+          const double fd = (sp[i] - sm[i]) / (2 * h);
+          EXPECT_NEAR(tangent.C[i][j], fd, 1e-7 * std::max(1.0, std::fabs(fd))) << "n " << exponent << " eta_max " << etaMax << " entry " << i << j;
+          asymmetry = std::max(asymmetry, std::fabs(tangent.C[i][j] - tangent.C[j][i]));
+          differsFromSecant = std::max(differsFromSecant, std::fabs(tangent.C[i][j] - secant.C[i][j]));
+        }
+      }
+      if (etaMax > 0) {
+        EXPECT_EQ(differsFromSecant, 0.0);
+      } else {
+        EXPECT_GT(asymmetry, 1e-3);        // the layered tangent is not symmetric
+        EXPECT_GT(differsFromSecant, 1e-2); // and not the Picard operator
+      }
+    }
+  }
 }
