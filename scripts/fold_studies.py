@@ -6,6 +6,9 @@
   scripts/fold_studies.py sensitivity # case 1 q = 2 pi at 128 x 64: bulk viscosity, matrix thickness, box height
   scripts/fold_studies.py director    # small seed (0.005 h), case 2 q = 10 pi, 128 x 64, to 4%:
                                       # director evolving vs -director_fixed
+  scripts/fold_studies.py power_law   # case 1 q = 2 pi, 256 x 128, 2 ranks, to 40%: linear beside a
+                                      # power-law layer and matrix (n = 3, assembled Newton); plot
+                                      # and time per step by phase (about 30 + 60 min)
 
 Runs go to output/paper (paper_runs.py naming: <case>_<mx>x<my>[_tag].json); plots to doc/img."""
 import json
@@ -51,5 +54,22 @@ def director():
     runs(["case2_q10"], 128, 64, small + ["-director_fixed"], "frozen")
 
 
+def power_law():
+    runs(["case1_q2"], 256, 128)
+    runs(["case1_q2"], 256, 128, ["-mat_1_n", "3", "-mat_2_n", "3", "-nonlinear_jacobian", "newton"], "n3")
+    files = [os.path.join(OUT, f"case1_q2_256x128{t}.json") for t in ("", "_n3")]
+    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "power_law_fold.png"), "--title", "case 1, q = 2 pi: linear and n = 3 (layer and matrix)"],
+                   check=True)
+    for f in files:
+        s = json.load(open(f))
+        steps = max(1, s["steps"])
+        w = s["wall_seconds"]
+        nl = s.get("nonlinear_iterations")
+        print(f"{os.path.basename(f)}: {s['status']}, {s['steps']} steps to {s['shortening']:.3f}, per step: "
+              + ", ".join(f"{k} {w[k] / steps:.3f} s" for k in ("assembly", "solve", "particles", "output", "total"))
+              + f"; linear iterations median {sorted(s['stokes_iterations'])[len(s['stokes_iterations']) // 2]}"
+              + (f"; SNES iterations median {sorted(nl)[len(nl) // 2]}, max {max(nl)}" if nl else ""))
+
+
 if __name__ == "__main__":
-    {"mesh": mesh, "sensitivity": sensitivity, "director": director}[sys.argv[1]]()
+    {"mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law}[sys.argv[1]]()

@@ -44,11 +44,17 @@ public:
   // The steps written so far, so that a restarted run's XDMF lists them too.
   PetscErrorCode archive(Archive &ar);
   PetscErrorCode view(PetscViewer viewer) const;
+  // The run's id (written to DIR/.lamina.run and each step file).
+  void setRunId(const std::string &id) { runId_ = id; }
   // The directory holds one run: takes its lock (a second concurrent run is refused, a lock
-  // left by a dead process on this host is taken over) and removes the files of an earlier run
-  // (a restart keeps the steps its checkpoint lists; a checkpoint of another run is kept unless
-  // overwrite). Call after archive() on a restart.
-  PetscErrorCode claim(bool restart, bool overwrite);
+  // left by a dead process on this host is taken over), marks it with the run's id and removes
+  // the files of an earlier run. A fresh run refuses a directory with a checkpoint unless
+  // overwrite. A restart continues in its own directory (its id, or checkpointHome: the
+  // directory its checkpoint was written to) keeping the steps its checkpoint lists, or in a
+  // new one (listing no earlier step); another run's directory is refused before anything is
+  // changed, unless overwrite. The XDMF is rewritten before the files it no longer lists are
+  // removed. Call after archive() on a restart.
+  PetscErrorCode claim(const Mesh &mesh, bool restart, bool overwrite, const std::string &checkpointHome);
   // Free space for about `bytes` per output step (twice that is required).
   PetscErrorCode requireSpace(double bytes) const;
   const std::string &directory() const { return directory_; }
@@ -72,6 +78,7 @@ private:
   std::vector<PetscInt> particleCounts_;  // per written step (0: no particles)
   bool hasDirector_ = false, hasStress_ = false;
   bool locked_ = false;  // rank 0 holds DIR/.lamina.lock
+  std::string runId_;
 };
 
 } // namespace lamina

@@ -129,6 +129,7 @@ private:
   Vec snesResidual_ = nullptr;
   bool strainRates_ = false;
   Vec assembledAt_ = nullptr;  // the iterate the matrix was last assembled at
+  std::string runId_;  // this run's id (a restart: its checkpoint's)
   Mat jacobian_ = nullptr;     // -nonlinear_jacobian newton: the consistent tangent (the Picard operator preconditions it)
   PetscReal newtonSwitch_ = 1e-2;  // -nonlinear_newton_switch: the relative |F| below which Newton takes over from Picard
   PetscReal initialResidual_ = 0;

@@ -104,14 +104,23 @@ std::string hostName() {
 }
 } // namespace
 
-PetscErrorCode OutputWriter::claim(bool restart, bool overwrite) {
+namespace {
+bool sameDirectory(const std::string &a, const std::string &b) {
+  struct stat sa, sb;
+  return !a.empty() && !b.empty() && stat(a.c_str(), &sa) == 0 && stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+} // namespace
+
+PetscErrorCode OutputWriter::claim(const Mesh &mesh, bool restart, bool overwrite, const std::string &checkpointHome) {
   PetscFunctionBeginUser;
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm_, &rank));
-  const std::string lock = directory_ + "/.lamina.lock";
-  // 0: ok, 1: not writable, 2: in use, 3: a checkpoint of another run
-  int status = 0;
+  const std::string lock = directory_ + "/.lamina.lock", identity = directory_ + "/.lamina.run", checkpoint = directory_ + "/checkpoint/checkpoint.h5";
+  static const std::regex ours("^(.+_[0-9]{5}\\.h5|.+\\.h5\\.tmp|.+\\.xdmf|.+_series\\.csv)$");
+  // 0: ok, 1: not writable, 2: in use, 3: a checkpoint of another run, 4: a restart into another run's directory
+  int status = 0, own = 1;
   char holder[512] = "";
+  std::vector<std::string> stale;  // rank 0: the files of an earlier run, removed once the new XDMF is in place
   if (rank == 0) {
     for (int attempt = 0; attempt < 2; ++attempt) {
       const int fd = open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
@@ -138,29 +147,45 @@ PetscErrorCode OutputWriter::claim(bool restart, bool overwrite) {
       status = 2;
       break;
     }
-    if (status == 0 && !restart && !overwrite) {
-      struct stat st;
-      if (stat((directory_ + "/checkpoint/checkpoint.h5").c_str(), &st) == 0) status = 3;
+    std::string owner;
+    std::ifstream(identity) >> owner;
+    std::vector<std::string> found;
+    if (DIR *d = opendir(directory_.c_str())) {
+      while (dirent *e = readdir(d))
+        if (std::regex_match(std::string(e->d_name), ours)) found.push_back(e->d_name);
+      closedir(d);
     }
-    if (status == 0) {  // the files of an earlier run (or, on a restart, steps after its checkpoint)
-      static const std::regex ours("^(.+_[0-9]{5}\\.h5|.+\\.h5\\.tmp|.+\\.xdmf|.+_series\\.csv)$");
-      std::vector<std::string> keep;
-      if (restart)
-        for (const std::string &f : files_) keep.push_back(f);
-      if (restart) keep.push_back(scene_ + ".xdmf");
-      if (DIR *d = opendir(directory_.c_str())) {
-        while (dirent *e = readdir(d)) {
-          const std::string name = e->d_name;
-          if (!std::regex_match(name, ours) || std::find(keep.begin(), keep.end(), name) != keep.end()) continue;
-          if (restart && name.size() > 4 && name.compare(name.size() - 4, 4, ".csv") == 0) continue;  // rewritten from the series
-          std::remove((directory_ + "/" + name).c_str());
-        }
-        closedir(d);
+    struct stat st;
+    const bool hasCheckpoint = stat(checkpoint.c_str(), &st) == 0;
+    if (status == 0 && restart) {
+      // Its own directory: the one its id names, or (a run older than ids) the one whose
+      // checkpoint it is; else only a new directory, one with no run's files in it.
+      own = owner == runId_ || (owner.empty() && sameDirectory(directory_, checkpointHome));
+      if (!own && (!owner.empty() || !found.empty() || hasCheckpoint) && !overwrite) {
+        status = 4;
+        std::snprintf(holder, sizeof holder, "%s", owner.empty() ? "unnamed" : owner.c_str());
       }
-      if (!restart && overwrite) std::remove((directory_ + "/checkpoint/checkpoint.h5").c_str());
+    } else if (status == 0 && !overwrite && hasCheckpoint) {
+      status = 3;
+    }
+    if (status == 0) {
+      std::vector<std::string> keep;
+      if (restart && own) {
+        keep = files_;
+        for (const std::string &f : found)  // series are rewritten from the checkpoint's
+          if (f.size() > 4 && f.compare(f.size() - 4, 4, ".csv") == 0) keep.push_back(f);
+        keep.push_back(scene_ + ".xdmf");
+      }
+      for (const std::string &f : found)
+        if (std::find(keep.begin(), keep.end(), f) == keep.end()) stale.push_back(f);
+      // A fresh run's XDMF goes first (nothing then names a removed file); a restart's is rewritten.
+      std::stable_partition(stale.begin(), stale.end(), [](const std::string &f) { return f.size() > 5 && f.compare(f.size() - 5, 5, ".xdmf") == 0; });
+      // overwrite: an earlier run's checkpoint goes too (never the one this restart reads)
+      if (overwrite && hasCheckpoint && !(restart && (own || sameDirectory(directory_, checkpointHome)))) std::remove(checkpoint.c_str());
     }
   }
   PetscCallMPI(MPI_Bcast(&status, 1, MPI_INT, 0, comm_));
+  PetscCallMPI(MPI_Bcast(&own, 1, MPI_INT, 0, comm_));
   PetscCallMPI(MPI_Bcast(holder, sizeof holder, MPI_CHAR, 0, comm_));
   PetscCheck(status != 1, comm_, PETSC_ERR_USER_INPUT, "option -output_dir: cannot write to '%s'", directory_.c_str());
   PetscCheck(status != 2, comm_, PETSC_ERR_USER_INPUT, "option -output_dir: '%s' is in use by another run (%s); remove %s if that run is gone",
@@ -168,6 +193,14 @@ PetscErrorCode OutputWriter::claim(bool restart, bool overwrite) {
   PetscCheck(status != 3, comm_, PETSC_ERR_USER_INPUT,
              "option -output_dir: '%s' holds the checkpoint of an earlier run; continue it with -restart %s/checkpoint, or -overwrite",
              directory_.c_str(), directory_.c_str());
+  PetscCheck(status != 4, comm_, PETSC_ERR_USER_INPUT,
+             "option -output_dir: '%s' holds another run's files (run %s); a restart continues in its own directory or in a new, empty one (-overwrite replaces that run's files)",
+             directory_.c_str(), holder);
+  if (restart && !own) files_.clear(), times_.clear(), particleCounts_.clear();  // the earlier steps are not in this directory
+  PetscCall(writeFileAtomically(comm_, identity, runId_ + "\n"));
+  if (restart) PetscCall(writeXdmf(mesh));  // the steps kept, before any file it no longer lists goes
+  if (rank == 0)
+    for (const std::string &f : stale) std::remove((directory_ + "/" + f).c_str());
   PetscFunctionReturn(0);
 }
 
@@ -350,6 +383,7 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "time", PETSC_REAL, &time));
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "step", PETSC_INT, &step));
   PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "shortening", PETSC_REAL, &shortening));
+  PetscCall(PetscViewerHDF5WriteAttribute(viewer, "/", "run_id", PETSC_STRING, runId_.c_str()));
   PetscCall(PetscViewerDestroy(&viewer));
   int ok = 1;
   if (rank == 0) ok = std::rename(tmp.c_str(), path.c_str()) == 0;
@@ -393,7 +427,7 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
        << item(node + " 2", f, "/fields/velocity") << "</Attribute>\n"
        << "    <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Cell\">"
        << item(cell, f, "/fields/pressure") << "</Attribute>\n"
-       << (scalarGrid_ ? "    <Attribute Name=\"rotation\" AttributeType=\"Scalar\" Center=\"Node\">" + item(node, f, "/fields/rotation") + "</Attribute>\n" : std::string())
+       << (mesh.layout().rotation ? "    <Attribute Name=\"rotation\" AttributeType=\"Scalar\" Center=\"Node\">" + item(node, f, "/fields/rotation") + "</Attribute>\n" : std::string())
        << "   </Grid>\n";
     if (particleCounts_[s] > 0) {
       const std::string np = std::to_string(particleCounts_[s]);

@@ -10,6 +10,10 @@
 #include <map>
 #include <sstream>
 #include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <random>
 
 #include "lamina/archive.hpp"
 #include "lamina/options.hpp"
@@ -102,7 +106,7 @@ PetscErrorCode courantStep(const Mesh &mesh, const PetscScalar *localVelocity, P
 // Options a restart may change: the solver, output, end of the run, diagnostics and PETSc's
 // own run-time options. Everything else defines the physics or the discretisation.
 bool changeableOnRestart(const std::string &name) {
-  static const char *prefixes[] = {"-stokes_", "-output_", "-summary", "-checkpoint_", "-restart", "-max_steps", "-max_time",
+  static const char *prefixes[] = {"-stokes_", "-output_", "-summary", "-checkpoint_", "-restart", "-overwrite", "-max_steps", "-max_time",
                                    "-max_shortening", "-log", "-malloc", "-memory_view", "-options_", "-help", "-info",
                                    "-simulation_view", "-picard_monitor", "-fold_csv", "-no_signal_handler", "-on_error",
                                    "-history", "-use_gpu_aware_mpi", "-mpi_", "-viewer_", "-check_pointer", "-fp_trap",
@@ -125,6 +129,25 @@ std::string checkpointFile(const std::string &path) {
   struct stat st;
   if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return path + "/checkpoint.h5";
   return path;
+}
+
+// A run's id: 16 hex digits from the clock, the process and the host, drawn on rank 0.
+PetscErrorCode newRunId(MPI_Comm comm, std::string *id) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  char text[17] = "";
+  if (rank == 0) {
+    char host[256] = "";
+    gethostname(host, sizeof host - 1);
+    std::random_device entropy;
+    const unsigned long long mix = (unsigned long long)std::chrono::high_resolution_clock::now().time_since_epoch().count() ^
+                                   ((unsigned long long)getpid() << 32) ^ std::hash<std::string>()(host) ^ ((unsigned long long)entropy() << 16);
+    std::snprintf(text, sizeof text, "%016llx", mix);
+  }
+  PetscCallMPI(MPI_Bcast(text, sizeof text, MPI_CHAR, 0, comm));
+  *id = text;
+  PetscFunctionReturn(0);
 }
 
 // Before any option is read: the checkpoint's options become this run's, except those the
@@ -162,7 +185,8 @@ PetscErrorCode inheritCheckpointOptions(MPI_Comm comm, const std::string &file) 
                name.c_str(), it->second.c_str(), value.c_str());
   }
   for (const auto &[name, value] : before)
-    if (!now.count(name) && name != "-restart") PetscCall(PetscOptionsSetValue(NULL, name.c_str(), value.empty() ? NULL : value.c_str()));
+    // -overwrite is this invocation's decision alone: never inherited into another directory.
+    if (!now.count(name) && name != "-restart" && name != "-overwrite") PetscCall(PetscOptionsSetValue(NULL, name.c_str(), value.empty() ? NULL : value.c_str()));
   PetscFunctionReturn(0);
 }
 
@@ -371,7 +395,8 @@ PetscErrorCode Simulation::setUp() {
   elasticLoad_.setUp(particles_ && needs_.layered && needs_.elastic, model_.stressRate() == StressRate::Jaumann);
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
   if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
-  if (restart) PetscCall(readCheckpoint());
+  PetscCall(newRunId(comm_, &runId_));
+  if (restart) PetscCall(readCheckpoint());  // its id replaces the new one
   PetscCall(preflight());
   PetscCall(PetscLogStagePop());
   setupTime_.end();
@@ -844,6 +869,7 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   s.set("diagnostics", diagnostics);
   s.set("output_xdmf", outputOptions_.every > 0 ? output_.xdmfPath() : std::string());
   s.set("restarted_from", std::string(options_.restart));
+  s.set("run_id", runId_);
   PetscCall(writeFileAtomically(comm_, options_.summary, s.render() + "\n"));
   PetscFunctionReturn(0);
 }
@@ -853,7 +879,19 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
 // summary, the series files, the checkpoint), so that no path problem appears hours later.
 PetscErrorCode Simulation::preflight() {
   PetscFunctionBeginUser;
-  if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.claim(options_.restart[0] != 0, outputOptions_.overwrite));
+  if (outputOptions_.every > 0 || checkpointing()) {
+    // The directory a checkpoint was written to: DIR of DIR/checkpoint/checkpoint.h5.
+    std::string home;
+    if (options_.restart[0]) {
+      const std::string file = checkpointFile(options_.restart);
+      const size_t slash = file.rfind('/');
+      const std::string parent = slash == std::string::npos ? "." : file.substr(0, slash);
+      const size_t up = parent.rfind('/');
+      if (parent.substr(up == std::string::npos ? 0 : up + 1) == "checkpoint") home = up == std::string::npos ? "." : parent.substr(0, up);
+    }
+    output_.setRunId(runId_);
+    PetscCall(output_.claim(mesh_, options_.restart[0] != 0, outputOptions_.overwrite, home));
+  }
   if (outputOptions_.every > 0) {
     PetscInt n = 0;
     if (particles_) PetscCall(swarm_.globalCount(&n));
@@ -900,6 +938,9 @@ PetscErrorCode Simulation::archive(Archive &ar) {
   PetscFunctionBeginUser;
   std::string scene = scene_->name();
   PetscCall(ar.text("run/scene", &scene));
+  bool hasId = !ar.reading();
+  if (!hasId) PetscCall(ar.has("run/id", &hasId));
+  if (hasId) PetscCall(ar.text("run/id", &runId_));  // a checkpoint older than ids: the restart's own
   PetscCheck(scene == scene_->name(), comm_, kInputError, "option -restart: the checkpoint is of scene %s, not %s", scene.c_str(), scene_->name());
   PetscCall(ar.integer("run/step", &t_.step));
   PetscCall(ar.real("run/time", &t_.time));
