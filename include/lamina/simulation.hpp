@@ -67,6 +67,11 @@ public:
   // -help (every option listed, nothing computed) or -list_options (the registry, one per line).
   bool helpOnly() const { return help_ || listOptions_; }
   PetscErrorCode view(PetscViewer viewer) const;
+  // After an error in setUp or run (a collective one: every rank calls this): the series and a
+  // "failed" summary with the error as its reason, so that no failure leaves "running". Its own
+  // errors are swallowed (the run's error is the one reported); when the full summary cannot be
+  // made, rank 0 writes a minimal one.
+  void recordFailure(PetscErrorCode error);
 
 private:
   PetscErrorCode solveStep();
@@ -130,6 +135,8 @@ private:
   bool strainRates_ = false;
   Vec assembledAt_ = nullptr;  // the iterate the matrix was last assembled at
   std::string runId_;  // this run's id (a restart: its checkpoint's)
+  bool summaryClaimed_ = false;  // preflight has passed: the summary path is this run's
+  std::string failureReason_;
   Mat jacobian_ = nullptr;     // -nonlinear_jacobian newton: the consistent tangent (the Picard operator preconditions it)
   PetscReal newtonSwitch_ = 1e-2;  // -nonlinear_newton_switch: the relative |F| below which Newton takes over from Picard
   PetscReal initialResidual_ = 0;

@@ -43,9 +43,10 @@ PetscErrorCode run(MPI_Comm comm, bool *stopped) {
   PetscFunctionBeginUser;
   Simulation simulation;
   PetscCall(simulation.setFromOptions(comm));
-  PetscCall(simulation.setUp());
-  if (!simulation.helpOnly()) PetscCall(simulation.run(stopped));
-  PetscFunctionReturn(0);
+  PetscErrorCode ierr = simulation.setUp();
+  if (!ierr && !simulation.helpOnly()) ierr = simulation.run(stopped);
+  if (ierr) simulation.recordFailure(ierr);  // no failure leaves a "running" summary
+  PetscFunctionReturn(ierr);
 }
 
 // PETSc reads -options_file inside PetscInitialize, with a multi-line error, and a rank whose

@@ -462,8 +462,8 @@ PetscErrorCode Simulation::withQuadrature(bool tangent, const std::function<Pets
   PetscFunctionReturn(0);
 }
 
-// Assembles and solves once; a failed or inaccurate solve writes the series and a "failed"
-// summary (the last good step) and stops with the reason.
+// Assembles and solves once; a failed or inaccurate solve stops with the reason (the output
+// keeps the last good step; the series and a "failed" summary follow in recordFailure).
 PetscErrorCode Simulation::solveOnce(PetscInt *iterations, PetscReal *residual) {
   PetscFunctionBeginUser;
   PetscCheck(!particles_ || swarm_.weights().minPerElement > 0, comm_, kInputError,
@@ -478,9 +478,7 @@ PetscErrorCode Simulation::solveOnce(PetscInt *iterations, PetscReal *residual) 
   solveTime_.end();
   *iterations = report.iterations;
   *residual = report.residual;
-  if (report.reason <= 0 || !report.accurate()) {  // the output, series and summary keep the last good step
-    PetscCall(writeSeries());
-    PetscCall(writeSummary("failed"));
+  if (report.reason <= 0 || !report.accurate()) {  // the series and a "failed" summary follow (recordFailure)
     PetscCheck(report.finite, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the Stokes solution holds NaN or Inf (%s after %" PetscInt_FMT " iterations)",
                t_.step, KSPConvergedReasons[report.reason], report.iterations);
     PetscCheck(report.reason > 0, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": Stokes solve did not converge: %s after %" PetscInt_FMT " iterations (residual %g)",
@@ -637,9 +635,7 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
   PetscCall(SNESGetFunctionNorm(snes_, residual));
   *iterations = linear + startIts;
   t_.nonlinearIterations.push_back((long)its);
-  if (reason <= 0) {  // the output, series and summary keep the last good step
-    PetscCall(writeSeries());
-    PetscCall(writeSummary("failed"));
+  if (reason <= 0) {  // the series and a "failed" summary follow (recordFailure)
     SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the nonlinear (power-law) solve did not converge: %s after %" PetscInt_FMT " iterations, |F| = %g (-snes_* options; -snes_monitor shows the history)",
             t_.step, SNESConvergedReasons[reason], its, (double)*residual);
   }
@@ -697,8 +693,6 @@ PetscErrorCode Simulation::solveStep() {
       if (options_.picardMonitor) PetscCall(PetscPrintf(comm_, "  corrector %" PetscInt_FMT "  |du|/|u| %.3e\n", picard, (double)(du / un)));
       if (du <= options_.picardRtol * un) break;
       if (picard >= options_.picardMaxIt) {
-        PetscCall(writeSeries());
-        PetscCall(writeSummary("failed"));
         SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED,
                 "step %" PetscInt_FMT ": visco-elastic corrector did not converge in %" PetscInt_FMT
                 " iterations (|du|/|u| = %g; it cannot go below the Stokes solve's accuracy: -stokes_ksp_rtol well below -picard_rtol, or a direct solver)",
@@ -870,6 +864,7 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   s.set("output_xdmf", outputOptions_.every > 0 ? output_.xdmfPath() : std::string());
   s.set("restarted_from", std::string(options_.restart));
   s.set("run_id", runId_);
+  if (!failureReason_.empty()) s.set("reason", failureReason_);
   PetscCall(writeFileAtomically(comm_, options_.summary, s.render() + "\n"));
   PetscFunctionReturn(0);
 }
@@ -911,8 +906,36 @@ PetscErrorCode Simulation::preflight() {
     PetscMPIInt rank;
     PetscCallMPI(MPI_Comm_rank(comm_, &rank));
     if (rank == 0) std::remove(options_.summary);  // an earlier run's summary must not pass for this one's
+    summaryClaimed_ = true;
   }
   PetscFunctionReturn(0);
+}
+
+void Simulation::recordFailure(PetscErrorCode error) {
+  if (!summaryClaimed_) return;
+  const char *text = nullptr;
+  char *specific = nullptr;
+  PetscErrorMessage(error, &text, &specific);
+  failureReason_ = specific && specific[0] ? specific : text ? text : "error";
+  PetscPushErrorHandler(PetscReturnErrorHandler, NULL);
+  PetscErrorCode e = writeSeries();
+  if (!e) e = writeSummary("failed");
+  PetscPopErrorHandler();
+  PetscMPIInt rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  if (!e || rank != 0) return;
+  JsonObject s;
+  s.set("status", "failed");
+  s.set("reason", failureReason_);
+  s.set("scene", scene_ ? std::string(scene_->name()) : std::string());
+  s.set("steps", (long)t_.step);
+  s.set("time", (double)t_.time);
+  s.set("run_id", runId_);
+  const std::string path = options_.summary, tmp = path + ".tmp";
+  if (FILE *f = std::fopen(tmp.c_str(), "w")) {
+    const bool ok = std::fputs((s.render() + "\n").c_str(), f) >= 0;
+    if (std::fclose(f) == 0 && ok) std::rename(tmp.c_str(), path.c_str());
+  }
 }
 
 PetscErrorCode Simulation::writeSeries() const {
