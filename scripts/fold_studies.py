@@ -7,8 +7,8 @@
   scripts/fold_studies.py director    # small seed (0.005 h), case 2 q = 10 pi, 128 x 64, to 4%:
                                       # director evolving vs -director_fixed
   scripts/fold_studies.py power_law   # case 1 q = 2 pi, 256 x 128, 2 ranks, to 40%: linear beside a
-                                      # power-law layer and matrix (n = 3, assembled Newton); plot
-                                      # and time per step by phase (about 30 + 60 min)
+                                      # power-law layer (n = 3, assembled Newton); plot and time
+                                      # per step by phase
 
 Runs go to output/paper (paper_runs.py naming: <case>_<mx>x<my>[_tag].json); plots to doc/img."""
 import json
@@ -56,9 +56,12 @@ def director():
 
 def power_law():
     runs(["case1_q2"], 256, 128)
-    runs(["case1_q2"], 256, 128, ["-mat_1_n", "3", "-mat_2_n", "3", "-nonlinear_jacobian", "newton"], "n3")
-    files = [os.path.join(OUT, f"case1_q2_256x128{t}.json") for t in ("", "_n3")]
-    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "power_law_fold.png"), "--title", "case 1, q = 2 pi: linear and n = 3 (layer and matrix)"],
+    # A power-law layer (n = 3) in the Newtonian matrix. With a power-law matrix beside the
+    # anisotropic layer the nonlinear solve stops contracting at 7.6-8.6% shortening (design.md,
+    # "Nonlinear laws"), so that case waits for its fix.
+    runs(["case1_q2"], 256, 128, ["-mat_2_n", "3", "-nonlinear_jacobian", "newton"], "layer_n3")
+    files = [os.path.join(OUT, f"case1_q2_256x128{t}.json") for t in ("", "_layer_n3")]
+    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "power_law_fold.png"), "--title", "case 1, q = 2 pi: linear and a power-law layer (n = 3)"],
                    check=True)
     for f in files:
         s = json.load(open(f))

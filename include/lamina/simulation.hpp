@@ -139,8 +139,14 @@ private:
   std::string failureReason_;
   Mat jacobian_ = nullptr;     // -nonlinear_jacobian newton: the consistent tangent (the Picard operator preconditions it)
   PetscReal newtonSwitch_ = 1e-2;  // -nonlinear_newton_switch: the relative |F| below which Newton takes over from Picard
-  PetscReal initialResidual_ = 0;
-  bool newton_ = false, newtonStarted_ = false;
+  bool newton_ = false;
+  std::string newtonLineSearch_;  // the Newton phase's (the Picard phase takes full steps)
+  struct NonlinearProgress {
+    SNESConvergedReason reason = SNES_CONVERGED_ITERATING;
+    PetscReal norm = 0, initialNorm = 0;
+    PetscInt iterations = 0, linear = 0;
+  };
+  PetscErrorCode nonlinearPhase(bool tangent, PetscReal atol, PetscReal rtol, NonlinearProgress *progress);
   struct Phase {
     double seconds = 0, start = 0;
     void begin() { start = MPI_Wtime(); }

@@ -106,7 +106,7 @@ PetscErrorCode courantStep(const Mesh &mesh, const PetscScalar *localVelocity, P
 // Options a restart may change: the solver, output, end of the run, diagnostics and PETSc's
 // own run-time options. Everything else defines the physics or the discretisation.
 bool changeableOnRestart(const std::string &name) {
-  static const char *prefixes[] = {"-stokes_", "-output_", "-summary", "-checkpoint_", "-restart", "-overwrite", "-max_steps", "-max_time",
+  static const char *prefixes[] = {"-stokes_", "-snes_", "-nonlinear_", "-output_", "-summary", "-checkpoint_", "-restart", "-overwrite", "-max_steps", "-max_time",
                                    "-max_shortening", "-log", "-malloc", "-memory_view", "-options_", "-help", "-info",
                                    "-simulation_view", "-picard_monitor", "-fold_csv", "-no_signal_handler", "-on_error",
                                    "-history", "-use_gpu_aware_mpi", "-mpi_", "-viewer_", "-check_pointer", "-fp_trap",
@@ -522,17 +522,7 @@ PetscErrorCode Simulation::formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ct
     PetscCall(formFunction(snes, x, f, ctx));
     PetscCall(VecDestroy(&f));
   }
-  PetscInt it;
-  PetscReal norm;
-  PetscCall(SNESGetIterationNumber(snes, &it));
-  PetscCall(SNESGetFunctionNorm(snes, &norm));
-  if (it == 0) sim.initialResidual_ = norm, sim.newtonStarted_ = false;
-  // Newton's basin is small from the Newtonian start: Picard steps until |F| has fallen by the
-  // switch (as LaMEM and pTatin3d do), then the tangent to the end of the solve.
-  sim.newtonStarted_ = sim.newtonStarted_ || norm <= sim.newtonSwitch_ * sim.initialResidual_;
-  if (J == sim.jacobian_ && !sim.newtonStarted_) {
-    PetscCall(MatCopy(P, J, SAME_NONZERO_PATTERN));
-  } else if (J == sim.jacobian_) {
+  if (J == sim.jacobian_) {
     sim.assemblyTime_.begin();
     PetscCall(PetscLogStagePush(sim.stageAssembly_));
     PetscCall(sim.withQuadrature(true, [&sim, J](const QuadratureSource &q) { return sim.stokes_.assembleJacobian(q, J); }));
@@ -547,10 +537,11 @@ PetscErrorCode Simulation::formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ct
 
 // SNES around the Stokes KSP, reading -snes_* (so they count as used before the first step):
 // newtonls with a full step and the Picard operator as Jacobian is Picard iteration; with
-// -nonlinear_jacobian newton the Jacobian is the consistent tangent (preconditioned by the
-// Picard operator, which is symmetric and suits the AMG) with a backtracking line search;
-// converged when |F| falls by -snes_rtol (default 1e-6) or the update by -snes_stol (1e-10); up to
-// 5 linear solves may stop at their iteration limit (-snes_max_linear_solve_fail).
+// -nonlinear_jacobian newton, after the Picard phase, the Jacobian is the consistent tangent
+// (preconditioned by the Picard operator, which is symmetric and suits the AMG) with a
+// backtracking line search (or -snes_linesearch_type); converged when |F| falls by -snes_rtol
+// (default 1e-6) or the update by -snes_stol (1e-10); up to 5 linear solves may stop at their
+// iteration limit (-snes_max_linear_solve_fail).
 PetscErrorCode Simulation::createNonlinearSolver() {
   PetscFunctionBeginUser;
   const char *jacobians[] = {"picard", "newton"};
@@ -571,12 +562,49 @@ PetscErrorCode Simulation::createNonlinearSolver() {
   PetscCall(SNESSetJacobian(snes_, stokes_.matrix(), stokes_.matrix(), formJacobian, this));
   PetscCall(SNESSetType(snes_, SNESNEWTONLS));
   PetscCall(SNESGetLineSearch(snes_, &ls));
-  PetscCall(SNESLineSearchSetType(ls, newton_ ? SNESLINESEARCHBT : SNESLINESEARCHBASIC));
+  PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
   PetscCall(SNESSetTolerances(snes_, 1e-50, 1e-6, 1e-10, 100, -1));
   // A linear solve that stops at its iteration limit still gives a descent step: near the root a
   // matrix-free Newton (-snes_mf_operator) cannot reach the KSP tolerance relative to a tiny |F|.
   PetscCall(SNESSetMaxLinearSolveFailures(snes_, 5));
+  PetscCall(SNESSetConvergenceHistory(snes_, NULL, NULL, PETSC_DECIDE, PETSC_TRUE));  // F_0 of each solve
   PetscCall(SNESSetFromOptions(snes_));
+  Mat J;
+  PetscCall(SNESGetJacobian(snes_, &J, NULL, NULL, NULL));
+  newton_ = newton_ && J == stokes_.matrix();  // -snes_mf_operator brings its own Jacobian: one phase
+  PetscBool userLineSearch;
+  SNESLineSearchType type;
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-snes_linesearch_type", &userLineSearch));
+  PetscCall(SNESLineSearchGetType(ls, &type));
+  newtonLineSearch_ = userLineSearch ? type : SNESLINESEARCHBT;
+  PetscFunctionReturn(0);
+}
+
+// One SNES solve from x to |F| <= max(atol, rtol |F_0|) (F_0: this phase's start): with the
+// tangent and the Newton line search, or with the Picard operator and a full step.
+PetscErrorCode Simulation::nonlinearPhase(bool tangent, PetscReal atol, PetscReal rtol, NonlinearProgress *progress) {
+  PetscFunctionBeginUser;
+  if (newton_) {
+    SNESLineSearch ls;
+    PetscCall(SNESSetJacobian(snes_, tangent ? jacobian_ : stokes_.matrix(), stokes_.matrix(), formJacobian, this));
+    PetscCall(SNESGetLineSearch(snes_, &ls));
+    PetscCall(SNESLineSearchSetType(ls, tangent ? newtonLineSearch_.c_str() : SNESLINESEARCHBASIC));
+  }
+  PetscReal a, r, stol;
+  PetscInt maxIt, maxF, its, linear;
+  PetscCall(SNESGetTolerances(snes_, &a, &r, &stol, &maxIt, &maxF));
+  PetscCall(SNESSetTolerances(snes_, atol, rtol, stol, maxIt, maxF));
+  PetscCall(SNESSolve(snes_, NULL, stokes_.solution()));
+  PetscCall(SNESSetTolerances(snes_, a, r, stol, maxIt, maxF));
+  PetscCall(SNESGetConvergedReason(snes_, &progress->reason));
+  PetscCall(SNESGetIterationNumber(snes_, &its));
+  PetscCall(SNESGetLinearSolveIterations(snes_, &linear));
+  PetscCall(SNESGetFunctionNorm(snes_, &progress->norm));
+  PetscReal *history;
+  PetscInt n;
+  PetscCall(SNESGetConvergenceHistory(snes_, &history, NULL, &n));
+  if (progress->iterations == 0 && n > 0) progress->initialNorm = history[0];
+  progress->iterations += its, progress->linear += linear;
   PetscFunctionReturn(0);
 }
 
@@ -605,10 +633,7 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
     PetscCall(formFunction(snes_, x, snesResidual_, this));
     PetscCall(stokes_.prepareSolver());
   }
-  if (newton_ && !jacobian_) {  // A's pattern is known now
-    PetscCall(stokes_.createJacobian(&jacobian_));
-    PetscCall(SNESSetJacobian(snes_, jacobian_, stokes_.matrix(), formJacobian, this));
-  }
+  if (newton_ && !jacobian_) PetscCall(stokes_.createJacobian(&jacobian_));  // A's pattern is known now
   // |F| and the linear residuals cannot fall below the round-off of A u and b: absolute floors of
   // 1e-13 |b| and 1e-14 |b| (the user's -snes_atol / -stokes_ksp_atol when larger), as the
   // linear solve from a guess has.
@@ -618,26 +643,42 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
   PetscCall(SNESGetTolerances(snes_, &atol, &rtol, &stol, &maxIt, &maxF));
   PetscCall(KSPGetTolerances(ksp, &kRtol, &kAtol, &kDtol, &kMaxIt));
   PetscCall(VecNorm(stokes_.rhs(), NORM_2, &bnorm));
-  PetscCall(SNESSetTolerances(snes_, std::max(atol, 1e-13 * bnorm), rtol, stol, maxIt, maxF));
   PetscCall(KSPSetTolerances(ksp, kRtol, std::max(kAtol, 1e-14 * bnorm), kDtol, kMaxIt));
+  const PetscReal floor = std::max(atol, 1e-13 * bnorm);
   solveTime_.begin();
   PetscCall(PetscLogStagePush(stageSolve_));
-  PetscCall(SNESSolve(snes_, NULL, x));
+  NonlinearProgress progress;
+  if (!newton_) {
+    PetscCall(nonlinearPhase(false, floor, rtol, &progress));
+  } else {
+    // Newton's basin from the Newtonian start is small: Picard until |F| has fallen by the
+    // switch (as LaMEM and ASPECT do), then the tangent with its line search to the end; a
+    // Newton phase that stalls hands back to Picard, which contracts wherever it starts.
+    const bool picardFirst = newtonSwitch_ < 1;
+    if (picardFirst) PetscCall(nonlinearPhase(false, floor, std::max(rtol, newtonSwitch_), &progress));
+    const PetscReal target = std::max(floor, rtol * progress.initialNorm);
+    bool tangent = false;
+    if (!picardFirst) {
+      PetscCall(nonlinearPhase(tangent = true, floor, rtol, &progress));
+    } else if (progress.reason > 0 && progress.norm > target && progress.reason != SNES_CONVERGED_SNORM_RELATIVE) {
+      PetscCall(nonlinearPhase(tangent = true, target, 0.0, &progress));
+    }
+    if (tangent && progress.reason <= 0 && progress.reason != SNES_DIVERGED_FNORM_NAN) {
+      PetscCall(PetscPrintf(comm_, "step %" PetscInt_FMT ": Newton stopped (%s at |F| = %.3e); Picard continues\n", t_.step, SNESConvergedReasons[progress.reason],
+                            (double)progress.norm));
+      const PetscReal start = progress.initialNorm > 0 ? progress.initialNorm : progress.norm;
+      PetscCall(nonlinearPhase(false, std::max(floor, rtol * start), 0.0, &progress));
+    }
+  }
   PetscCall(PetscLogStagePop());
   solveTime_.end();
-  PetscCall(SNESSetTolerances(snes_, atol, rtol, stol, maxIt, maxF));
   PetscCall(KSPSetTolerances(ksp, kRtol, kAtol, kDtol, kMaxIt));
-  SNESConvergedReason reason;
-  PetscInt its, linear;
-  PetscCall(SNESGetConvergedReason(snes_, &reason));
-  PetscCall(SNESGetIterationNumber(snes_, &its));
-  PetscCall(SNESGetLinearSolveIterations(snes_, &linear));
-  PetscCall(SNESGetFunctionNorm(snes_, residual));
-  *iterations = linear + startIts;
-  t_.nonlinearIterations.push_back((long)its);
-  if (reason <= 0) {  // the series and a "failed" summary follow (recordFailure)
+  *residual = progress.norm;
+  *iterations = progress.linear + startIts;
+  t_.nonlinearIterations.push_back((long)progress.iterations);
+  if (progress.reason <= 0) {  // the series and a "failed" summary follow (recordFailure)
     SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the nonlinear (power-law) solve did not converge: %s after %" PetscInt_FMT " iterations, |F| = %g (-snes_* options; -snes_monitor shows the history)",
-            t_.step, SNESConvergedReasons[reason], its, (double)*residual);
+            t_.step, SNESConvergedReasons[progress.reason], progress.iterations, (double)*residual);
   }
   PetscCall(stokes_.fixPressureConstant(x));
   PetscFunctionReturn(0);

@@ -52,6 +52,8 @@ def monitored(args):
         p = subprocess.run(command(BASE + ["-my", 64, "-summary", summary, "-output_every", 0, "-snes_monitor"] + args), env=ENV,
                            capture_output=True, text=True)
         norms = [float(m.group(1)) for m in re.finditer(r"SNES Function norm ([0-9.eE+-]+)", p.stdout)]
+        # A phase boundary (Picard, then Newton: two SNES solves) repeats the norm it starts from.
+        norms = [x for k, x in enumerate(norms) if k == 0 or x != norms[k - 1]]
         import json
         return json.load(open(summary)), norms
 
