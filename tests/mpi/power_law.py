@@ -84,7 +84,10 @@ above = [r for r in an if r > 1e-11]
 order = [math.log(above[k + 2] / above[k + 1]) / math.log(above[k + 1] / above[k]) for k in range(len(above) - 2)]
 print("n = 3, assembled Newton: " + ", ".join(f"{x:.1e}" for x in an))
 check(abs(dp - da) < 1e-6 * umax, f"Picard and assembled Newton: the same solution ({dp:.8e}, {da:.8e})")
-check(len(an) - 1 <= 15 and max(order) > 1.8, f"assembled Newton: {len(an) - 1} iterations, largest convergence order {max(order):.2f} (> 1.8)")
+# The last two orders above the floor are the Newton phase's (the first after the switch mixes
+# a Picard reduction in and reads high).
+check(len(an) - 1 <= 15 and min(order[-2:]) > 1.7, f"assembled Newton: {len(an) - 1} iterations, its last convergence orders "
+      + ", ".join(f"{o:.2f}" for o in order[-2:]) + " (> 1.7)")
 layered = ["-mat_0_n", 5, "-mat_0_eta", 10, "-mat_0_eta_s", 1, "-mat_0_eta_min", 2, "-mat_0_eta_max", 1e4, "-snes_rtol", 1e-10, "-snes_max_it", 200] + MUMPS
 lp, lpn = monitored(layered)
 ln, lnn = monitored(layered + ["-nonlinear_jacobian", "newton"])
