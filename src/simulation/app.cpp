@@ -1,10 +1,20 @@
 #include "lamina/app.hpp"
 
+#include <strings.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cctype>
+#include <climits>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <string>
-#include <sys/stat.h>
+#include <vector>
 
 #include "lamina/options.hpp"
 #include "lamina/simulation.hpp"
@@ -49,23 +59,67 @@ PetscErrorCode run(MPI_Comm comm, bool *stopped) {
   PetscFunctionReturn(ierr);
 }
 
-// PETSc reads -options_file inside PetscInitialize, with a multi-line error, and a rank whose
-// file is missing while the others' is not (MPMD launches) hangs there: check every rank's
-// files first and agree, so that every rank exits and the failing rank says why.
+// An option name as PETSc's options files take it: '-' and then a letter (a '-' and a digit is
+// a negative number, a value).
+bool isOptionName(const std::string &t) { return t.size() > 1 && t[0] == '-' && std::isalpha((unsigned char)t[1]); }
+
+// Checks one options file as PETSc will read it, and every file it includes: readable text, per
+// line one option and at most one value ('#' starts a comment; an "alias" line names two
+// options), no byte-order mark, no file that includes itself. "" when sound, else the problem
+// with the file and line.
+std::string optionsFileProblem(const std::string &path, std::vector<std::string> &including) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) return "cannot open '" + path + "'";
+  if (S_ISDIR(st.st_mode)) return "'" + path + "' is a directory";
+  char resolved[PATH_MAX];
+  const std::string self = realpath(path.c_str(), resolved) ? resolved : path;
+  if (std::find(including.begin(), including.end(), self) != including.end()) {
+    std::string chain;
+    for (const std::string &f : including) chain += f + " -> ";
+    return "'" + path + "' includes itself (" + chain + self + ")";
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "cannot open '" + path + "'";
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.find('\0') != std::string::npos) return "'" + path + "' is not a text file";
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) return "'" + path + "' line 1: starts with a byte-order mark (save it as plain text)";
+  including.push_back(self);
+  std::istringstream lines(text);
+  std::string line;
+  for (int number = 1; std::getline(lines, line); ++number) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream words(line);
+    std::vector<std::string> tokens;
+    for (std::string t; words >> t;) tokens.push_back(t);
+    if (tokens.empty()) continue;
+    const std::string where = "'" + path + "' line " + std::to_string(number) + ": ";
+    const bool alias = strcasecmp(tokens[0].c_str(), "alias") == 0;
+    if (!alias && !isOptionName(tokens[0])) return where + "'" + tokens[0] + "' is not an option (options start with '-', comments with '#')";
+    if (alias && (tokens.size() < 3 || !isOptionName(tokens[1]) || !isOptionName(tokens[2]))) return where + "an alias names two options";
+    for (size_t k = 1; !alias && k < tokens.size(); ++k)
+      if (isOptionName(tokens[k])) return where + "two options on one line (" + tokens[0] + ", " + tokens[k] + "); one per line";
+    if (tokens.size() > (alias ? 3u : 2u)) return where + "'" + tokens[alias ? 3 : 2] + "' after the value (one option and one value per line)";
+    if (!alias && tokens[0] == "-options_file") {
+      if (tokens.size() < 2) return where + "-options_file without a file name";
+      const std::string nested = optionsFileProblem(tokens[1], including);
+      if (!nested.empty()) return nested;
+    }
+  }
+  including.pop_back();
+  return "";
+}
+
+// PETSc reads -options_file inside PetscInitialize, with a multi-line error (a segfault for a
+// file that includes itself), and a rank whose file is missing while the others' is not (MPMD
+// launches) hangs there: check every rank's files first and agree, so that every rank exits
+// and the failing rank says why.
 std::string optionsFileProblem(int argc, char **argv) {
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "-options_file") != 0) continue;
-    const char *path = i + 1 < argc ? argv[i + 1] : nullptr;
-    if (!path) return "no file name given";
-    struct stat st;
-    if (stat(path, &st) != 0) return std::string("cannot open '") + path + "'";
-    if (S_ISDIR(st.st_mode)) return std::string("'") + path + "' is a directory";
-    FILE *f = std::fopen(path, "rb");
-    if (!f) return std::string("cannot open '") + path + "'";
-    char buffer[4096];
-    const size_t n = std::fread(buffer, 1, sizeof buffer, f);
-    std::fclose(f);
-    if (std::memchr(buffer, 0, n)) return std::string("'") + path + "' is not a text file";
+    if (i + 1 >= argc) return "no file name given";
+    std::vector<std::string> including;
+    const std::string problem = optionsFileProblem(argv[i + 1], including);
+    if (!problem.empty()) return problem;
   }
   return "";
 }
