@@ -127,6 +127,11 @@ std::string optionsFileProblem(int argc, char **argv) {
 } // namespace
 
 int runApplication(int argc, char **argv) {
+  // Open MPI 4.1's "lockedfile" shared-file-pointer component builds its lock file name in a
+  // fixed buffer: an output path longer than about 216 characters aborts every collective HDF5
+  // open ("buffer overflow detected"). Lamina never uses shared file pointers, so that component
+  // is excluded before MPI starts, unless the user chose the components.
+  setenv("OMPI_MCA_sharedfp", "^lockedfile", 0);
   MPI_Init(&argc, &argv);
   int rank;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
