@@ -67,11 +67,12 @@ public:
   // -help (every option listed, nothing computed) or -list_options (the registry, one per line).
   bool helpOnly() const { return help_ || listOptions_; }
   PetscErrorCode view(PetscViewer viewer) const;
-  // After an error in setUp or run (a collective one: every rank calls this): the series and a
-  // "failed" summary with the error as its reason, so that no failure leaves "running". Its own
-  // errors are swallowed (the run's error is the one reported); when the full summary cannot be
-  // made, rank 0 writes a minimal one.
-  void recordFailure(PetscErrorCode error);
+  // After an error in setUp or run, so that no failure leaves a "running" summary. Collective
+  // (every rank failed): the series and a "failed" summary with the error as its reason; its own
+  // errors are swallowed (the run's error is the one reported) and when the full summary cannot
+  // be made, rank 0 writes a minimal one. Not collective (this rank failed alone, the others are
+  // in some collective call): this rank writes the minimal summary, without any collective call.
+  void recordFailure(PetscErrorCode error, bool collective);
 
 private:
   PetscErrorCode solveStep();

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "lamina/fault.hpp"
+
 namespace lamina {
 
 namespace {
@@ -20,7 +22,12 @@ void splitPath(const std::string &name, std::string *group, std::string *leaf) {
 }
 } // namespace
 
-Archive::~Archive() { PetscViewerDestroy(&viewer_); }
+// Closing is collective (H5Fclose). An archive still open here is being unwound by an error that
+// may have been raised on this rank alone: it is closed only if every rank comes to close it
+// (else it is left open; the job is about to end).
+Archive::~Archive() {
+  if (viewer_ && everyRankArrives(comm_, kFailureAgreementSeconds)) PetscViewerDestroy(&viewer_);
+}
 
 PetscErrorCode Archive::open(MPI_Comm comm, const std::string &path, bool write, std::unique_ptr<Archive> *archive) {
   PetscFunctionBeginUser;

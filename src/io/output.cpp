@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "lamina/archive.hpp"
+#include "lamina/fault.hpp"
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
 #include "lamina/summary.hpp"
@@ -311,6 +312,7 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   PetscCall(PetscLogEventBegin(logEvents().output, 0, 0, 0, 0));
   PetscViewer viewer;
   PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &viewer));
+  PetscCall(faultPoint(comm_, "output"));  // an error from here on leaves the viewer open: closing it is collective
   if (!grid_) PetscCall(createOutputGrid(mesh));
   Vec u, p, uLocal, coords, velocity;
   PetscCall(DMCompositeGetAccess(mesh.pack(), solution, &u, &p));

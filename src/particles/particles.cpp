@@ -6,6 +6,7 @@
 #include <random>
 
 #include "lamina/archive.hpp"
+#include "lamina/fault.hpp"
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
 #include "lamina/rheology.hpp"
@@ -238,6 +239,7 @@ PetscErrorCode Particles::relocate(PetscInt step) {
   PetscCall(restore(kXi, &xi));
   PetscCall(restore(kCell, &cell));
   PetscCall(restore(DMSwarmField_rank, &rank));
+  PetscCall(faultPoint(m.comm(), "migration"));
   PetscCall(DMSwarmMigrate(swarm_, PETSC_TRUE));
   PetscInt total, local[2] = {clamped, leaving}, global[2];
   PetscCall(MPIU_Allreduce(local, global, 2, MPIU_INT, MPI_SUM, m.comm()));

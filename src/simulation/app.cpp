@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "lamina/fault.hpp"
 #include "lamina/options.hpp"
 #include "lamina/simulation.hpp"
 
@@ -55,7 +56,19 @@ PetscErrorCode run(MPI_Comm comm, bool *stopped) {
   PetscCall(simulation.setFromOptions(comm));
   PetscErrorCode ierr = simulation.setUp();
   if (!ierr && !simulation.helpOnly()) ierr = simulation.run(stopped);
-  if (ierr) simulation.recordFailure(ierr);  // no failure leaves a "running" summary
+  if (ierr && !everyRankArrives(comm, kFailureAgreementSeconds)) {
+    // This rank failed alone (a NaN in its particles, say) and the others wait in a collective
+    // call that will never complete: say why, leave a "failed" summary and end the job.
+    const char *text;
+    char *specific = nullptr;
+    PetscMPIInt rank;
+    MPI_Comm_rank(comm, &rank);
+    PetscErrorMessage(ierr, &text, &specific);
+    std::fprintf(stderr, "lamina: error: rank %d: %s (the other ranks are stopped)\n", (int)rank, specific ? specific : text);
+    simulation.recordFailure(ierr, false);
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+  if (ierr) simulation.recordFailure(ierr, true);
   PetscFunctionReturn(ierr);
 }
 

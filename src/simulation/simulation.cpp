@@ -13,9 +13,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "lamina/archive.hpp"
+#include "lamina/fault.hpp"
 #include "lamina/options.hpp"
 #include "lamina/particle_stress.hpp"
 #include "lamina/summary.hpp"
@@ -106,7 +109,7 @@ PetscErrorCode courantStep(const Mesh &mesh, const PetscScalar *localVelocity, P
 // Options a restart may change: the solver, output, end of the run, diagnostics and PETSc's
 // own run-time options. Everything else defines the physics or the discretisation.
 bool changeableOnRestart(const std::string &name) {
-  static const char *prefixes[] = {"-stokes_", "-snes_", "-nonlinear_", "-output_", "-summary", "-checkpoint_", "-restart", "-overwrite", "-max_steps", "-max_time",
+  static const char *prefixes[] = {"-stokes_", "-snes_", "-nonlinear_", "-output_", "-summary", "-checkpoint_", "-restart", "-overwrite", "-fault_", "-max_steps", "-max_time",
                                    "-max_shortening", "-log", "-malloc", "-memory_view", "-options_", "-help", "-info",
                                    "-simulation_view", "-picard_monitor", "-fold_csv", "-no_signal_handler", "-on_error",
                                    "-history", "-use_gpu_aware_mpi", "-mpi_", "-viewer_", "-check_pointer", "-fp_trap",
@@ -185,8 +188,9 @@ PetscErrorCode inheritCheckpointOptions(MPI_Comm comm, const std::string &file) 
                name.c_str(), it->second.c_str(), value.c_str());
   }
   for (const auto &[name, value] : before)
-    // -overwrite is this invocation's decision alone: never inherited into another directory.
-    if (!now.count(name) && name != "-restart" && name != "-overwrite") PetscCall(PetscOptionsSetValue(NULL, name.c_str(), value.empty() ? NULL : value.c_str()));
+    // -overwrite is this invocation's decision alone (never inherited into another directory),
+    // and so are the test hooks.
+    if (!now.count(name) && name != "-restart" && name != "-overwrite" && name.rfind("-fault_", 0) != 0) PetscCall(PetscOptionsSetValue(NULL, name.c_str(), value.empty() ? NULL : value.c_str()));
   PetscFunctionReturn(0);
 }
 
@@ -215,6 +219,14 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(LaminaOptionsString("-restart", "Continue from this checkpoint (file, or the directory holding checkpoint.h5)", NULL, restart, restart, sizeof restart, NULL));
   PetscCall(LaminaOptionsBool("-simulation_view", "Print every module's set-up before the first step", NULL, view, &view, NULL));
   PetscCall(LaminaOptionsBool("-allow_unused_options", "Warn about options nobody read instead of stopping", NULL, allowUnused, &allowUnused, NULL));
+  {  // read again by faultPoint where the phase comes; listed here for -help
+    char fault[64] = "";
+    PetscInt faultRank = 1, faultCount = 1;
+    PetscCall(LaminaOptionsString("-fault_inject", "Test hook: raise an error on one rank at checkpoint_read, checkpoint_write, output, migration or solve", NULL, fault,
+                                  fault, sizeof fault, NULL));
+    PetscCall(LaminaOptionsInt("-fault_rank", "Test hook: the rank -fault_inject fails", NULL, faultRank, &faultRank, NULL));
+    PetscCall(LaminaOptionsInt("-fault_count", "Test hook: -fault_inject fails the N-th time its phase comes", NULL, faultCount, &faultCount, NULL));
+  }
   PetscOptionsEnd();
   PetscCall(requireAtLeast(comm, "-max_steps", run.maxSteps, 0));
   if (timeSet && !stepsSet) run.maxSteps = PETSC_MAX_INT;  // the end time alone ends the run
@@ -468,6 +480,7 @@ PetscErrorCode Simulation::solveOnce(PetscInt *iterations, PetscReal *residual) 
   PetscFunctionBeginUser;
   PetscCheck(!particles_ || swarm_.weights().minPerElement > 0, comm_, kInputError,
              "step %" PetscInt_FMT ": an element holds no particle; raise -particles_min or -particles_per_cell_dim", t_.step);
+  PetscCall(faultPoint(comm_, "solve"));
   if (needs_.nonlinear) PetscFunctionReturn(solveNonlinear(iterations, residual));
   PetscCall(assemble());
   solveTime_.begin();
@@ -952,19 +965,21 @@ PetscErrorCode Simulation::preflight() {
   PetscFunctionReturn(0);
 }
 
-void Simulation::recordFailure(PetscErrorCode error) {
+void Simulation::recordFailure(PetscErrorCode error, bool collective) {
   if (!summaryClaimed_) return;
   const char *text = nullptr;
   char *specific = nullptr;
   PetscErrorMessage(error, &text, &specific);
   failureReason_ = specific && specific[0] ? specific : text ? text : "error";
-  PetscPushErrorHandler(PetscReturnErrorHandler, NULL);
-  PetscErrorCode e = writeSeries();
-  if (!e) e = writeSummary("failed");
-  PetscPopErrorHandler();
   PetscMPIInt rank = 0;
   MPI_Comm_rank(comm_, &rank);
-  if (!e || rank != 0) return;
+  if (collective) {
+    PetscPushErrorHandler(PetscReturnErrorHandler, NULL);
+    PetscErrorCode e = writeSeries();
+    if (!e) e = writeSummary("failed");
+    PetscPopErrorHandler();
+    if (!e || rank != 0) return;
+  }
   JsonObject s;
   s.set("status", "failed");
   s.set("reason", failureReason_);
@@ -972,7 +987,7 @@ void Simulation::recordFailure(PetscErrorCode error) {
   s.set("steps", (long)t_.step);
   s.set("time", (double)t_.time);
   s.set("run_id", runId_);
-  const std::string path = options_.summary, tmp = path + ".tmp";
+  const std::string path = options_.summary, tmp = path + ".tmp" + std::to_string(rank);
   if (FILE *f = std::fopen(tmp.c_str(), "w")) {
     const bool ok = std::fputs((s.render() + "\n").c_str(), f) >= 0;
     if (std::fclose(f) == 0 && ok) std::rename(tmp.c_str(), path.c_str());
@@ -1035,6 +1050,7 @@ PetscErrorCode Simulation::writeCheckpoint() {
   PetscCall(makeDirectories(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
   std::unique_ptr<Archive> ar;
   PetscCall(Archive::open(comm_, tmp, true, &ar));
+  PetscCall(faultPoint(comm_, "checkpoint_write"));
   char *all;
   PetscCall(PetscOptionsGetAll(NULL, &all));
   std::string options = all;
@@ -1057,11 +1073,37 @@ PetscErrorCode Simulation::writeCheckpoint() {
   PetscFunctionReturn(0);
 }
 
+namespace {
+// The summary path is new, or holds a summary of run `id`: a failure may be written there.
+PetscErrorCode summaryFreeFor(MPI_Comm comm, const char *path, const std::string &id, bool *free) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  int ok = 0;
+  if (rank == 0 && path[0]) {
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ok = !in.is_open() || text.find("\"" + id + "\"") != std::string::npos;
+  }
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
+  *free = ok != 0;
+  PetscFunctionReturn(0);
+}
+} // namespace
+
 PetscErrorCode Simulation::readCheckpoint() {
   PetscFunctionBeginUser;
   const double start = MPI_Wtime();
   std::unique_ptr<Archive> ar;
   PetscCall(Archive::open(comm_, checkpointFile(options_.restart), false, &ar));
+  {  // from here a failure is this run's: its summary says so, unless that file is another run's
+    bool hasId = false;
+    std::string id = runId_;
+    PetscCall(ar->has("run/id", &hasId));
+    if (hasId) PetscCall(ar->text("run/id", &id));
+    PetscCall(summaryFreeFor(comm_, options_.summary, id, &summaryClaimed_));
+  }
+  PetscCall(faultPoint(comm_, "checkpoint_read"));
   PetscCall(archive(*ar));
   PetscCall(ar->close());
   if (needs_.stokes) PetscCall(updateVelocityLocal(stokes_.solution()));

@@ -1,0 +1,25 @@
+// Failure across ranks: a bounded wait for every rank (so that no error on one rank alone hangs
+// the job in a collective call) and the test hook that raises an error on one rank at a chosen
+// phase (-fault_inject PHASE -fault_rank R).
+#pragma once
+
+#include <petscsys.h>
+
+namespace lamina {
+
+// True when every rank of comm reaches this call within `seconds` (a non-blocking barrier that
+// is polled); false when some rank does not come, e.g. it is waiting in another collective
+// call because the error that brought this rank here was raised on this rank alone.
+bool everyRankArrives(MPI_Comm comm, double seconds);
+
+// The wait before a rank that failed alone ends the job (MPI_Abort): the same for the
+// destructors that would close a file collectively and for the top level.
+constexpr double kFailureAgreementSeconds = 10;
+
+// Test hook: when the run was started with -fault_inject PHASE (checkpoint_read,
+// checkpoint_write, output, migration, solve) and this is rank -fault_rank (default 1), raises
+// an error here on that rank alone, the -fault_count-th time (default 1) the phase comes. Read
+// once from the options database.
+PetscErrorCode faultPoint(MPI_Comm comm, const char *phase);
+
+} // namespace lamina

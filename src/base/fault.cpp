@@ -1,0 +1,42 @@
+#include "lamina/fault.hpp"
+
+#include <unistd.h>
+
+#include <cstring>
+
+#include "lamina/options.hpp"
+
+namespace lamina {
+
+bool everyRankArrives(MPI_Comm comm, double seconds) {
+  MPI_Request request;
+  if (MPI_Ibarrier(comm, &request) != MPI_SUCCESS) return false;
+  const double start = MPI_Wtime();
+  int done = 0;
+  while (!done) {
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done || MPI_Wtime() - start > seconds) break;
+    usleep(2000);
+  }
+  return done != 0;  // a barrier left pending: the process is about to abort
+}
+
+PetscErrorCode faultPoint(MPI_Comm comm, const char *phase) {
+  static bool read = false;
+  static char chosen[64] = "";
+  static PetscInt rank = 1, count = 1;
+  PetscFunctionBeginUser;
+  if (!read) {
+    PetscCall(PetscOptionsGetString(NULL, NULL, "-fault_inject", chosen, sizeof chosen, NULL));
+    PetscCall(PetscOptionsGetInt(NULL, NULL, "-fault_rank", &rank, NULL));
+    PetscCall(PetscOptionsGetInt(NULL, NULL, "-fault_count", &count, NULL));
+    read = true;
+  }
+  if (!chosen[0] || std::strcmp(chosen, phase) != 0 || --count > 0) PetscFunctionReturn(0);
+  PetscMPIInt me;
+  PetscCallMPI(MPI_Comm_rank(comm, &me));
+  PetscCheck(me != rank, PETSC_COMM_SELF, kInputError, "injected fault (-fault_inject %s) on rank %d", phase, (int)me);
+  PetscFunctionReturn(0);
+}
+
+} // namespace lamina
