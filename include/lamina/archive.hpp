@@ -2,7 +2,9 @@
 // one archive(Archive &) per module serves checkpoint and restart and the two cannot drift
 // apart. Replicated values (every rank holds the same) are written by rank 0 and broadcast on
 // reading; distributed fields are DMDA vectors (natural ordering: any rank count reads them) or
-// per-rank blocks of rows in rank order (the particles).
+// per-rank blocks of rows in rank order (the particles). Every distributed dataset carries a
+// checksum; reading checks that the file is HDF5, each dataset's size and checksum, that fields
+// hold finite values, and fails with one line naming the dataset (kInputError).
 #pragma once
 #include <petscvec.h>
 #include <petscviewer.h>
@@ -30,7 +32,8 @@ public:
   PetscErrorCode integer(const std::string &name, PetscInt64 *value);
   PetscErrorCode flag(const std::string &name, bool *value);
   PetscErrorCode text(const std::string &name, std::string *value);
-  PetscErrorCode reals(const std::string &name, std::vector<double> *values);
+  // finite: reading checks every value is finite (series may hold NaN where a quantity is undefined).
+  PetscErrorCode reals(const std::string &name, std::vector<double> *values, bool finite = false);
   PetscErrorCode integers(const std::string &name, std::vector<long> *values);
   // Rows of equal length (a spectrum per step).
   PetscErrorCode table(const std::string &name, std::vector<std::vector<double>> *rows);
@@ -46,12 +49,18 @@ public:
 private:
   Archive() = default;
   PetscErrorCode scalar(const std::string &name, PetscDataType type, void *value);
-  PetscErrorCode dataset(const std::string &name, PetscInt localSize, PetscInt bs, double *data, PetscInt globalSize);
+  PetscErrorCode dataset(const std::string &name, PetscInt localSize, PetscInt bs, double *data, PetscInt globalSize, bool finite);
+  PetscErrorCode requireStoredSize(const std::string &name, const std::string &leaf, PetscInt expected);
+  PetscErrorCode guard(const std::string &name, Vec v);
+  PetscErrorCode requireFinite(const std::string &name, Vec v);
+  void quietHdf5(bool quiet);
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   PetscViewer viewer_ = nullptr;
   bool write_ = true;
   PetscMPIInt rank_ = 0;
+  bool quiet_ = false;  // HDF5's automatic error printing is off (reading)
+  void *savedHandler_ = nullptr, *savedData_ = nullptr;
 };
 
 } // namespace lamina

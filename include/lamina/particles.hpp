@@ -101,6 +101,8 @@ public:
   PetscErrorCode controlPopulation(PetscInt minimum, PetscInt maximum, PetscInt step);
   // Sets every point's material from its position (scenes assign materials by geometry).
   PetscErrorCode assignMaterial(const std::function<PetscInt(const double x[2])> &materialAt);
+  // Every point's material id lies in [0, count) (a checkpoint read back); collective.
+  PetscErrorCode requireMaterialsBelow(PetscInt count) const;
   // Sets every point's director from its position (the scene's initial layering).
   PetscErrorCode assignDirector(const std::function<void(const double x[2], double n[2])> &directorAt);
   // Deletes the points at which drop(x) holds (deliberately: counted as removed), re-sorts.

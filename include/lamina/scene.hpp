@@ -104,6 +104,8 @@ public:
     static const Material viscous;
     return viscous;
   }
+  // The material ids are 0 .. materialCount() - 1.
+  virtual PetscInt materialCount() const { return 1; }
   // Thickness of the layer that a couple-stress material forms when the box is `box` (its
   // interfaces held by a viscous matrix: the bending-aware load monitor's clamped layer,
   // doc/theory.md §12); 0: unknown, and the monitor gives the bending no credit.

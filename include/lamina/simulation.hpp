@@ -98,6 +98,7 @@ private:
   bool checkpointing() const;
   PetscErrorCode writeCheckpoint();
   PetscErrorCode readCheckpoint();
+  PetscErrorCode readArchive(const std::string &file);
   PetscErrorCode archive(Archive &ar);
   SceneState sceneState(const PetscScalar *velocityLocal) const;
   std::string checkpointPath() const;

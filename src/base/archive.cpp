@@ -1,10 +1,18 @@
 #include "lamina/archive.hpp"
 
+#include <hdf5.h>
+#include <petscdmda.h>
 #include <petscviewerhdf5.h>
+#include <sys/stat.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 
 #include "lamina/fault.hpp"
+#include "lamina/options.hpp"
 
 namespace lamina {
 
@@ -20,6 +28,73 @@ void splitPath(const std::string &name, std::string *group, std::string *leaf) {
   *group = slash == std::string::npos ? "/" : "/" + name.substr(0, slash);
   *leaf = slash == std::string::npos ? name : name.substr(slash + 1);
 }
+
+std::uint64_t mix64(std::uint64_t x) {  // splitmix64's finaliser
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+// A checksum of a distributed array as it lies in the file: the sum over entries of a hash of
+// (position in the file, the value's bits). Sums commute, so any rank split gives the same one;
+// the position makes moved values count.
+PetscErrorCode checksum(MPI_Comm comm, const PetscScalar *a, PetscInt n, PetscInt first, std::string *hex) {
+  PetscFunctionBeginUser;
+  std::uint64_t local = 0, global = 0;
+  for (PetscInt k = 0; k < n; ++k) {
+    std::uint64_t bits;
+    const double v = PetscRealPart(a[k]);
+    std::memcpy(&bits, &v, sizeof bits);
+    local += mix64(mix64((std::uint64_t)(first + k)) ^ bits);
+  }
+  PetscCallMPI(MPI_Allreduce(&local, &global, 1, MPI_UINT64_T, MPI_SUM, comm));
+  char text[32];
+  std::snprintf(text, sizeof text, "%016llx", (unsigned long long)global);
+  *hex = text;
+  PetscFunctionReturn(0);
+}
+
+// Every rank: whether all values of every rank are finite.
+PetscErrorCode allFinite(MPI_Comm comm, const PetscScalar *a, PetscInt n, bool *finite) {
+  PetscFunctionBeginUser;
+  int bad = 0;
+  for (PetscInt k = 0; k < n && !bad; ++k) bad = !std::isfinite(PetscRealPart(a[k]));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, comm));
+  *finite = !bad;
+  PetscFunctionReturn(0);
+}
+
+// Rank 0 opens the file alone, HDF5's own error printing off, before the collective open: a
+// file that is not HDF5, truncated or damaged in its metadata is named in one line.
+PetscErrorCode requireReadableHdf5(MPI_Comm comm, const std::string &path) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  char problem[160] = "";
+  if (rank == 0) {
+    struct stat st;
+    if (stat(path.c_str(), &st) != 0) std::snprintf(problem, sizeof problem, "it does not exist");
+    else if (!S_ISREG(st.st_mode)) std::snprintf(problem, sizeof problem, "it is not a regular file");
+    else if (st.st_size == 0) std::snprintf(problem, sizeof problem, "it is empty");
+    else {
+      H5E_auto2_t handler;
+      void *data;
+      H5Eget_auto2(H5E_DEFAULT, &handler, &data);
+      H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+      if (H5Fis_hdf5(path.c_str()) <= 0) std::snprintf(problem, sizeof problem, "it is not an HDF5 file");
+      else {
+        const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+        if (f < 0) std::snprintf(problem, sizeof problem, "HDF5 cannot open it (truncated or damaged)");
+        else H5Fclose(f);
+      }
+      H5Eset_auto2(H5E_DEFAULT, handler, data);
+    }
+  }
+  PetscCallMPI(MPI_Bcast(problem, sizeof problem, MPI_CHAR, 0, comm));
+  PetscCheck(!problem[0], comm, kInputError, "option -restart: checkpoint '%s' cannot be read: %s", path.c_str(), problem);
+  PetscFunctionReturn(0);
+}
 } // namespace
 
 // Closing is collective (H5Fclose). An archive still open here is being unwound by an error that
@@ -27,6 +102,22 @@ void splitPath(const std::string &name, std::string *group, std::string *leaf) {
 // (else it is left open; the job is about to end).
 Archive::~Archive() {
   if (viewer_ && everyRankArrives(comm_, kFailureAgreementSeconds)) PetscViewerDestroy(&viewer_);
+  quietHdf5(false);
+}
+
+// While a checkpoint is read HDF5 prints nothing itself: a damaged file is reported once, by
+// the caller, naming the dataset.
+void Archive::quietHdf5(bool quiet) {
+  if (quiet == quiet_) return;
+  if (quiet) {
+    H5E_auto2_t handler;
+    H5Eget_auto2(H5E_DEFAULT, &handler, &savedData_);
+    savedHandler_ = (void *)handler;
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+  } else {
+    H5Eset_auto2(H5E_DEFAULT, (H5E_auto2_t)savedHandler_, savedData_);
+  }
+  quiet_ = quiet;
 }
 
 PetscErrorCode Archive::open(MPI_Comm comm, const std::string &path, bool write, std::unique_ptr<Archive> *archive) {
@@ -35,6 +126,8 @@ PetscErrorCode Archive::open(MPI_Comm comm, const std::string &path, bool write,
   a->comm_ = comm;
   a->write_ = write;
   PetscCallMPI(MPI_Comm_rank(comm, &a->rank_));
+  if (!write) PetscCall(requireReadableHdf5(comm, path));
+  a->quietHdf5(!write);
   PetscCall(PetscViewerHDF5Open(comm, path.c_str(), write ? FILE_MODE_WRITE : FILE_MODE_READ, &a->viewer_));
   *archive = std::move(a);
   PetscFunctionReturn(0);
@@ -43,6 +136,7 @@ PetscErrorCode Archive::open(MPI_Comm comm, const std::string &path, bool write,
 PetscErrorCode Archive::close() {
   PetscFunctionBeginUser;
   PetscCall(PetscViewerDestroy(&viewer_));
+  quietHdf5(false);
   PetscFunctionReturn(0);
 }
 
@@ -102,7 +196,7 @@ PetscErrorCode Archive::has(const std::string &name, bool *present) {
 }
 
 // One dataset of globalSize values (this rank's localSize of them), written or read in place.
-PetscErrorCode Archive::dataset(const std::string &name, PetscInt localSize, PetscInt bs, double *data, PetscInt globalSize) {
+PetscErrorCode Archive::dataset(const std::string &name, PetscInt localSize, PetscInt bs, double *data, PetscInt globalSize, bool finite) {
   PetscFunctionBeginUser;
   if (globalSize == 0) PetscFunctionReturn(0);  // HDF5 datasets cannot be empty: the length says it
   std::string group, leaf;
@@ -119,23 +213,101 @@ PetscErrorCode Archive::dataset(const std::string &name, PetscInt localSize, Pet
     PetscCall(VecRestoreArray(v, &a));
     PetscCall(VecView(v, viewer_));
   } else {
+    PetscCall(requireStoredSize(name, leaf, globalSize));
     PetscCall(VecLoad(v, viewer_));
     PetscCall(VecGetArray(v, &a));
     for (PetscInt k = 0; k < localSize; ++k) data[k] = PetscRealPart(a[k]);
     PetscCall(VecRestoreArray(v, &a));
   }
   PetscCall(PetscViewerHDF5PopGroup(viewer_));
+  PetscCall(guard(name, v));
+  if (!write_ && finite) PetscCall(requireFinite(name, v));
   PetscCall(VecDestroy(&v));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Archive::reals(const std::string &name, std::vector<double> *values) {
+// Inside the dataset's group: the file holds `expected` values under `leaf`.
+PetscErrorCode Archive::requireStoredSize(const std::string &name, const std::string &leaf, PetscInt expected) {
+  PetscFunctionBeginUser;
+  PetscBool has;
+  PetscCall(PetscViewerHDF5HasDataset(viewer_, leaf.c_str(), &has));
+  PetscCheck(has, comm_, kInputError, "checkpoint: dataset '%s' is missing", name.c_str());
+  // The product of the dataset's dimensions ([ny][nx][dof] for a DMDA vector).
+  hid_t file;
+  PetscCall(PetscViewerHDF5GetFileId(viewer_, &file));
+  const std::string path = "/" + name;
+  double n = -1;
+  const hid_t set = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
+  if (set >= 0) {
+    const hid_t space = H5Dget_space(set);
+    hsize_t dims[8];
+    const int rank = space >= 0 ? H5Sget_simple_extent_ndims(space) : -1;
+    if (rank >= 0 && rank <= 8 && H5Sget_simple_extent_dims(space, dims, NULL) == rank) {
+      n = 1;
+      for (int d = 0; d < rank; ++d) n *= (double)dims[d];
+    }
+    if (space >= 0) H5Sclose(space);
+    H5Dclose(set);
+  }
+  PetscCheck(n == (double)expected, comm_, kInputError, "checkpoint: dataset '%s' holds %.0f values, %" PetscInt_FMT " expected", name.c_str(), n, expected);
+  PetscFunctionReturn(0);
+}
+
+// The checksum of v as it lies in the file (natural ordering for a DMDA vector): written beside
+// the dataset, compared on reading, so flipped bytes are found.
+PetscErrorCode Archive::guard(const std::string &name, Vec v) {
+  PetscFunctionBeginUser;
+  DM dm = nullptr;
+  PetscCall(VecGetDM(v, &dm));
+  PetscBool isDa = PETSC_FALSE;
+  if (dm) PetscCall(PetscObjectTypeCompare((PetscObject)dm, DMDA, &isDa));
+  Vec inFile = v;
+  if (isDa) {
+    PetscCall(DMDACreateNaturalVector(dm, &inFile));
+    PetscCall(DMDAGlobalToNaturalBegin(dm, v, INSERT_VALUES, inFile));
+    PetscCall(DMDAGlobalToNaturalEnd(dm, v, INSERT_VALUES, inFile));
+  }
+  PetscInt first, n;
+  PetscCall(VecGetOwnershipRange(inFile, &first, NULL));
+  PetscCall(VecGetLocalSize(inFile, &n));
+  const PetscScalar *a;
+  PetscCall(VecGetArrayRead(inFile, &a));
+  std::string sum;
+  PetscCall(checksum(comm_, a, n, first, &sum));
+  PetscCall(VecRestoreArrayRead(inFile, &a));
+  if (isDa) PetscCall(VecDestroy(&inFile));
+  const std::string attr = name + "/checksum";
+  if (write_) PetscCall(text(attr, &sum));
+  else {
+    bool present;
+    PetscCall(has(attr, &present));
+    std::string stored;
+    if (present) PetscCall(text(attr, &stored));  // older checkpoints carry none
+    PetscCheck(!present || stored == sum, comm_, kInputError, "checkpoint: dataset '%s' is damaged (its checksum does not match)", name.c_str());
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Archive::requireFinite(const std::string &name, Vec v) {
+  PetscFunctionBeginUser;
+  PetscInt n;
+  const PetscScalar *a;
+  PetscCall(VecGetLocalSize(v, &n));
+  PetscCall(VecGetArrayRead(v, &a));
+  bool finite;
+  PetscCall(allFinite(comm_, a, n, &finite));
+  PetscCall(VecRestoreArrayRead(v, &a));
+  PetscCheck(finite, comm_, kInputError, "checkpoint: dataset '%s' holds a value that is not finite", name.c_str());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Archive::reals(const std::string &name, std::vector<double> *values, bool finite) {
   PetscFunctionBeginUser;
   PetscInt n = (PetscInt)values->size();
   PetscCall(integer(name + "/length", &n));
   if (!write_) values->assign(n, 0.0);
   // Rank 0 holds the whole array in the dataset; the others take it by broadcast.
-  PetscCall(dataset(name, rank_ == 0 ? n : 0, 1, values->data(), n));
+  PetscCall(dataset(name, rank_ == 0 ? n : 0, 1, values->data(), n, finite));
   if (!write_ && n > 0) PetscCallMPI(MPI_Bcast(values->data(), (int)n, MPI_DOUBLE, 0, comm_));
   PetscFunctionReturn(0);
 }
@@ -143,7 +315,9 @@ PetscErrorCode Archive::reals(const std::string &name, std::vector<double> *valu
 PetscErrorCode Archive::integers(const std::string &name, std::vector<long> *values) {
   PetscFunctionBeginUser;
   std::vector<double> v(values->begin(), values->end());
-  PetscCall(reals(name, &v));
+  PetscCall(reals(name, &v, true));
+  for (double x : v)
+    PetscCheck(x == std::floor(x) && std::fabs(x) < 9.0e15, comm_, kInputError, "checkpoint: dataset '%s' holds %g, not an integer", name.c_str(), x);
   values->assign(v.begin(), v.end());
   PetscFunctionReturn(0);
 }
@@ -175,8 +349,15 @@ PetscErrorCode Archive::vec(const std::string &name, Vec v) {
   PetscCall(PetscObjectSetName((PetscObject)v, leaf.c_str()));
   PetscCall(PetscViewerHDF5PushGroup(viewer_, group.c_str()));
   if (write_) PetscCall(VecView(v, viewer_));
-  else PetscCall(VecLoad(v, viewer_));
+  else {
+    PetscInt n;
+    PetscCall(VecGetSize(v, &n));
+    PetscCall(requireStoredSize(name, leaf, n));
+    PetscCall(VecLoad(v, viewer_));
+    PetscCall(requireFinite(name, v));
+  }
   PetscCall(PetscViewerHDF5PopGroup(viewer_));
+  PetscCall(guard(name, v));
   PetscCall(PetscObjectSetName((PetscObject)v, keep.c_str()));
   PetscFunctionReturn(0);
 }
@@ -190,7 +371,7 @@ PetscErrorCode Archive::block(const std::string &name, PetscInt bs, PetscInt row
   PetscCheck(stored == total, comm_, PETSC_ERR_FILE_UNEXPECTED, "checkpoint: '%s' holds %" PetscInt_FMT " rows, %" PetscInt_FMT " requested",
              name.c_str(), stored, total);
   if (!write_) data->assign(rows * bs, 0.0);
-  PetscCall(dataset(name, local * bs, bs, data->data(), total * bs));
+  PetscCall(dataset(name, local * bs, bs, data->data(), total * bs, true));
   PetscFunctionReturn(0);
 }
 

@@ -57,10 +57,12 @@ PetscErrorCode OutputWriter::archive(Archive &ar) {
   PetscCall(ar.integer("output/steps", &n));
   if (ar.reading()) files_.assign(n, std::string());
   for (PetscInt s = 0; s < n; ++s) PetscCall(ar.text("output/file/" + std::to_string(s), &files_[s]));
-  PetscCall(ar.reals("output/times", &times_));
+  PetscCall(ar.reals("output/times", &times_, true));
   std::vector<long> counts(particleCounts_.begin(), particleCounts_.end());
   PetscCall(ar.integers("output/particle_counts", &counts));
   particleCounts_.assign(counts.begin(), counts.end());
+  PetscCheck(times_.size() == files_.size() && counts.size() == files_.size() && std::is_sorted(times_.begin(), times_.end()), comm_, kInputError,
+             "checkpoint: output/times, output/particle_counts and output/steps disagree or the times decrease");
   PetscCall(ar.flag("output/has_director", &hasDirector_));
   PetscCall(ar.flag("output/has_stress", &hasStress_));
   PetscFunctionReturn(0);

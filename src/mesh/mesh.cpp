@@ -68,8 +68,8 @@ PetscErrorCode checkDecomposition(MPI_Comm comm, PetscInt M, PetscInt N, PetscIn
 PetscErrorCode Mesh::archive(Archive &ar) {
   PetscFunctionBeginUser;
   if (deformed_) PetscFunctionReturn(0);
-  PetscCall(ar.reals("mesh/x_lines", &xLines_));
-  PetscCall(ar.reals("mesh/y_lines", &yLines_));
+  PetscCall(ar.reals("mesh/x_lines", &xLines_, true));
+  PetscCall(ar.reals("mesh/y_lines", &yLines_, true));
   PetscCall(ar.real("mesh/box/x0", &box_.x0));
   PetscCall(ar.real("mesh/box/x1", &box_.x1));
   PetscCall(ar.real("mesh/box/y0", &box_.y0));

@@ -99,6 +99,12 @@ PetscErrorCode Particles::archive(Archive &ar) {
     for (PetscInt k = 0; !ar.reading() && k < rows * bs; ++k)
       values[k] = type == PETSC_INT ? (double)((PetscInt *)data)[k] : ((PetscReal *)data)[k];
     PetscCall(ar.block("particles/" + name, bs, rows, &values));
+    if (ar.reading() && type == PETSC_INT) {  // an element or material id: a small non-negative integer
+      int bad = 0;
+      for (PetscInt k = 0; k < rows * bs && !bad; ++k) bad = !(values[k] >= 0 && values[k] < PETSC_MAX_INT && values[k] == std::floor(values[k]));
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, comm));
+      PetscCheck(!bad, comm, kInputError, "checkpoint: dataset 'particles/%s' holds a value that is not a valid id", name.c_str());
+    }
     for (PetscInt k = 0; ar.reading() && k < rows * bs; ++k) {
       if (type == PETSC_INT) ((PetscInt *)data)[k] = (PetscInt)values[k];
       else ((PetscReal *)data)[k] = values[k];
@@ -110,6 +116,19 @@ PetscErrorCode Particles::archive(Archive &ar) {
     PetscCall(relocate(0));
     counts_ = c;  // moving the points onto this run's ranks is not part of the physics
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Particles::requireMaterialsBelow(PetscInt count) const {
+  PetscFunctionBeginUser;
+  const PetscInt *material;
+  PetscCall(DMSwarmGetField(swarm_, kMaterial, NULL, NULL, (void **)&material));
+  PetscInt largest = -1;
+  for (PetscInt k = 0; k < localCount(); ++k) largest = std::max(largest, material[k]);
+  PetscCall(DMSwarmRestoreField(swarm_, kMaterial, NULL, NULL, (void **)&material));
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &largest, 1, MPIU_INT, MPI_MAX, mesh_->comm()));
+  PetscCheck(largest < count, mesh_->comm(), kInputError, "checkpoint: a particle has material %" PetscInt_FMT ", the scene has %" PetscInt_FMT " materials",
+             largest, count);
   PetscFunctionReturn(0);
 }
 

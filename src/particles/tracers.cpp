@@ -105,8 +105,8 @@ PetscErrorCode TracerLines::archive(Archive &ar, const std::string &group) {
   for (PetscInt l = 0; l < n; ++l) {
     const std::string g = group + "/" + std::to_string(l);
     PetscCall(ar.text(g + "/name", &lines_[l].name));
-    PetscCall(ar.reals(g + "/x", &lines_[l].x));
-    PetscCall(ar.reals(g + "/y", &lines_[l].y));
+    PetscCall(ar.reals(g + "/x", &lines_[l].x, true));
+    PetscCall(ar.reals(g + "/y", &lines_[l].y, true));
   }
   PetscFunctionReturn(0);
 }

@@ -54,6 +54,7 @@ public:
     return bc;
   }
   const Material &material(PetscInt id) const override { return materials_[id]; }
+  PetscInt materialCount() const override { return materials_.size(); }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     std::vector<double> div, pre, area;

@@ -116,6 +116,7 @@ public:
   // (doc/theory.md §9): its bending stiffness and the spin constraint that ties the rotation to
   // the director spin; elsewhere the rotation has no stiffness and the Stokes system holds it at 0.
   const Material &material(PetscInt id) const override { return materials_[id]; }
+  PetscInt materialCount() const override { return materials_.size(); }
   // The incompressible layer keeps its area h L: its mean thickness grows as the box shortens.
   double layerThickness(PetscInt material, const Box &box) const override { return material == 2 ? h_ * length_ / (box.x1 - box.x0) : 0.0; }
 

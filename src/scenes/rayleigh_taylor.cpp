@@ -56,6 +56,7 @@ public:
   }
   // Isoviscous, the dense fluid above (material 1): density contrast 1, gravity 1.
   const Material &material(PetscInt id) const override { return fluids_[id == 1 ? 1 : 0]; }
+  PetscInt materialCount() const override { return 2; }
   void pointInput(const MaterialPoint &p, Material &, PointInput &in) const override {
     in.material = &material(p.material);
     in.gravity = 1.0;

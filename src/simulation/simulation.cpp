@@ -1029,12 +1029,21 @@ PetscErrorCode Simulation::archive(Archive &ar) {
   PetscCall(ar.integers("run/picard_iterations", &t_.picardIterations));
   PetscCall(ar.integers("run/nonlinear_iterations", &t_.nonlinearIterations));
   PetscCall(ar.reals("run/stokes_residuals", &t_.residuals));
-  PetscCall(ar.reals("run/times", &t_.times));
+  PetscCall(ar.reals("run/times", &t_.times, true));
+  if (ar.reading()) {  // a value no run could have written is damage
+    const bool finite = std::isfinite(t_.time) && std::isfinite(t_.shortening) && std::isfinite(t_.previousDt);
+    PetscCheck(finite && t_.step >= 0 && t_.time >= 0 && t_.previousDt >= 0 && t_.shortening > -1 && t_.shortening < 1, comm_, kInputError,
+               "checkpoint: run/step, run/time, run/previous_dt or run/shortening out of range (step %" PetscInt_FMT ", time %g, dt %g, shortening %g)",
+               t_.step, (double)t_.time, (double)t_.previousDt, (double)t_.shortening);
+    PetscCheck(std::is_sorted(t_.times.begin(), t_.times.end()) && (t_.times.empty() || t_.times.back() <= t_.time), comm_, kInputError,
+               "checkpoint: run/times are not increasing up to run/time");
+  }
   PetscCall(gridScale_.archive(ar));
   PetscCall(elasticLoad_.archive(ar));
   PetscCall(mesh_.archive(ar));
   if (needs_.stokes) PetscCall(stokes_.archive(ar));
   if (particles_) PetscCall(swarm_.archive(ar));
+  if (particles_ && ar.reading()) PetscCall(swarm_.requireMaterialsBelow(scene_->materialCount()));
   PetscCall(output_.archive(ar));
   PetscCall(scene_->observer().archive(ar));
   PetscFunctionReturn(0);
@@ -1094,8 +1103,28 @@ PetscErrorCode summaryFreeFor(MPI_Comm comm, const char *path, const std::string
 PetscErrorCode Simulation::readCheckpoint() {
   PetscFunctionBeginUser;
   const double start = MPI_Wtime();
+  // A damaged file fails deep inside PETSc or HDF5: the error is caught here and named in one line.
+  PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+  PetscErrorCode ierr = readArchive(checkpointFile(options_.restart));
+  PetscCall(PetscPopErrorHandler());
+  if (ierr) {
+    const char *text = nullptr;
+    char *specific = nullptr;
+    PetscErrorMessage(ierr, &text, &specific);
+    std::string why = specific && specific[0] ? specific : text ? text : "unknown error";
+    if (why.rfind("option -restart:", 0) == 0) why = why.substr(17);
+    SETERRQ(PETSC_COMM_SELF, kInputError, "option -restart: %s%s", ierr == kInputError ? "" : "the checkpoint cannot be read: ", why.c_str());
+  }
+  if (needs_.stokes) PetscCall(updateVelocityLocal(stokes_.solution()));
+  PetscCall(PetscPrintf(comm_, "restart: step %" PetscInt_FMT ", time %.6e from %s (%.2f s)\n", t_.step, (double)t_.time, options_.restart,
+                        MPI_Wtime() - start));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::readArchive(const std::string &file) {
+  PetscFunctionBeginUser;
   std::unique_ptr<Archive> ar;
-  PetscCall(Archive::open(comm_, checkpointFile(options_.restart), false, &ar));
+  PetscCall(Archive::open(comm_, file, false, &ar));
   {  // from here a failure is this run's: its summary says so, unless that file is another run's
     bool hasId = false;
     std::string id = runId_;
@@ -1106,9 +1135,6 @@ PetscErrorCode Simulation::readCheckpoint() {
   PetscCall(faultPoint(comm_, "checkpoint_read"));
   PetscCall(archive(*ar));
   PetscCall(ar->close());
-  if (needs_.stokes) PetscCall(updateVelocityLocal(stokes_.solution()));
-  PetscCall(PetscPrintf(comm_, "restart: step %" PetscInt_FMT ", time %.6e from %s (%.2f s)\n", t_.step, (double)t_.time, options_.restart,
-                        MPI_Wtime() - start));
   PetscFunctionReturn(0);
 }
 
