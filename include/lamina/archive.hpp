@@ -15,6 +15,19 @@
 
 namespace lamina {
 
+// HDF5's own error printing is off while one lives: Lamina reports a failed call once, in one
+// line (HDF5 would print its whole stack on every rank).
+class QuietHdf5 {
+public:
+  QuietHdf5();
+  ~QuietHdf5();
+  QuietHdf5(const QuietHdf5 &) = delete;
+  QuietHdf5 &operator=(const QuietHdf5 &) = delete;
+
+private:
+  void *handler_ = nullptr, *data_ = nullptr;
+};
+
 class Archive {
 public:
   Archive(const Archive &) = delete;
@@ -53,14 +66,12 @@ private:
   PetscErrorCode requireStoredSize(const std::string &name, const std::string &leaf, PetscInt expected);
   PetscErrorCode guard(const std::string &name, Vec v);
   PetscErrorCode requireFinite(const std::string &name, Vec v);
-  void quietHdf5(bool quiet);
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   PetscViewer viewer_ = nullptr;
   bool write_ = true;
   PetscMPIInt rank_ = 0;
-  bool quiet_ = false;  // HDF5's automatic error printing is off (reading)
-  void *savedHandler_ = nullptr, *savedData_ = nullptr;
+  std::unique_ptr<QuietHdf5> quiet_;  // while reading
 };
 
 } // namespace lamina

@@ -99,6 +99,7 @@ private:
   PetscErrorCode writeCheckpoint();
   PetscErrorCode readCheckpoint();
   PetscErrorCode readArchive(const std::string &file);
+  PetscErrorCode requireDistinctOutputs() const;
   PetscErrorCode archive(Archive &ar);
   SceneState sceneState(const PetscScalar *velocityLocal) const;
   std::string checkpointPath() const;

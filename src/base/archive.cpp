@@ -78,17 +78,13 @@ PetscErrorCode requireReadableHdf5(MPI_Comm comm, const std::string &path) {
     else if (!S_ISREG(st.st_mode)) std::snprintf(problem, sizeof problem, "it is not a regular file");
     else if (st.st_size == 0) std::snprintf(problem, sizeof problem, "it is empty");
     else {
-      H5E_auto2_t handler;
-      void *data;
-      H5Eget_auto2(H5E_DEFAULT, &handler, &data);
-      H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+      QuietHdf5 quiet;
       if (H5Fis_hdf5(path.c_str()) <= 0) std::snprintf(problem, sizeof problem, "it is not an HDF5 file");
       else {
         const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
         if (f < 0) std::snprintf(problem, sizeof problem, "HDF5 cannot open it (truncated or damaged)");
         else H5Fclose(f);
       }
-      H5Eset_auto2(H5E_DEFAULT, handler, data);
     }
   }
   PetscCallMPI(MPI_Bcast(problem, sizeof problem, MPI_CHAR, 0, comm));
@@ -102,23 +98,16 @@ PetscErrorCode requireReadableHdf5(MPI_Comm comm, const std::string &path) {
 // (else it is left open; the job is about to end).
 Archive::~Archive() {
   if (viewer_ && everyRankArrives(comm_, kFailureAgreementSeconds)) PetscViewerDestroy(&viewer_);
-  quietHdf5(false);
 }
 
-// While a checkpoint is read HDF5 prints nothing itself: a damaged file is reported once, by
-// the caller, naming the dataset.
-void Archive::quietHdf5(bool quiet) {
-  if (quiet == quiet_) return;
-  if (quiet) {
-    H5E_auto2_t handler;
-    H5Eget_auto2(H5E_DEFAULT, &handler, &savedData_);
-    savedHandler_ = (void *)handler;
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-  } else {
-    H5Eset_auto2(H5E_DEFAULT, (H5E_auto2_t)savedHandler_, savedData_);
-  }
-  quiet_ = quiet;
+QuietHdf5::QuietHdf5() {
+  H5E_auto2_t handler;
+  H5Eget_auto2(H5E_DEFAULT, &handler, &data_);
+  handler_ = (void *)handler;
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
 }
+
+QuietHdf5::~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, (H5E_auto2_t)handler_, data_); }
 
 PetscErrorCode Archive::open(MPI_Comm comm, const std::string &path, bool write, std::unique_ptr<Archive> *archive) {
   PetscFunctionBeginUser;
@@ -127,7 +116,7 @@ PetscErrorCode Archive::open(MPI_Comm comm, const std::string &path, bool write,
   a->write_ = write;
   PetscCallMPI(MPI_Comm_rank(comm, &a->rank_));
   if (!write) PetscCall(requireReadableHdf5(comm, path));
-  a->quietHdf5(!write);
+  if (!write) a->quiet_ = std::make_unique<QuietHdf5>();  // a damaged file is reported once, naming the dataset
   PetscCall(PetscViewerHDF5Open(comm, path.c_str(), write ? FILE_MODE_WRITE : FILE_MODE_READ, &a->viewer_));
   *archive = std::move(a);
   PetscFunctionReturn(0);
@@ -136,7 +125,7 @@ PetscErrorCode Archive::open(MPI_Comm comm, const std::string &path, bool write,
 PetscErrorCode Archive::close() {
   PetscFunctionBeginUser;
   PetscCall(PetscViewerDestroy(&viewer_));
-  quietHdf5(false);
+  quiet_.reset();
   PetscFunctionReturn(0);
 }
 

@@ -78,9 +78,10 @@ PetscErrorCode writeFileAtomically(MPI_Comm comm, const std::string &path, const
       ok = (std::fclose(f) == 0) && ok;
       ok = ok && std::rename(tmp.c_str(), path.c_str()) == 0;
     }
+    if (!ok) std::remove(tmp.c_str());
   }
   PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
-  PetscCheck(ok, comm, PETSC_ERR_FILE_WRITE, "cannot write %s", path.c_str());
+  PetscCheck(ok, comm, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full, or no permission)", path.c_str());
   PetscFunctionReturn(0);
 }
 

@@ -88,13 +88,16 @@ PetscErrorCode requireCreatable(MPI_Comm comm, const std::string &path, const st
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   int ok = 1;
-  if (rank == 0) {
+  struct stat st;
+  if (rank == 0 && stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) ok = 2;
+  if (rank == 0 && ok == 1) {
     const std::string probe = path + ".tmp";
     FILE *f = std::fopen(probe.c_str(), "w");
     ok = f != nullptr;
     if (f) std::fclose(f), std::remove(probe.c_str());
   }
   PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
+  PetscCheck(ok != 2, comm, PETSC_ERR_USER_INPUT, "option %s: '%s' is a directory (a file name is needed)", option.c_str(), path.c_str());
   PetscCheck(ok, comm, PETSC_ERR_USER_INPUT, "option %s: cannot create '%s'", option.c_str(), path.c_str());
   PetscFunctionReturn(0);
 }
@@ -216,7 +219,7 @@ PetscErrorCode OutputWriter::requireSpace(double bytes) const {
   if (rank == 0 && statvfs(directory_.c_str(), &fs) == 0) available = (double)fs.f_bavail * (double)fs.f_frsize;
   PetscCallMPI(MPI_Bcast(&available, 1, MPI_DOUBLE, 0, comm_));
   PetscCheck(available >= 2 * bytes, comm_, PETSC_ERR_USER_INPUT,
-             "option -output_dir: '%s' has %.0f MB free, one output step needs about %.0f MB", directory_.c_str(), available / 1e6, bytes / 1e6);
+             "option -output_dir: '%s' has %.3g MB free, one output step needs about %.3g MB", directory_.c_str(), available / 1e6, bytes / 1e6);
   PetscFunctionReturn(0);
 }
 

@@ -29,7 +29,10 @@ const char kHelp[] =
 
 // Errors the user can act on (bad input, a solve that did not converge) are reported by main as
 // one line; every other error keeps PETSc's traceback.
-bool isUserFacing(PetscErrorCode n) { return n == kInputError || n == PETSC_ERR_NOT_CONVERGED; }
+// A file that cannot be written or read (a full disk, a permission) is the user's to act on too.
+bool isUserFacing(PetscErrorCode n) {
+  return n == kInputError || n == PETSC_ERR_NOT_CONVERGED || n == PETSC_ERR_FILE_WRITE || n == PETSC_ERR_FILE_OPEN || n == PETSC_ERR_FILE_READ;
+}
 
 PetscErrorCode errorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n,
                             PetscErrorType p, const char *mess, void *ctx) {

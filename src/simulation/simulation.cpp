@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <climits>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -840,12 +841,37 @@ PetscErrorCode Simulation::move(const AdvanceStep &move, const Box &from) {
   PetscFunctionReturn(0);
 }
 
+namespace {
+// Runs a write whose failure comes from deep inside PETSc or HDF5 (a full disk, a quota): the
+// error becomes one line saying what was not written, without HDF5's stack or a traceback.
+template <class Body>
+PetscErrorCode reportingWriteFailure(const std::string &what, const char *kept, Body &&body) {
+  PetscFunctionBeginUser;
+  PetscErrorCode ierr;
+  {
+    QuietHdf5 quiet;
+    PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, NULL));
+    ierr = body();
+    PetscCall(PetscPopErrorHandler());
+  }
+  if (ierr) {
+    const char *text = nullptr;
+    char *specific = nullptr;
+    PetscErrorMessage(ierr, &text, &specific);
+    SETERRQ(PETSC_COMM_SELF, ierr == kInputError ? kInputError : PETSC_ERR_FILE_WRITE, "option -output_dir: %s not written (%s; a full disk?); %s", what.c_str(),
+            specific && specific[0] ? specific : text ? text : "error", kept);
+  }
+  PetscFunctionReturn(0);
+}
+} // namespace
+
 PetscErrorCode Simulation::writeOutput(bool last) {
   PetscFunctionBeginUser;
   if (outputOptions_.every <= 0 || !(t_.step % outputOptions_.every == 0 || last)) PetscFunctionReturn(0);
   outputTime_.begin();
   PetscCall(PetscLogStagePush(stageOutput_));
-  PetscCall(output_.write(mesh_, state_, particles_ ? &swarm_ : nullptr, t_.step, t_.time, t_.shortening));
+  PetscCall(reportingWriteFailure("step " + std::to_string((long)t_.step), "the steps before it are kept",
+                                  [&] { return output_.write(mesh_, state_, particles_ ? &swarm_ : nullptr, t_.step, t_.time, t_.shortening); }));
   PetscCall(writeSeries());
   PetscCall(PetscLogStagePop());
   outputTime_.end();
@@ -928,6 +954,7 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
 // summary, the series files, the checkpoint), so that no path problem appears hours later.
 PetscErrorCode Simulation::preflight() {
   PetscFunctionBeginUser;
+  PetscCall(requireDistinctOutputs());  // before the directory is claimed: nothing is touched
   if (outputOptions_.every > 0 || checkpointing()) {
     // The directory a checkpoint was written to: DIR of DIR/checkpoint/checkpoint.h5.
     std::string home;
@@ -961,6 +988,60 @@ PetscErrorCode Simulation::preflight() {
     PetscCallMPI(MPI_Comm_rank(comm_, &rank));
     if (rank == 0) std::remove(options_.summary);  // an earlier run's summary must not pass for this one's
     summaryClaimed_ = true;
+  }
+  PetscFunctionReturn(0);
+}
+
+namespace {
+// A path in a form that two spellings of one file share: the real directory and the last name.
+std::string canonicalPath(const std::string &path) {
+  const size_t slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash), leaf = path.substr(slash + 1);
+  char resolved[PATH_MAX];
+  return std::string(realpath(dir.c_str(), resolved) ? resolved : dir) + "/" + leaf;
+}
+} // namespace
+
+// No file a user names (-summary, the series files) may be one the run writes anyway (the
+// XDMF, a step file, the checkpoint, the lock) or the checkpoint it restarts from, nor another
+// named file: each would silently overwrite the other.
+PetscErrorCode Simulation::requireDistinctOutputs() const {
+  PetscFunctionBeginUser;
+  std::vector<std::pair<std::string, std::string>> named;  // (canonical path, option)
+  if (options_.summary[0]) named.emplace_back(canonicalPath(options_.summary), "-summary");
+  std::vector<std::pair<std::string, std::string>> reserved;  // (canonical path, what it is)
+  for (const SeriesFile &f : scene_->observer().seriesFiles()) {
+    const std::string path = seriesPath(f, outputOptions_.directory, outputOptions_.every > 0);
+    if (path.empty()) continue;
+    if (f.path.empty()) reserved.emplace_back(canonicalPath(path), "the series file " + f.name);
+    else named.emplace_back(canonicalPath(path), f.option);
+  }
+  const std::string dir = canonicalPath(std::string(outputOptions_.directory) + "/x");
+  const std::string home = dir.substr(0, dir.size() - 1), scene = scene_->name();
+  if (outputOptions_.every > 0 || checkpointing()) {
+    reserved.emplace_back(home + scene + ".xdmf", "the XDMF file");
+    reserved.emplace_back(home + ".lamina.lock", "the lock");
+    reserved.emplace_back(home + ".lamina.run", "the run's identity file");
+    reserved.emplace_back(home + "checkpoint", "the checkpoint directory");
+    reserved.emplace_back(canonicalPath(checkpointPath()), "the checkpoint");
+  }
+  if (options_.restart[0]) reserved.emplace_back(canonicalPath(checkpointFile(options_.restart)), "the checkpoint it restarts from");
+  const std::string stepPrefix = home + scene + "_";
+  auto isStepFile = [&](const std::string &p) {  // DIR/<scene>_NNNNN.h5 (or its .tmp)
+    if (p.compare(0, stepPrefix.size(), stepPrefix) != 0) return false;
+    const std::string rest = p.substr(stepPrefix.size());
+    return rest.size() >= 8 && std::all_of(rest.begin(), rest.begin() + 5, ::isdigit) && (rest.substr(5) == ".h5" || rest.substr(5) == ".h5.tmp");
+  };
+  for (size_t a = 0; a < named.size(); ++a) {
+    std::string clash;
+    for (const auto &[path, what] : reserved)
+      if (named[a].first == path || named[a].first == path + ".tmp") clash = what;
+    if ((outputOptions_.every > 0 || checkpointing()) && isStepFile(named[a].first)) clash = "a step file";
+    struct stat st;
+    if (stat(named[a].first.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) clash = "a directory (a file name is needed)";
+    for (size_t b = 0; b < a && clash.empty(); ++b)
+      if (named[a].first == named[b].first) clash = "the file of option " + named[b].second;
+    PetscCheck(clash.empty(), comm_, kInputError, "option %s: '%s' is %s; name another file", named[a].second.c_str(), named[a].first.c_str(), clash.c_str());
   }
   PetscFunctionReturn(0);
 }
@@ -1191,7 +1272,7 @@ PetscErrorCode Simulation::run(bool *stopped) {
     bool due;
     int signal;
     PetscCall(checkpointDue(&due, &signal));
-    if (due) PetscCall(writeCheckpoint());
+    if (due) PetscCall(reportingWriteFailure("the checkpoint", "the previous one is kept", [&] { return writeCheckpoint(); }));
     if (signal) {
       PetscCall(writeSeries());
       PetscCall(writeSummary("stopped"));
