@@ -117,6 +117,9 @@ public:
   // The element index (possibly one period shifted) under which element ei is in this rank's
   // halo, or the index itself when it is not.
   PetscInt haloElementX(PetscInt ei) const;
+  // The process grid: ranks along x and y.
+  PetscInt ranksX() const { return ranksX_; }
+  PetscInt ranksY() const { return ranksY_; }
   // Rank owning element (ei, ej) (ei in [0, mx)).
   PetscMPIInt elementOwner(PetscInt ei, PetscInt ej) const {
     return (PetscMPIInt)(cellRankX_[ei] + cellRankY_[ej] * ranksX_);
@@ -164,7 +167,7 @@ private:
   FieldLayout layout_;
   bool periodicX_ = false;
   bool deformed_ = false;
-  PetscInt ranksX_ = 1;
+  PetscInt ranksX_ = 1, ranksY_ = 1;
   std::vector<PetscInt> cellRankX_, cellRankY_;  // owning process column / row of each element
   std::vector<double> xLines_, yLines_;            // element boundaries (mx + 1, my + 1)
   Box box_;

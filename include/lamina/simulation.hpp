@@ -138,6 +138,7 @@ private:
   bool strainRates_ = false;
   Vec assembledAt_ = nullptr;  // the iterate the matrix was last assembled at
   std::string runId_;  // this run's id (a restart: its checkpoint's)
+  mutable bool dtCapWarned_ = false;  // a -dt above a cap is said once
   bool summaryClaimed_ = false;  // preflight has passed: the summary path is this run's
   std::string failureReason_;
   Mat jacobian_ = nullptr;     // -nonlinear_jacobian newton: the consistent tangent (the Picard operator preconditions it)

@@ -20,6 +20,11 @@ PetscErrorCode MeshOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(LaminaOptionsReal("-y1", "Box top", NULL, box.y1, &box.y1, NULL));
   PetscCall(LaminaOptionsBool("-periodic_x", "Periodic in x", NULL, periodicX, &periodicX, NULL));
   PetscCall(LaminaOptionsReal("-grid_ratio_x", "Last / first element width (geometric grading; 1 = uniform)", NULL, grading.ratioX, &grading.ratioX, NULL));
+  {  // read again where the DMDA is made (processGrid); listed here for -help
+    PetscInt rx = PETSC_DECIDE, ry = PETSC_DECIDE;
+    PetscCall(LaminaOptionsInt("-nodal_da_processors_x", "Ranks along x of the mesh's process grid (default: PETSc's choice)", NULL, rx, &rx, NULL));
+    PetscCall(LaminaOptionsInt("-nodal_da_processors_y", "Ranks along y of the mesh's process grid (default: PETSc's choice)", NULL, ry, &ry, NULL));
+  }
   PetscCall(LaminaOptionsReal("-grid_ratio_y", "Last / first element height (geometric grading; 1 = uniform)", NULL, grading.ratioY, &grading.ratioY, NULL));
   PetscOptionsEnd();
   PetscCall(requireAtLeast(comm, "-mx", mx, 1));
@@ -37,18 +42,33 @@ PetscErrorCode MeshOptions::setFromOptions(MPI_Comm comm) {
 // concerned alone and with a traceback. Its choice for PETSC_DECIDE is known (the squarest
 // m x n = size with m rounded from sqrt(M size / N), then the larger count along the longer
 // axis; M/m or M/m + 1 nodes per rank), so the mesh checks it first, on every rank at once.
+// The process grid given on the command line (-nodal_da_processors_x/_y; PETSC_DECIDE where
+// not), checked against the rank count.
+PetscErrorCode processGrid(MPI_Comm comm, PetscInt *mSet, PetscInt *nSet) {
+  PetscFunctionBeginUser;
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  *mSet = *nSet = PETSC_DECIDE;
+  PetscCall(PetscOptionsGetInt(NULL, "nodal_", "-da_processors_x", mSet, NULL));
+  PetscCall(PetscOptionsGetInt(NULL, "nodal_", "-da_processors_y", nSet, NULL));
+  for (const auto &[name, v] : {std::pair{"-nodal_da_processors_x", *mSet}, {"-nodal_da_processors_y", *nSet}})
+    PetscCheck(v == PETSC_DECIDE || (v >= 1 && size % v == 0), comm, kInputError, "option %s must divide the %d ranks, got %" PetscInt_FMT, name, size, v);
+  PetscCheck(*mSet == PETSC_DECIDE || *nSet == PETSC_DECIDE || *mSet * *nSet == size, comm, kInputError,
+             "options -nodal_da_processors_x/_y: %" PetscInt_FMT " x %" PetscInt_FMT " is not the %d ranks", *mSet, *nSet, size);
+  if (*mSet != PETSC_DECIDE && *nSet == PETSC_DECIDE) *nSet = size / *mSet;
+  if (*nSet != PETSC_DECIDE && *mSet == PETSC_DECIDE) *mSet = size / *nSet;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode checkDecomposition(MPI_Comm comm, PetscInt M, PetscInt N, PetscInt width, bool periodicX) {
   PetscFunctionBeginUser;
   PetscMPIInt size;
   PetscCallMPI(MPI_Comm_size(comm, &size));
-  PetscInt m = (PetscInt)(0.5 + std::sqrt((double)M * size / (double)N)), n = 1, mSet = PETSC_DECIDE, nSet = PETSC_DECIDE;
-  // A process grid given on the command line (the nodal DMDA's -nodal_da_processors_x/_y).
-  PetscCall(PetscOptionsGetInt(NULL, "nodal_", "-da_processors_x", &mSet, NULL));
-  PetscCall(PetscOptionsGetInt(NULL, "nodal_", "-da_processors_y", &nSet, NULL));
-  if (mSet > 0 || nSet > 0) {
-    m = mSet > 0 ? mSet : size / nSet;
-    n = nSet > 0 ? nSet : size / mSet;
-    if (m < 1 || n < 1 || m * n != size) PetscFunctionReturn(0);  // DMDA's own message then
+  PetscInt m = (PetscInt)(0.5 + std::sqrt((double)M * size / (double)N)), n = 1, mSet, nSet;
+  PetscCall(processGrid(comm, &mSet, &nSet));
+  if (mSet > 0) {
+    m = mSet;
+    n = nSet;
   } else {
     if (m < 1) m = 1;
     for (; m > 0; --m) {
@@ -86,9 +106,9 @@ PetscErrorCode Mesh::archive(Archive &ar) {
 PetscErrorCode Mesh::view(PetscViewer viewer) const {
   PetscFunctionBeginUser;
   PetscCall(PetscViewerASCIIPrintf(viewer, "mesh: %s, %" PetscInt_FMT " x %" PetscInt_FMT " elements, box [%g, %g] x [%g, %g]%s, %" PetscInt_FMT
-                                   " nodal dofs, %" PetscInt_FMT " cell dofs, %" PetscInt_FMT " unknowns\n",
+                                   " nodal dofs, %" PetscInt_FMT " cell dofs, %" PetscInt_FMT " unknowns, process grid %" PetscInt_FMT " x %" PetscInt_FMT "\n",
                                    element_->name(), mx_, my_, box_.x0, box_.x1, box_.y0, box_.y1, periodicX_ ? ", periodic x" : "",
-                                   layout_.nodalDofs(), layout_.cellDofs(), globalSize_));
+                                   layout_.nodalDofs(), layout_.cellDofs(), globalSize_, ranksX_, ranksY_));
   PetscFunctionReturn(0);
 }
 
@@ -159,8 +179,10 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   // Ghost width 2 * order: the elements an owned element touches plus one more layer, so that
   // particles that leave the owned elements within a step can still be interpolated.
   PetscCall(checkDecomposition(comm, nodesX(), nodesY(), 2 * p, periodicX));
+  PetscInt ranksX, ranksY;
+  PetscCall(processGrid(comm, &ranksX, &ranksY));
   PetscCall(DMDACreate2d(comm, periodicX ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE, DM_BOUNDARY_NONE,
-                         DMDA_STENCIL_BOX, nodesX(), nodesY(), PETSC_DECIDE, PETSC_DECIDE, nodalDofs, 2 * p,
+                         DMDA_STENCIL_BOX, nodesX(), nodesY(), ranksX, ranksY, nodalDofs, 2 * p,
                          NULL, NULL, &nodal_));
   PetscCall(DMSetOptionsPrefix(nodal_, "nodal_"));
   PetscCall(DMSetUp(nodal_));
@@ -173,6 +195,7 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   PetscCall(DMDAGetInfo(nodal_, NULL, NULL, NULL, NULL, &rx, &ry, NULL, NULL, NULL, NULL, NULL, NULL, NULL));
   PetscCall(DMDAGetOwnershipRanges(nodal_, &lx, &ly, NULL));
   ranksX_ = rx;
+  ranksY_ = ry;
   std::vector<PetscInt> cx, cy;
   PetscCall(cellOwnership(comm, rx, lx, p, mx, periodicX, &cx, &cellRankX_));
   PetscCall(cellOwnership(comm, ry, ly, p, my, false, &cy, &cellRankY_));

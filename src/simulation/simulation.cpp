@@ -241,6 +241,15 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(requireAtLeast(comm, "-checkpoint_every", checkpointEvery, 0));
   PetscCheck(checkpointWall >= 0 && !PetscIsInfOrNanReal(checkpointWall), comm, kInputError,
              "option -checkpoint_wall must be >= 0 and finite, got %g", (double)checkpointWall);
+  {  // a positive value that underflowed to 0 would silently switch checkpoints off
+    char text[64] = "";
+    PetscBool given;
+    PetscCall(PetscOptionsGetString(NULL, NULL, "-checkpoint_wall", text, sizeof text, &given));
+    const bool zeroWritten = !given || std::strspn(text, "0.+-eE") == std::strlen(text);
+    PetscCheck(checkpointWall > 0 || zeroWritten, comm, kInputError, "option -checkpoint_wall: '%s' is below the smallest positive number (0 switches checkpoints off)", text);
+    PetscCheck(checkpointWall == 0 || 60 * checkpointWall >= 1e-3, comm, kInputError,
+               "option -checkpoint_wall: %g minutes is shorter than a millisecond (0 switches checkpoints off)", (double)checkpointWall);
+  }
   if (run.closingVelocity > 0)
     PetscCheck(run.maxShortening > 0 && run.maxShortening < 0.9, comm, kInputError, "option -max_shortening must lie in (0, 0.9), got %g",
                (double)run.maxShortening);
@@ -788,6 +797,13 @@ PetscErrorCode Simulation::nextTimeStep(PetscReal *dt) const {
     *dt = o.dt;
   } else PetscCall(courantStep(mesh_, vl, o.courant, dt));
   PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
+  if (o.dt > 0 && !dtCapWarned_) {  // a fixed step the caps shorten: said once, naming the cap
+    const bool elasticCap = needs_.elastic && model_.dtElastic() < std::min(o.dt, o.run.dtMax);
+    if (elasticCap || o.dt > o.run.dtMax)
+      PetscCall(PetscPrintf(comm_, "lamina: warning: -dt %g is larger than %s %g; the step is %g\n", (double)o.dt, elasticCap ? "-dt_elastic" : "-dt_max",
+                            elasticCap ? (double)model_.dtElastic() : (double)o.run.dtMax, elasticCap ? (double)model_.dtElastic() : (double)o.run.dtMax));
+    dtCapWarned_ = true;
+  }
   *dt = std::min({*dt, o.run.dtMax, o.run.maxTime - t_.time});
   if (needs_.elastic) *dt = std::min(*dt, model_.dtElastic());  // the advection step never exceeds dt_e
   // Land on the final shortening exactly.
@@ -902,6 +918,7 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   s.set("scene", scene_->name());
   s.set("element", element_->name());
   s.set("ranks", (long)size);
+  s.set("rank_grid", std::vector<long>{(long)mesh_.ranksX(), (long)mesh_.ranksY()});
   s.set("mx", (long)mesh_.mx());
   s.set("my", (long)mesh_.my());
   s.set("dofs", (long)(needs_.stokes ? mesh_.globalSize() : 0));
