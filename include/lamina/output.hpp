@@ -13,6 +13,8 @@ struct OutputOptions {
   char directory[PETSC_MAX_PATH_LEN] = "output";
   PetscInt every = 1;  // 0: none
   PetscBool overwrite = PETSC_FALSE;  // a fresh run may replace an earlier run's checkpoint
+  PetscBool lockTakeover = PETSC_FALSE;  // take the directory's lock from a job on another host
+  PetscReal lockStaleHours = 6;          // a lock of another host idle this long is taken over
   PetscErrorCode setFromOptions(MPI_Comm comm);
 };
 
@@ -54,7 +56,12 @@ public:
   // new one (listing no earlier step); another run's directory is refused before anything is
   // changed, unless overwrite. The XDMF is rewritten before the files it no longer lists are
   // removed. Call after archive() on a restart.
-  PetscErrorCode claim(const Mesh &mesh, bool restart, bool overwrite, const std::string &checkpointHome);
+  // The lock: a lock of another host (whose process this host cannot see) is taken over when
+  // it has been idle (no heartbeat) for options.lockStaleHours or with options.lockTakeover;
+  // never one of a live process on this host.
+  PetscErrorCode claim(const Mesh &mesh, bool restart, const OutputOptions &options, const std::string &checkpointHome);
+  // Rank 0 marks the lock as alive (its modification time): called every step.
+  void heartbeat() const;
   // Free space for about `bytes` per output step (twice that is required).
   PetscErrorCode requireSpace(double bytes) const;
   const std::string &directory() const { return directory_; }

@@ -13,6 +13,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <ctime>
+#include <utime.h>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -32,8 +33,12 @@ PetscErrorCode OutputOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(LaminaOptionsString("-output_dir", "Directory for HDF5 + XDMF output", NULL, directory, directory, sizeof directory, NULL));
   PetscCall(LaminaOptionsInt("-output_every", "Write output every N steps (0: none)", NULL, every, &every, NULL));
   PetscCall(LaminaOptionsBool("-overwrite", "Start a fresh run in a directory that holds an earlier run's checkpoint", NULL, overwrite, &overwrite, NULL));
+  PetscCall(LaminaOptionsBool("-output_lock_takeover", "Take the output directory's lock from a job on another host (that job must have ended)", NULL, lockTakeover,
+                              &lockTakeover, NULL));
+  PetscCall(LaminaOptionsReal("-output_lock_stale", "Hours after which an idle lock of another host is taken over", NULL, lockStaleHours, &lockStaleHours, NULL));
   PetscOptionsEnd();
   PetscCall(requireAtLeast(comm, "-output_every", every, 0));
+  PetscCall(requirePositive(comm, "-output_lock_stale", lockStaleHours));
   PetscFunctionReturn(0);
 }
 
@@ -117,15 +122,20 @@ bool sameDirectory(const std::string &a, const std::string &b) {
 }
 } // namespace
 
-PetscErrorCode OutputWriter::claim(const Mesh &mesh, bool restart, bool overwrite, const std::string &checkpointHome) {
+void OutputWriter::heartbeat() const {
+  if (locked_) utime((directory_ + "/.lamina.lock").c_str(), nullptr);
+}
+
+PetscErrorCode OutputWriter::claim(const Mesh &mesh, bool restart, const OutputOptions &options, const std::string &checkpointHome) {
   PetscFunctionBeginUser;
+  const bool overwrite = options.overwrite;
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm_, &rank));
   const std::string lock = directory_ + "/.lamina.lock", identity = directory_ + "/.lamina.run", checkpoint = directory_ + "/checkpoint/checkpoint.h5";
   static const std::regex ours("^(.+_[0-9]{5}\\.h5|.+\\.h5\\.tmp|.+\\.xdmf|.+_series\\.csv)$");
-  // 0: ok, 1: not writable, 2: in use, 3: a checkpoint of another run, 4: a restart into another run's directory
+  // 0: ok, 1: not writable, 2: in use on this host, 3: a checkpoint of another run, 4: a restart into another run's directory, 5: locked from another host
   int status = 0, own = 1;
-  char holder[512] = "";
+  char holder[512] = "", takenOver[512] = "";
   std::vector<std::string> stale;  // rank 0: the files of an earlier run, removed once the new XDMF is in place
   if (rank == 0) {
     for (int attempt = 0; attempt < 2; ++attempt) {
@@ -145,12 +155,17 @@ PetscErrorCode OutputWriter::claim(const Mesh &mesh, bool restart, bool overwrit
       std::string host;
       long pid = 0;
       in >> host >> pid;
-      if (host == hostName() && pid > 0 && kill((pid_t)pid, 0) != 0 && errno == ESRCH) {
-        std::remove(lock.c_str());  // left by a process that no longer exists
+      struct stat st;
+      const double idleHours = stat(lock.c_str(), &st) == 0 ? std::difftime(std::time(nullptr), st.st_mtime) / 3600 : 0;
+      const bool here = host == hostName(), deadHere = here && pid > 0 && kill((pid_t)pid, 0) != 0 && errno == ESRCH;
+      if (deadHere || (!here && (options.lockTakeover || idleHours > options.lockStaleHours))) {
+        if (!deadHere)
+          std::snprintf(takenOver, sizeof takenOver, "host %s, pid %ld, idle %.2g h%s", host.c_str(), pid, idleHours, options.lockTakeover ? ", -output_lock_takeover" : "");
+        std::remove(lock.c_str());  // left by a process that no longer exists (or by one on another host the user says has ended)
         continue;
       }
-      std::snprintf(holder, sizeof holder, "host %s, pid %ld", host.c_str(), pid);
-      status = 2;
+      std::snprintf(holder, sizeof holder, "host %s, pid %ld, last active %.2g h ago", host.c_str(), pid, idleHours);
+      status = here ? 2 : 5;
       break;
     }
     std::string owner;
@@ -194,8 +209,12 @@ PetscErrorCode OutputWriter::claim(const Mesh &mesh, bool restart, bool overwrit
   PetscCallMPI(MPI_Bcast(&own, 1, MPI_INT, 0, comm_));
   PetscCallMPI(MPI_Bcast(holder, sizeof holder, MPI_CHAR, 0, comm_));
   PetscCheck(status != 1, comm_, PETSC_ERR_USER_INPUT, "option -output_dir: cannot write to '%s'", directory_.c_str());
-  PetscCheck(status != 2, comm_, PETSC_ERR_USER_INPUT, "option -output_dir: '%s' is in use by another run (%s); remove %s if that run is gone",
-             directory_.c_str(), holder, lock.c_str());
+  PetscCallMPI(MPI_Bcast(takenOver, sizeof takenOver, MPI_CHAR, 0, comm_));
+  PetscCheck(status != 2, comm_, PETSC_ERR_USER_INPUT, "option -output_dir: '%s' is in use by a running process on this host (%s)", directory_.c_str(), holder);
+  PetscCheck(status != 5, comm_, PETSC_ERR_USER_INPUT,
+             "option -output_dir: '%s' is locked by a job on another host (%s); if that job has ended, add -output_lock_takeover (a lock idle for over %g h is taken over)",
+             directory_.c_str(), holder, (double)options.lockStaleHours);
+  if (takenOver[0]) PetscCall(PetscPrintf(comm_, "lamina: note: took over the lock of '%s' (%s)\n", directory_.c_str(), takenOver));
   PetscCheck(status != 3, comm_, PETSC_ERR_USER_INPUT,
              "option -output_dir: '%s' holds the checkpoint of an earlier run; continue it with -restart %s/checkpoint, or -overwrite",
              directory_.c_str(), directory_.c_str());

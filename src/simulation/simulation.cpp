@@ -191,7 +191,7 @@ PetscErrorCode inheritCheckpointOptions(MPI_Comm comm, const std::string &file) 
   for (const auto &[name, value] : before)
     // -overwrite is this invocation's decision alone (never inherited into another directory),
     // and so are the test hooks.
-    if (!now.count(name) && name != "-restart" && name != "-overwrite" && name.rfind("-fault_", 0) != 0) PetscCall(PetscOptionsSetValue(NULL, name.c_str(), value.empty() ? NULL : value.c_str()));
+    if (!now.count(name) && name != "-restart" && name != "-overwrite" && name != "-output_lock_takeover" && name.rfind("-fault_", 0) != 0) PetscCall(PetscOptionsSetValue(NULL, name.c_str(), value.empty() ? NULL : value.c_str()));
   PetscFunctionReturn(0);
 }
 
@@ -983,7 +983,7 @@ PetscErrorCode Simulation::preflight() {
       if (parent.substr(up == std::string::npos ? 0 : up + 1) == "checkpoint") home = up == std::string::npos ? "." : parent.substr(0, up);
     }
     output_.setRunId(runId_);
-    PetscCall(output_.claim(mesh_, options_.restart[0] != 0, outputOptions_.overwrite, home));
+    PetscCall(output_.claim(mesh_, options_.restart[0] != 0, outputOptions_, home));
   }
   if (outputOptions_.every > 0) {
     PetscInt n = 0;
@@ -1285,6 +1285,7 @@ PetscErrorCode Simulation::run(bool *stopped) {
     t_.previousDt = dt;
     t_.time += dt;
     ++t_.step;
+    output_.heartbeat();  // the lock shows this run alive
     // The top of the next step is what a checkpoint holds.
     bool due;
     int signal;

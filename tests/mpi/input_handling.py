@@ -82,7 +82,7 @@ with tempfile.TemporaryDirectory() as tmp:
     first.communicate()
     with open(os.path.join(out, "fold.xdmf")) as f:
         steps = f.read().count("<Time ")
-    check(rc != 0 and len(errors) == 1 and "in use by another run" in errors[0] and first.returncode == 0 and steps == 5,
+    check(rc != 0 and len(errors) == 1 and "in use by a running process" in errors[0] and first.returncode == 0 and steps == 5,
           f"a second concurrent run into one directory is refused ({errors}); the first's XDMF lists its own 5 steps")
     lamina(["-scene", "fold", "-mx", 16, "-my", 8, "-max_steps", 1, "-output_dir", out])
     left = sorted(f for f in os.listdir(out) if f.endswith(".h5"))
