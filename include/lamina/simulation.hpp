@@ -100,6 +100,7 @@ private:
   PetscErrorCode readCheckpoint();
   PetscErrorCode readArchive(const std::string &file);
   PetscErrorCode requireDistinctOutputs() const;
+  PetscErrorCode requireFeasibleSize(const FieldLayout &layout) const;
   PetscErrorCode archive(Archive &ar);
   SceneState sceneState(const PetscScalar *velocityLocal) const;
   std::string checkpointPath() const;
@@ -138,7 +139,8 @@ private:
   bool strainRates_ = false;
   Vec assembledAt_ = nullptr;  // the iterate the matrix was last assembled at
   std::string runId_;  // this run's id (a restart: its checkpoint's)
-  mutable bool dtCapWarned_ = false;  // a -dt above a cap is said once
+  mutable bool dtCapWarned_ = false;
+  mutable double memoryEstimate_ = 0;  // bytes per rank (requireFeasibleSize)  // a -dt above a cap is said once
   bool summaryClaimed_ = false;  // preflight has passed: the summary path is this run's
   std::string failureReason_;
   Mat jacobian_ = nullptr;     // -nonlinear_jacobian newton: the consistent tangent (the Picard operator preconditions it)

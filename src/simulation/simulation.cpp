@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <sstream>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -219,6 +220,10 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(LaminaOptionsReal("-checkpoint_wall", "Write a checkpoint every this many minutes of wall time (0: off)", NULL, checkpointWall, &checkpointWall, NULL));
   PetscCall(LaminaOptionsString("-restart", "Continue from this checkpoint (file, or the directory holding checkpoint.h5)", NULL, restart, restart, sizeof restart, NULL));
   PetscCall(LaminaOptionsBool("-simulation_view", "Print every module's set-up before the first step", NULL, view, &view, NULL));
+  {  // read where the sizes are checked (requireFeasibleSize); listed here for -help
+    PetscBool memoryCheck = PETSC_TRUE;
+    PetscCall(LaminaOptionsBool("-memory_check", "Refuse a run whose estimated memory exceeds what a node has free", NULL, memoryCheck, &memoryCheck, NULL));
+  }
   PetscCall(LaminaOptionsBool("-allow_unused_options", "Warn about options nobody read instead of stopping", NULL, allowUnused, &allowUnused, NULL));
   {  // read again by faultPoint where the phase comes; listed here for -help
     char fault[64] = "";
@@ -322,6 +327,71 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
   PetscFunctionReturn(0);
 }
 
+namespace {
+// Bytes of memory a node has free (MemAvailable), 0 when unknown.
+double availableMemory() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kb;
+  while (in >> key >> kb) {
+    if (key == "MemAvailable:") return kb * 1024;
+    in.ignore(256, '\n');
+  }
+  return 0;
+}
+} // namespace
+
+// Sizes are checked before anything is allocated: index overflow of this PETSc build (32-bit
+// PetscInt) and an estimate of the memory against what each node has free. The estimate is
+// fitted to the peak resident size of Q1-P0 runs (fold 128 x 64 to 512 x 256, Fig. 6b
+// 256 x 128: 4.8-5.6 kB per element with two velocity dofs per node, about twice that with the
+// rotation dof; the particles' fields) and rounded up; -memory_check false skips it.
+PetscErrorCode Simulation::requireFeasibleSize(const FieldLayout &layout) const {
+  PetscFunctionBeginUser;
+  const double order = element_->order(), mx = meshOptions_.mx, my = meshOptions_.my, cells = mx * my;
+  const double unknowns = (mx * order + 1) * (my * order + 1) * layout.nodalDofs() + cells * layout.cellDofs();
+  const double p = particleOptions_.layout.perCellDim, perCell = particles_ ? std::max(p * p, (double)particleOptions_.minimum) : 0;
+  const double particles = cells * perCell, limit = (double)PETSC_MAX_INT;
+  PetscCheck(unknowns < limit, comm_, kInputError,
+             "options -mx/-my: %.3g unknowns exceed this PETSc's %d-bit indices (at most %.3g); use fewer elements, or PETSc built --with-64-bit-indices",
+             unknowns, (int)(8 * sizeof(PetscInt)), limit);
+  PetscCheck(particles < limit, comm_, kInputError,
+             "options -mx/-my/-particles_per_cell_dim/-particles_min: %.3g particles exceed this PETSc's %d-bit indices (at most %.3g)", particles,
+             (int)(8 * sizeof(PetscInt)), limit);
+  MPI_Comm node;
+  PetscCallMPI(MPI_Comm_split_type(comm_, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node));
+  PetscMPIInt size, onNode, nodeRank;
+  PetscCallMPI(MPI_Comm_size(comm_, &size));
+  PetscCallMPI(MPI_Comm_size(node, &onNode));
+  PetscCallMPI(MPI_Comm_rank(node, &nodeRank));
+  const double dofScale = std::pow(layout.nodalDofs() / 2.0, 2), perRank = 60e6 + (6e3 * dofScale * cells + 200.0 * particles) / size;
+  memoryEstimate_ = perRank;
+  PetscBool check = PETSC_TRUE;
+  PetscCall(PetscOptionsGetBool(NULL, NULL, "-memory_check", &check, NULL));
+  if (!check) {
+    PetscCallMPI(MPI_Comm_free(&node));
+    PetscFunctionReturn(0);
+  }
+  double need[3] = {onNode * perRank, nodeRank == 0 ? availableMemory() : 0, (double)onNode}, worst[3];
+  PetscCallMPI(MPI_Bcast(&need[1], 1, MPI_DOUBLE, 0, node));
+  PetscCallMPI(MPI_Comm_free(&node));
+  // The node that lacks most: its need and what it has.
+  const double shortfall = need[1] > 0 ? need[0] / need[1] : 0;
+  struct {
+    double value;
+    int rank;
+  } mine = {shortfall, 0}, most;
+  PetscCallMPI(MPI_Comm_rank(comm_, &mine.rank));
+  PetscCallMPI(MPI_Allreduce(&mine, &most, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm_));
+  std::copy(need, need + 3, worst);
+  PetscCallMPI(MPI_Bcast(worst, 3, MPI_DOUBLE, most.rank, comm_));
+  PetscCheck(most.value <= 1, comm_, kInputError,
+             "options -mx/-my/-particles_per_cell_dim/-particles_min: the run needs about %.3g GB on a node (%d ranks there), which has %.3g GB free; use more nodes, "
+             "fewer elements or particles (-memory_check false skips this estimate)",
+             worst[0] / 1e9, (int)worst[2], worst[1] / 1e9);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Simulation::setUp() {
   PetscFunctionBeginUser;
   if (listOptions_) {  // the registry, for the fuzz test and for scripts
@@ -349,6 +419,8 @@ PetscErrorCode Simulation::setUp() {
   FieldLayout layout;
   layout.rotation = needs_.cosserat;
   layout.multiplier = multiplier;
+  layout.pressureDofs = element_->pressureDofsPerElement();
+  if (!help_) PetscCall(requireFeasibleSize(layout));
   PetscCall(mesh_.create(comm_, *element_, meshOptions_.mx, meshOptions_.my, meshOptions_.box, layout, meshOptions_.periodicX,
                          meshOptions_.grading));
   PetscCall(scene_->shapeMesh(mesh_));
@@ -919,6 +991,16 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   s.set("element", element_->name());
   s.set("ranks", (long)size);
   s.set("rank_grid", std::vector<long>{(long)mesh_.ranksX(), (long)mesh_.ranksY()});
+  {  // the estimate checked at start against the peak resident size so far (largest rank)
+    struct rusage usage;
+    getrusage(RUSAGE_SELF, &usage);
+    double peak = 1024.0 * (double)usage.ru_maxrss;
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &peak, 1, MPI_DOUBLE, MPI_MAX, comm_));
+    JsonObject memory;
+    memory.set("estimate_per_rank", memoryEstimate_);
+    memory.set("peak_per_rank", peak);
+    s.set("memory_bytes", memory);
+  }
   s.set("mx", (long)mesh_.mx());
   s.set("my", (long)mesh_.my());
   s.set("dofs", (long)(needs_.stokes ? mesh_.globalSize() : 0));
