@@ -140,6 +140,7 @@ private:
   Vec assembledAt_ = nullptr;  // the iterate the matrix was last assembled at
   std::string runId_;  // this run's id (a restart: its checkpoint's)
   mutable bool dtCapWarned_ = false;
+  bool runningSaid_ = false;  // a "running" summary has been written
   mutable double memoryEstimate_ = 0;  // bytes per rank (requireFeasibleSize)  // a -dt above a cap is said once
   bool summaryClaimed_ = false;  // preflight has passed: the summary path is this run's
   std::string failureReason_;

@@ -955,7 +955,14 @@ PetscErrorCode reportingWriteFailure(const std::string &what, const char *kept, 
 
 PetscErrorCode Simulation::writeOutput(bool last) {
   PetscFunctionBeginUser;
-  if (outputOptions_.every <= 0 || !(t_.step % outputOptions_.every == 0 || last)) PetscFunctionReturn(0);
+  if (outputOptions_.every <= 0 || !(t_.step % outputOptions_.every == 0 || last)) {
+    // Without output the summary still says "running" from the first solve on, so that a job
+    // killed before its end leaves one (its lock then names the dead process).
+    if (!runningSaid_ && !last) PetscCall(writeSummary("running"));
+    runningSaid_ = true;
+    PetscFunctionReturn(0);
+  }
+  runningSaid_ = true;
   outputTime_.begin();
   PetscCall(PetscLogStagePush(stageOutput_));
   PetscCall(reportingWriteFailure("step " + std::to_string((long)t_.step), "the steps before it are kept",
