@@ -9,6 +9,8 @@
 namespace lamina {
 
 bool everyRankArrives(MPI_Comm comm, double seconds) {
+  static bool failedBefore = false;  // the ranks did not agree once: the job is ending, no second wait
+  if (failedBefore) return false;
   MPI_Request request;
   if (MPI_Ibarrier(comm, &request) != MPI_SUCCESS) return false;
   const double start = MPI_Wtime();
@@ -18,6 +20,7 @@ bool everyRankArrives(MPI_Comm comm, double seconds) {
     if (done || MPI_Wtime() - start > seconds) break;
     usleep(2000);
   }
+  failedBefore = !done;
   return done != 0;  // a barrier left pending: the process is about to abort
 }
 
