@@ -9,26 +9,17 @@ import os
 import shutil
 import subprocess
 import tempfile
-import time
 
 import h5py
 import numpy as np
 
-from lamina_test import ENV, check, command, finish
+from lamina_test import ENV, check, command, finish, run_timed
 
 BASE = ["-scene", "fold", "-mx", 16, "-my", 8, "-particles_per_cell_dim", 2]
 
 
 def restart(path, tmp, tag):
-    out = os.path.join(tmp, "out_" + tag)
-    args = ["-restart", path, "-max_steps", 3, "-output_dir", out, "-output_every", 0]
-    start = time.time()
-    try:
-        p = subprocess.run(command(args, 2), env=ENV, capture_output=True, text=True, timeout=60)
-        rc, text = p.returncode, p.stdout + p.stderr
-    except subprocess.TimeoutExpired:
-        rc, text = None, "hung"
-    return rc, text, time.time() - start
+    return run_timed(["-restart", path, "-max_steps", 3, "-output_dir", os.path.join(tmp, "out_" + tag), "-output_every", 0], 2, 60)
 
 
 def judge(tag, rc, text, elapsed, outcomes):

@@ -8,9 +8,8 @@ import json
 import os
 import subprocess
 import tempfile
-import time
 
-from lamina_test import ENV, check, command, finish
+from lamina_test import ENV, check, command, finish, run_timed
 
 BASE = ["-scene", "fold", "-mx", 16, "-my", 8, "-particles_per_cell_dim", 2]
 
@@ -25,13 +24,7 @@ with tempfile.TemporaryDirectory() as tmp:
             args += ["-output_dir", out, "-summary", summary, "-checkpoint_every", 1, "-fault_inject", phase, "-fault_rank", rank]
             if phase == "migration":  # the first migration is the set-up's, before the summary exists
                 args += ["-fault_count", 2]
-            start = time.time()
-            try:
-                p = subprocess.run(command(args, 2), env=ENV, capture_output=True, text=True, timeout=90)
-                rc, text = p.returncode, p.stdout + p.stderr
-            except subprocess.TimeoutExpired:
-                rc, text = None, "hung"
-            elapsed = time.time() - start
+            rc, text, elapsed = run_timed(args, 2, 90)
             errors = [l for l in text.splitlines() if "lamina: error:" in l]
             s = json.load(open(summary)) if os.path.exists(summary) else {}
             check(rc not in (0, None) and elapsed < 30 and len(errors) == 1 and "injected fault" in errors[0] and s.get("status") == "failed"

@@ -1,10 +1,12 @@
 """Helpers for Lamina's MPI verification tests: run the binary, read its JSON summary."""
+import hashlib
 import json
 import math
 import os
 import subprocess
 import sys
 import tempfile
+import time
 
 LAMINA = os.environ.get("LAMINA", "build/lamina")
 SOURCE = os.environ.get("LAMINA_SOURCE", ".")
@@ -29,6 +31,27 @@ def run(args, ranks=1, check=True):
             raise RuntimeError("lamina failed: " + " ".join(command(full, ranks)))
         with open(summary) as f:
             return json.load(f)
+
+
+def run_timed(args, ranks=2, timeout=90):
+    """Runs lamina; returns (exit status or None if it hung, stdout + stderr, seconds)."""
+    start = time.time()
+    try:
+        p = subprocess.run(command(args, ranks), env=ENV, capture_output=True, text=True, timeout=timeout)
+        rc, text = p.returncode, p.stdout + p.stderr
+    except subprocess.TimeoutExpired:
+        rc, text = None, "hung"
+    return rc, text, time.time() - start
+
+
+def tree(directory):
+    """Every file under directory with its hash (what a refused run must leave alone)."""
+    files = {}
+    for root, _, names in os.walk(directory):
+        for n in names:
+            path = os.path.join(root, n)
+            files[os.path.relpath(path, directory)] = hashlib.sha1(open(path, "rb").read()).hexdigest()
+    return files
 
 
 def slope(hs, errors):

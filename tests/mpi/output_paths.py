@@ -7,7 +7,6 @@ Full disks (a small tmpfs; needs root): too little room is refused at start; a d
 while steps, the series or the checkpoint are written ends the run within 30 s with one error
 line and no traceback, the summary (elsewhere) says "failed" with the reason, the XDMF lists
 only step files that exist, and the last complete checkpoint still restarts."""
-import hashlib
 import json
 import os
 import re
@@ -15,7 +14,7 @@ import subprocess
 import tempfile
 import time
 
-from lamina_test import ENV, check, command, finish
+from lamina_test import ENV, check, command, finish, tree as snapshot
 
 BASE = ["-scene", "fold", "-mx", 16, "-my", 8, "-particles_per_cell_dim", 2]
 
@@ -29,15 +28,6 @@ def lamina(args, timeout=120):
         rc, text = None, "hung"
     errors = [l for l in text.splitlines() if l.startswith("lamina: error:")]
     return rc, errors, text, time.time() - start
-
-
-def snapshot(d):
-    out = {}
-    for root, _, files in os.walk(d):
-        for f in files:
-            p = os.path.join(root, f)
-            out[os.path.relpath(p, d)] = hashlib.md5(open(p, "rb").read()).hexdigest()
-    return out
 
 
 def one_line(rc, errors, text, elapsed):

@@ -9,7 +9,6 @@
   checkpoint, so that a restart failing at its first step leaves an XDMF whose every file exists
   (and a "failed" summary).
 """
-import hashlib
 import json
 import os
 import re
@@ -18,7 +17,7 @@ import tempfile
 
 import h5py
 
-from lamina_test import ENV, check, command, finish
+from lamina_test import ENV, check, command, finish, tree
 
 FOLD = ["-scene", "fold", "-mx", 32, "-my", 16, "-particles_per_cell_dim", 2, "-output_every", 2, "-checkpoint_every", 3]
 
@@ -27,16 +26,6 @@ def lamina(args, out, ranks=2):
     p = subprocess.run(command(list(args) + ["-output_dir", out, "-summary", os.path.join(out, "summary.json")], ranks), env=ENV,
                        capture_output=True, text=True)
     return p.returncode, p.stdout + p.stderr
-
-
-def tree(out):
-    """Every file under out with its hash (what a refused run must leave alone)."""
-    files = {}
-    for root, _, names in os.walk(out):
-        for n in names:
-            path = os.path.join(root, n)
-            files[os.path.relpath(path, out)] = hashlib.sha1(open(path, "rb").read()).hexdigest()
-    return files
 
 
 def listed(out):

@@ -10,7 +10,7 @@ import tempfile
 import os
 import json
 
-from lamina_test import ENV, check, command, finish, run
+from lamina_test import ENV, check, command, finish
 
 FOLD = ["-scene", "fold", "-mx", 32, "-my", 16, "-max_steps", 2]
 
