@@ -5,12 +5,18 @@
 
 #include <petscsys.h>
 
+#include <string>
+
 namespace lamina {
 
 // True when every rank of comm reaches this call within `seconds` (a non-blocking barrier that
 // is polled); false when some rank does not come, e.g. it is waiting in another collective
 // call because the error that brought this rank here was raised on this rank alone.
 bool everyRankArrives(MPI_Comm comm, double seconds);
+
+// The message of the last error raised with code `error` (its specific text, else PETSc's
+// generic one): what the one-line reports, the summary's reason and re-raised errors show.
+std::string errorText(PetscErrorCode error);
 
 // The wait before a rank that failed alone ends the job (MPI_Abort): the same for the
 // destructors that would close a file collectively and for the top level.

@@ -8,6 +8,13 @@
 
 namespace lamina {
 
+std::string errorText(PetscErrorCode error) {
+  const char *text = nullptr;
+  char *specific = nullptr;
+  PetscErrorMessage(error, &text, &specific);
+  return specific && specific[0] ? specific : text ? text : "error";
+}
+
 bool everyRankArrives(MPI_Comm comm, double seconds) {
   static bool failedBefore = false;  // the ranks did not agree once: the job is ending, no second wait
   if (failedBefore) return false;

@@ -62,12 +62,9 @@ PetscErrorCode run(MPI_Comm comm, bool *stopped) {
   if (ierr && !everyRankArrives(comm, kFailureAgreementSeconds)) {
     // This rank failed alone (a NaN in its particles, say) and the others wait in a collective
     // call that will never complete: say why, leave a "failed" summary and end the job.
-    const char *text;
-    char *specific = nullptr;
     PetscMPIInt rank;
     MPI_Comm_rank(comm, &rank);
-    PetscErrorMessage(ierr, &text, &specific);
-    std::fprintf(stderr, "lamina: error: rank %d: %s (the other ranks are stopped)\n", (int)rank, specific ? specific : text);
+    std::fprintf(stderr, "lamina: error: rank %d: %s (the other ranks are stopped)\n", (int)rank, errorText(ierr).c_str());
     simulation.recordFailure(ierr, false);
     MPI_Abort(MPI_COMM_WORLD, 1);
   }
@@ -172,10 +169,7 @@ int runApplication(int argc, char **argv) {
   bool stopped = false;
   PetscErrorCode ierr = run(PETSC_COMM_WORLD, &stopped);
   if (isUserFacing(ierr)) {
-    const char *text;
-    char *specific = nullptr;
-    PetscErrorMessage(ierr, &text, &specific);
-    if (rank == 0) std::fprintf(stderr, "lamina: error: %s\n", specific ? specific : text);
+    if (rank == 0) std::fprintf(stderr, "lamina: error: %s\n", errorText(ierr).c_str());
   } else if (ierr) {
     MPI_Abort(PETSC_COMM_WORLD, (int)ierr);
   }

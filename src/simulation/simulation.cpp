@@ -942,13 +942,8 @@ PetscErrorCode reportingWriteFailure(const std::string &what, const char *kept, 
     ierr = body();
     PetscCall(PetscPopErrorHandler());
   }
-  if (ierr) {
-    const char *text = nullptr;
-    char *specific = nullptr;
-    PetscErrorMessage(ierr, &text, &specific);
-    SETERRQ(PETSC_COMM_SELF, ierr == kInputError ? kInputError : PETSC_ERR_FILE_WRITE, "option -output_dir: %s not written (%s; a full disk?); %s", what.c_str(),
-            specific && specific[0] ? specific : text ? text : "error", kept);
-  }
+  PetscCheck(!ierr, PETSC_COMM_SELF, ierr == kInputError ? kInputError : PETSC_ERR_FILE_WRITE, "option -output_dir: %s not written (%s; a full disk?); %s",
+             what.c_str(), errorText(ierr).c_str(), kept);
   PetscFunctionReturn(0);
 }
 } // namespace
@@ -1154,10 +1149,7 @@ PetscErrorCode Simulation::requireDistinctOutputs() const {
 
 void Simulation::recordFailure(PetscErrorCode error, bool collective) {
   if (!summaryClaimed_) return;
-  const char *text = nullptr;
-  char *specific = nullptr;
-  PetscErrorMessage(error, &text, &specific);
-  failureReason_ = specific && specific[0] ? specific : text ? text : "error";
+  failureReason_ = errorText(error);
   PetscMPIInt rank = 0;
   MPI_Comm_rank(comm_, &rank);
   if (collective) {
@@ -1295,10 +1287,7 @@ PetscErrorCode Simulation::readCheckpoint() {
   PetscErrorCode ierr = readArchive(checkpointFile(options_.restart));
   PetscCall(PetscPopErrorHandler());
   if (ierr) {
-    const char *text = nullptr;
-    char *specific = nullptr;
-    PetscErrorMessage(ierr, &text, &specific);
-    std::string why = specific && specific[0] ? specific : text ? text : "unknown error";
+    std::string why = errorText(ierr);
     if (why.rfind("option -restart:", 0) == 0) why = why.substr(17);
     SETERRQ(PETSC_COMM_SELF, kInputError, "option -restart: %s%s", ierr == kInputError ? "" : "the checkpoint cannot be read: ", why.c_str());
   }
