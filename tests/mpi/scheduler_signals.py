@@ -5,8 +5,9 @@ system does:
   checkpoint restarts;
 - the batch-script pattern (Slurm --signal=B:USR1@T sends it to the script's shell, which
   forwards it to mpiexec with a trap): the same;
-- SIGTERM with --mca odls_base_sigkill_timeout 5 (the grace raised; Open MPI also waits about
-  that long before it forwards the signal): a clean stop as well;
+- (SIGTERM through mpiexec, even with odls_base_sigkill_timeout raised, is not tested: when
+  Open MPI forwards it varies, and a clean-clone CI run was killed at 10.0 s with 5 s;
+  scripts/bench/stop_signal.py measures it);
 - a job killed outright (SIGKILL after the grace): the summary still says "running" and the
   lock names this host and a pid that no longer exists; the next run takes the lock over by
   itself and the restart from the last checkpoint completes."""
@@ -41,7 +42,6 @@ def summary(path):
 with tempfile.TemporaryDirectory() as tmp:
     cases = {
         "SIGUSR1 to mpiexec": (["mpiexec", "-n", "2", LAMINA], signal.SIGUSR1),
-        "SIGTERM to mpiexec, odls_base_sigkill_timeout 5": (["mpiexec", "--mca", "odls_base_sigkill_timeout", "5", "-n", "2", LAMINA], signal.SIGTERM),
     }
     script = os.path.join(tmp, "job.sh")
     with open(script, "w") as f:  # what a batch script does with Slurm's --signal=B:USR1@300
