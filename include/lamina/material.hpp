@@ -2,6 +2,8 @@
 #pragma once
 #include <string>
 
+#include "lamina/rheology.hpp"
+
 namespace lamina {
 
 // How a couple-stress material ties its rotation phi3 to the director spin (doc/theory.md §9):
@@ -20,9 +22,12 @@ struct Material {
   double mu = 0, muS = 0, thickness = 0;  // Maxwell moduli (0: viscous), couple-stress thickness
   double etaParallel = 0;  // Kelvin-Voigt viscosity beside the Maxwell element, isotropic (0: none)
   // Power law (doc/theory.md §13): eta and eta_s are the viscosities at the reference strain
-  // rate; both scale by (e_II / strainRateRef)^(1/n - 1), clipped so that eta stays within
-  // [etaMin, etaMax] (0: no bound). n = 1: linear.
-  double stressExponent = 1, strainRateRef = 1, etaMin = 0, etaMax = 0;
+  // rate; both scale by (e / strainRateRef)^(1/n - 1) with e = sqrt(e_II^2 + strainRateMin^2),
+  // clipped so that eta stays within [etaMin, etaMax] (0: no bound). n = 1: linear.
+  double stressExponent = 1, strainRateRef = 1, strainRateMin = 0, etaMin = 0, etaMax = 0;
+  rheology::PowerLaw powerLaw() const {
+    return {stressExponent, strainRateRef, strainRateMin, etaMin > 0 ? etaMin / eta : 0, etaMax > 0 ? etaMax / eta : 0};
+  }
   double penalty = 0;  // couple stresses: P_bar, the spin penalty over eta_s (set by the scene)
   SpinConstraint spinConstraint = SpinConstraint::Maxwell;
   bool coupleStresses() const { return thickness > 0; }

@@ -36,17 +36,22 @@ void perturbedLayerNormal(double x, double amplitude, double q, double n[2]);
 // Second invariant of the deviatoric strain rate (D11, D22, 2 D12): e_II = sqrt(d^2 + D12^2),
 // d = (D11 - D22) / 2 (simple shear at rate g: g / 2; pure shear D11 = -D22 = e: e).
 double strainRateInvariant(const double D[3]);
-// Power law (doc/theory.md §13): the factor f = (e_II / eRef)^(1/n - 1) on the viscosities at the
-// reference rate, e_II floored at 1e-12 eRef (a point at rest), then clipped so that eta f lies in
-// [etaMin, etaMax] (0: no bound). n = 1: f = 1.
-double powerLawFactor(double eII, double n, double eRef, double eta, double etaMin, double etaMax);
-// d ln f / d ln e_II of that factor: 1/n - 1 where the power law acts, 0 where a cut-off or the
-// rest floor holds f (n = 1: 0).
-double powerLawSlope(double eII, double n, double eRef, double eta, double etaMin, double etaMax);
-// The consistent tangent of s = f(e_II(D)) C D (C: the secant, f already in it): adds
-// (C D) (x) d f/dD / f = slope (C D) (x) d ln e_II / dD to C, which becomes d s / d D. Not
-// symmetric for a layered C; for an isotropic C it is Newton's 2 eta (I + slope d (x) d / e_II^2).
-void addPowerLawTangent(const double D[3], double slope, Matrix3 C);
+// Power law (doc/theory.md §13): the factor f = (e / eRef)^(1/n - 1) on the viscosities at the
+// reference rate, of the regularised rate e = sqrt(e_II^2 + eMin^2) (smooth: it bounds f by
+// (eMin / eRef)^(1/n - 1) without a kink; eMin = 0: e = e_II, floored at 1e-12 eRef for a point at
+// rest), then clipped to [fMin, fMax] (the cut-offs eta_min / eta, eta_max / eta; 0: no bound).
+struct PowerLaw {
+  double n = 1, eRef = 1, eMin = 0, fMin = 0, fMax = 0;
+  double rate(double eII) const;  // the regularised e
+};
+double powerLawFactor(const PowerLaw &law, double eII);
+// d ln f / d ln e of that factor: 1/n - 1 where the power law acts, 0 where a cut-off or the rest
+// floor holds f (n = 1: 0).
+double powerLawSlope(const PowerLaw &law, double eII);
+// The consistent tangent of s = f(e(D)) C D (C: the secant, f already in it): adds
+// (C D) (x) d f/dD / f = slope (C D) (x) d ln e / dD to C, which becomes d s / d D. Not symmetric
+// for a layered C; for an isotropic C it is Newton's 2 eta (I + slope d (x) d / e^2).
+void addPowerLawTangent(const PowerLaw &law, const double D[3], Matrix3 C);
 
 // True when value is finite and strictly positive.
 bool isPositiveFinite(double value);

@@ -136,6 +136,7 @@ private:
   // rate the assembly's points carry (strainRates_: off for the reference-viscosity start).
   SNES snes_ = nullptr;
   Vec snesResidual_ = nullptr;
+  std::string givenOptions_;  // the options database at set-up (written to checkpoints)
   bool strainRates_ = false;
   Vec assembledAt_ = nullptr;  // the iterate the matrix was last assembled at
   std::string runId_;  // this run's id (a restart: its checkpoint's)

@@ -32,7 +32,7 @@ MaxwellModes maxwellModes(const Material &m, double dtElastic) {
 
 double viscosityFactor(const Material &m, const MaterialPoint &p) {
   if (!m.nonlinear() || !p.strainRate) return 1;
-  return rheology::powerLawFactor(rheology::strainRateInvariant(p.strainRate), m.stressExponent, m.strainRateRef, m.eta, m.etaMin, m.etaMax);
+  return rheology::powerLawFactor(m.powerLaw(), rheology::strainRateInvariant(p.strainRate));
 }
 
 MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, const double *strainRate, double curvatureRate, double dtElastic) {
@@ -57,7 +57,7 @@ MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, con
   }
   // Newton's Jacobian (after the stress, which is the secant's): the power law's tangent.
   if (p.tangent && m.nonlinear() && p.strainRate)
-    rheology::addPowerLawTangent(p.strainRate, rheology::powerLawSlope(rheology::strainRateInvariant(p.strainRate), m.stressExponent, m.strainRateRef, m.eta, m.etaMin, m.etaMax), r.C);
+    rheology::addPowerLawTangent(m.powerLaw(), p.strainRate, r.C);
   // A Kelvin-Voigt viscosity beside the Maxwell element: it stiffens the step (C, the Schur
   // scale) but has no memory, so the stored stress (r.stress) is the Maxwell element's alone.
   if (m.etaParallel > 0) {

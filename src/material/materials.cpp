@@ -37,6 +37,8 @@ PetscErrorCode MaterialTable::setFromOptions(MPI_Comm comm, const std::vector<Ma
                                 m.stressExponent, &m.stressExponent, NULL));
     PetscCall(LaminaOptionsReal("-strain_rate", "Power law: reference strain rate (second invariant) of eta and eta_s", NULL, m.strainRateRef,
                                 &m.strainRateRef, NULL));
+    PetscCall(LaminaOptionsReal("-strain_rate_min", "Power law: regularising rate e_min, e = sqrt(e_II^2 + e_min^2) (0: none)", NULL, m.strainRateMin,
+                                &m.strainRateMin, NULL));
     PetscCall(LaminaOptionsReal("-eta_min", "Power law: lower cut-off of eta (0: none)", NULL, m.etaMin, &m.etaMin, NULL));
     PetscCall(LaminaOptionsReal("-eta_max", "Power law: upper cut-off of eta (0: none)", NULL, m.etaMax, &m.etaMax, NULL));
     PetscCall(LaminaOptionsEList("-spin_constraint",
@@ -70,9 +72,9 @@ PetscErrorCode MaterialTable::setFromOptions(MPI_Comm comm, const std::vector<Ma
     PetscCall(requirePositive(comm, opt, m.stressExponent));
     PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_strain_rate", k));
     PetscCall(requirePositive(comm, opt, m.strainRateRef));
-    for (const auto &[suffix, v] : {std::pair{"eta_min", m.etaMin}, {"eta_max", m.etaMax}}) {
+    for (const auto &[suffix, v] : {std::pair{"eta_min", m.etaMin}, {"eta_max", m.etaMax}, {"strain_rate_min", m.strainRateMin}}) {
       PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_%s", k, suffix));
-      PetscCheck(!PetscIsInfOrNanReal(v) && v >= 0, comm, kInputError, "option %s must be >= 0 (0: no cut-off) and finite, got %g", opt, (double)v);
+      PetscCheck(!PetscIsInfOrNanReal(v) && v >= 0, comm, kInputError, "option %s must be >= 0 (0: none) and finite, got %g", opt, (double)v);
     }
     PetscCheck(m.etaMax <= 0 || m.etaMin <= m.etaMax, comm, kInputError, "option -mat_%" PetscInt_FMT "_eta_min must not exceed -mat_%" PetscInt_FMT "_eta_max (%g > %g)", k,
                k, (double)m.etaMin, (double)m.etaMax);

@@ -64,25 +64,29 @@ double strainRateInvariant(const double D[3]) {
   return std::sqrt(d * d + s * s);
 }
 
-double powerLawFactor(double eII, double n, double eRef, double eta, double etaMin, double etaMax) {
-  if (n == 1) return 1;
-  double f = std::pow(std::max(eII, 1e-12 * eRef) / eRef, 1 / n - 1);
-  if (etaMax > 0) f = std::min(f, etaMax / eta);
-  if (etaMin > 0) f = std::max(f, etaMin / eta);
+double PowerLaw::rate(double eII) const { return eMin > 0 ? std::sqrt(eII * eII + eMin * eMin) : eII; }
+
+double powerLawFactor(const PowerLaw &law, double eII) {
+  if (law.n == 1) return 1;
+  double f = std::pow(std::max(law.rate(eII), 1e-12 * law.eRef) / law.eRef, 1 / law.n - 1);
+  if (law.fMax > 0) f = std::min(f, law.fMax);
+  if (law.fMin > 0) f = std::max(f, law.fMin);
   return f;
 }
 
-double powerLawSlope(double eII, double n, double eRef, double eta, double etaMin, double etaMax) {
-  if (n == 1 || eII <= 1e-12 * eRef) return 0;
-  const double f = std::pow(eII / eRef, 1 / n - 1);
-  if ((etaMax > 0 && f >= etaMax / eta) || (etaMin > 0 && f <= etaMin / eta)) return 0;
-  return 1 / n - 1;
+double powerLawSlope(const PowerLaw &law, double eII) {
+  const double e = law.rate(eII);
+  if (law.n == 1 || e <= 1e-12 * law.eRef) return 0;
+  const double f = std::pow(e / law.eRef, 1 / law.n - 1);
+  if ((law.fMax > 0 && f >= law.fMax) || (law.fMin > 0 && f <= law.fMin)) return 0;
+  return 1 / law.n - 1;
 }
 
-void addPowerLawTangent(const double D[3], double slope, Matrix3 C) {
-  const double d = 0.5 * (D[0] - D[1]), s = 0.5 * D[2], e2 = d * d + s * s;
+void addPowerLawTangent(const PowerLaw &law, const double D[3], Matrix3 C) {
+  const double d = 0.5 * (D[0] - D[1]), s = 0.5 * D[2], e = law.rate(std::sqrt(d * d + s * s)), e2 = e * e;
+  const double slope = powerLawSlope(law, std::sqrt(d * d + s * s));
   if (slope == 0 || e2 == 0) return;
-  // d ln e_II / d(D11, D22, 2 D12) = (d / 2, -d / 2, s / 2) / e_II^2
+  // d ln e / d(D11, D22, 2 D12) = (d / 2, -d / 2, s / 2) / e^2 (e^2 = e_II^2 + eMin^2)
   const double g[3] = {0.5 * slope * d / e2, -0.5 * slope * d / e2, 0.5 * slope * s / e2};
   double stress[3];
   for (int i = 0; i < 3; ++i) stress[i] = C[i][0] * D[0] + C[i][1] * D[1] + C[i][2] * D[2];

@@ -405,6 +405,13 @@ PetscErrorCode Simulation::setUp() {
   }
   setupTime_.begin();
   PetscCall(PetscLogStagePush(stageSetup_));
+  {  // the options as given (and inherited), before the solver set-up enters its split defaults:
+     // a restart that changes the solver must not inherit the old solver's defaults
+    char *all;
+    PetscCall(PetscOptionsGetAll(NULL, &all));
+    givenOptions_ = all;
+    PetscCall(PetscFree(all));
+  }
   element_ = createElementType(meshOptions_.element);
   PetscCheck(element_, comm_, kInputError, "option -element: unknown element type '%s' (available: q1p0)", meshOptions_.element);
   // The rotation dof exists only when the scene has couple stresses.
@@ -1239,10 +1246,7 @@ PetscErrorCode Simulation::writeCheckpoint() {
   std::unique_ptr<Archive> ar;
   PetscCall(Archive::open(comm_, tmp, true, &ar));
   PetscCall(faultPoint(comm_, "checkpoint_write"));
-  char *all;
-  PetscCall(PetscOptionsGetAll(NULL, &all));
-  std::string options = all;
-  PetscCall(PetscFree(all));
+  std::string options = givenOptions_;
   PetscCall(ar->text("run/options", &options));
   PetscCall(archive(*ar));
   bool complete = true;

@@ -177,6 +177,11 @@ with tempfile.TemporaryDirectory() as tmp:
     check(rc != 0 and len(lines) == 1 and "-fold_q" in lines[0], f"changed physics option refused: {lines}")
     rc, text = lamina(["-restart", os.path.join(out, "checkpoint"), "-stokes_ksp_rtol", "1e-10", "-max_steps", 4], 1, out)
     check(rc == 0, "solver and end options may change on restart")
+    # Another solver on restart: the first run's split defaults (entered by Lamina, not given) are
+    # not inherited, so the direct solver does not trip the unused-options check.
+    rc, text = lamina(["-restart", os.path.join(out, "checkpoint"), "-options_file", os.path.join(SOURCE, "input", "solvers", "mumps.opts"), "-max_steps", 6], 1, out)
+    lines = [l for l in text.splitlines() if "error" in l]
+    check(rc == 0 and not lines, f"a restart may change the solver to MUMPS: rc {rc}, {lines}")
     rc, text = lamina(["-restart", os.path.join(out, "fold_00000.h5")], 1, out)
     lines = [l for l in text.splitlines() if "error" in l]
     check(rc != 0 and len(lines) == 1 and "-restart" in lines[0], f"an output file is not a checkpoint: {lines}")

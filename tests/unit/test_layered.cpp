@@ -147,15 +147,21 @@ TEST(PowerLaw, FactorInvariantAndCutOffs) {
   const double simple[3] = {0, 0, 0.8}, pure[3] = {0.3, -0.3, 0};
   EXPECT_NEAR(strainRateInvariant(simple), 0.4, 1e-15);  // shear rate g: e_II = g / 2
   EXPECT_NEAR(strainRateInvariant(pure), 0.3, 1e-15);
-  EXPECT_EQ(powerLawFactor(0.4, 1, 2.0, 10, 0, 0), 1.0);
-  EXPECT_NEAR(powerLawFactor(0.4, 3, 2.0, 10, 0, 0), std::pow(0.2, -2.0 / 3), 1e-13);
-  EXPECT_NEAR(powerLawFactor(2.0, 5, 2.0, 10, 0, 0), 1.0, 1e-15);  // at the reference rate
+  EXPECT_EQ(powerLawFactor(PowerLaw{1, 2.0, 0, 0, 0}, 0.4), 1.0);
+  EXPECT_NEAR(powerLawFactor(PowerLaw{3, 2.0, 0, 0, 0}, 0.4), std::pow(0.2, -2.0 / 3), 1e-13);
+  EXPECT_NEAR(powerLawFactor(PowerLaw{5, 2.0, 0, 0, 0}, 2.0), 1.0, 1e-15);  // at the reference rate
   // The stress 2 eta f e_II grows as e_II^(1/n): a decade of rate, 10^(1/3) in stress.
-  const double s1 = powerLawFactor(0.1, 3, 1, 10, 0, 0) * 0.1, s2 = powerLawFactor(1.0, 3, 1, 10, 0, 0) * 1.0;
+  const double s1 = powerLawFactor(PowerLaw{3, 1, 0, 0, 0}, 0.1) * 0.1, s2 = powerLawFactor(PowerLaw{3, 1, 0, 0, 0}, 1.0) * 1.0;
   EXPECT_NEAR(s2 / s1, std::pow(10.0, 1.0 / 3), 1e-12);
-  EXPECT_NEAR(powerLawFactor(1e-6, 3, 1, 10, 0, 1e3), 100.0, 1e-12);  // eta f <= eta_max
-  EXPECT_NEAR(powerLawFactor(1e6, 3, 1, 10, 2, 0), 0.2, 1e-12);       // eta f >= eta_min
-  EXPECT_TRUE(std::isfinite(powerLawFactor(0.0, 3, 1, 10, 0, 0)));    // a point at rest: floored rate
+  EXPECT_NEAR(powerLawFactor(PowerLaw{3, 1, 0, 0, 1e3 / 10.0}, 1e-6), 100.0, 1e-12);  // eta f <= eta_max
+  EXPECT_NEAR(powerLawFactor(PowerLaw{3, 1, 0, 2 / 10.0, 0}, 1e6), 0.2, 1e-12);       // eta f >= eta_min
+  EXPECT_TRUE(std::isfinite(powerLawFactor(PowerLaw{3, 1, 0, 0, 0}, 0.0)));    // a point at rest: floored rate
+  // The regularised rate e = sqrt(e_II^2 + e_min^2): at rest f = (e_min / e_ref)^(1/n - 1), far
+  // above e_min the plain law, and at e_II = e_min the rate sqrt(2) e_min.
+  const PowerLaw smooth{3, 1, 0.1, 0, 0};
+  EXPECT_NEAR(powerLawFactor(smooth, 0.0), std::pow(0.1, -2.0 / 3), 1e-12);
+  EXPECT_NEAR(powerLawFactor(smooth, 0.1), std::pow(std::sqrt(2.0) * 0.1, -2.0 / 3), 1e-12);
+  EXPECT_NEAR(powerLawFactor(smooth, 100.0) / powerLawFactor(PowerLaw{3, 1, 0, 0, 0}, 100.0), 1.0, 1e-6);
 }
 
 // Newton's consistent tangent d s / d D of the layered power law against central differences of
@@ -165,9 +171,11 @@ TEST(PowerLaw, ConsistentTangentAgainstDifferences) {
   const double theta = 0.6, n[2] = {std::sin(theta), std::cos(theta)};
   const double D[3] = {0.7, -0.4, 0.9};
   for (double exponent : {3.0, 5.0}) {
-    for (double etaMax : {0.0, 0.5}) {  // 0.5: below eta f at this rate (1.19, 0.83), so the cut-off holds
+    for (auto [etaMax, rateMin] : {std::pair{0.0, 0.0}, {0.5, 0.0}, {0.0, 0.8}}) {
+      // eta_max 0.5: below eta f at this rate (1.19, 0.83), so the cut-off holds; e_min 0.8, of
+      // the order of e_II (0.96): the regularised law's tangent differs from the plain one
       lamina::Material m;
-      m.eta = kEta, m.etaS = kEtaS, m.stressExponent = exponent, m.strainRateRef = 0.05, m.etaMax = etaMax;
+      m.eta = kEta, m.etaS = kEtaS, m.stressExponent = exponent, m.strainRateRef = 0.05, m.etaMax = etaMax, m.strainRateMin = rateMin;
       auto stress = [&](const double d[3], double s[3]) {
         lamina::MaterialPoint p{{0, 0}, 0};
         p.director = n, p.strainRate = d;
@@ -187,7 +195,7 @@ TEST(PowerLaw, ConsistentTangentAgainstDifferences) {
         stress(Dp, sp), stress(Dm, sm);
         for (int i = 0; i < 3; ++i) {
           const double fd = (sp[i] - sm[i]) / (2 * h);
-          EXPECT_NEAR(tangent.C[i][j], fd, 1e-7 * std::max(1.0, std::fabs(fd))) << "n " << exponent << " eta_max " << etaMax << " entry " << i << j;
+          EXPECT_NEAR(tangent.C[i][j], fd, 1e-7 * std::max(1.0, std::fabs(fd))) << "n " << exponent << " eta_max " << etaMax << " e_min " << rateMin << " entry " << i << j;
           asymmetry = std::max(asymmetry, std::fabs(tangent.C[i][j] - tangent.C[j][i]));
           differsFromSecant = std::max(differsFromSecant, std::fabs(tangent.C[i][j] - secant.C[i][j]));
         }
