@@ -6,9 +6,9 @@
   scripts/fold_studies.py sensitivity # case 1 q = 2 pi at 128 x 64: bulk viscosity, matrix thickness, box height
   scripts/fold_studies.py director    # small seed (0.005 h), case 2 q = 10 pi, 128 x 64, to 4%:
                                       # director evolving vs -director_fixed
-  scripts/fold_studies.py power_law   # case 1 q = 2 pi, 256 x 128, 2 ranks, to 40%: linear beside a
-                                      # power-law layer (n = 3, assembled Newton); plot and time
-                                      # per step by phase
+  scripts/fold_studies.py power_law   # case 1 q = 2 pi, 256 x 128, 2 ranks, to 40%: linear, power-law
+                                      # layer and matrix, power-law layer (n = 3, assembled Newton);
+                                      # plot and time per step by phase
 
 Runs go to output/paper (paper_runs.py naming: <case>_<mx>x<my>[_tag].json); plots to doc/img."""
 import json
@@ -18,7 +18,8 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OUT = os.path.join(ROOT, "output", "paper")
-RUNS = ["/usr/bin/python3", os.path.join(ROOT, "scripts", "paper_runs.py"), "--out", OUT]
+RUNS = ["/usr/bin/python3", os.path.join(ROOT, "scripts", "paper_runs.py"), "--out", OUT,
+        "--lamina", os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))]  # LAMINA: another binary
 PLOT = ["/usr/bin/python3", os.path.join(ROOT, "scripts", "plot_fold.py")]
 IMG = os.path.join(ROOT, "doc", "img")
 
@@ -56,12 +57,15 @@ def director():
 
 def power_law():
     runs(["case1_q2"], 256, 128)
-    # A power-law layer (n = 3) in the Newtonian matrix. With a power-law matrix beside the
-    # anisotropic layer the nonlinear solve stops contracting at 7.6-8.6% shortening (design.md,
-    # "Nonlinear laws"), so that case waits for its fix.
+    # Layer and matrix power law (n = 3), both with the rate floor e_min = 0.1 e_ref (the fold's
+    # e_ref is V/L = 5): without it the matrix particles that enter the mixed elements at the
+    # matrix / outer-matrix interface see e_II down to 0.03 e_ref and the solve stalls (design.md,
+    # "Nonlinear laws"). Then a power-law layer in the Newtonian matrix.
+    floor = ["-mat_1_strain_rate_min", "0.5", "-mat_2_strain_rate_min", "0.5"]
+    runs(["case1_q2"], 256, 128, ["-mat_1_n", "3", "-mat_2_n", "3", "-nonlinear_jacobian", "newton"] + floor, "n3")
     runs(["case1_q2"], 256, 128, ["-mat_2_n", "3", "-nonlinear_jacobian", "newton"], "layer_n3")
-    files = [os.path.join(OUT, f"case1_q2_256x128{t}.json") for t in ("", "_layer_n3")]
-    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "power_law_fold.png"), "--title", "case 1, q = 2 pi: linear and a power-law layer (n = 3)"],
+    files = [os.path.join(OUT, f"case1_q2_256x128{t}.json") for t in ("", "_n3", "_layer_n3")]
+    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "power_law_fold.png"), "--title", "case 1, q = 2 pi: linear, power-law layer and matrix, power-law layer (n = 3)"],
                    check=True)
     for f in files:
         s = json.load(open(f))

@@ -4,9 +4,13 @@
 // profile (doc/theory.md §13): the shear stress is s(y) = F (h/2 - y), the shear rate
 // |du/dy| = 2 e_II follows from the law inverted pointwise (power law, or Newtonian where a
 // cut-off holds the viscosity), u = integral of it from the wall. Diagnostics u_L2 (against it),
-// u_max and its exact value. The closed form covers n >= 1.
+// u_max and its exact value. The closed form covers n >= 1. With the rate floor
+// -mat_0_strain_rate_min the law has no closed inverse: the profile is then computed to round-off
+// by bisection for the rate and quadrature along the channel (an independent statement of the
+// law, not Lamina's rheology functions).
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "lamina/materials.hpp"
 #include "lamina/options.hpp"
@@ -72,6 +76,7 @@ public:
     const double n = m.stressExponent, e = m.strainRateRef, eta0 = m.etaS, F = force_, H = 0.5 * height_;
     const double z = std::fabs(H - y);  // distance from the centre line
     if (n == 1) return F / (2 * eta0) * (H * H - z * z);
+    if (m.strainRateMin > 0) return tabulatedVelocity(z);
     const double A = eta0 * std::pow(2 * e, 1 - 1 / n);
     const double fmax = m.etaMax > 0 ? m.etaMax / m.eta : PETSC_MAX_REAL, fmin = m.etaMin > 0 ? m.etaMin / m.eta : 0;
     // Stresses where the power law meets the cut-offs: (s/A)^n = s / (eta0 f).
@@ -103,6 +108,48 @@ public:
   }
 
 private:
+  // The regularised law's shear stress at shear rate g (e_II = g / 2, e = sqrt(e_II^2 + e_min^2),
+  // f = (e / e_ref)^(1/n - 1) clipped to [eta_min, eta_max] / eta), increasing in g, and its
+  // inverse by bisection.
+  double shearStress(double g) const {
+    const Material &m = materials_[0];
+    double f = std::pow(std::sqrt(0.25 * g * g + m.strainRateMin * m.strainRateMin) / m.strainRateRef, 1 / m.stressExponent - 1);
+    if (m.etaMax > 0) f = std::min(f, m.etaMax / m.eta);
+    if (m.etaMin > 0) f = std::max(f, m.etaMin / m.eta);
+    return m.etaS * f * g;
+  }
+  double shearRate(double s) const {
+    double lo = 0, hi = 1;
+    while (shearStress(hi) < s) hi *= 2;
+    for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (shearStress(mid) < s ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+  // u(z) = integral from z to h/2 of the rate at stress F zeta: 5-point Gauss-Legendre on 4000
+  // intervals, read by cubic Hermite interpolation with u'(z) = -rate(F z).
+  double tabulatedVelocity(double z) const {
+    const int N = 4000;
+    const double H = 0.5 * height_, h = H / N;
+    if (table_.empty()) {
+      static const double gx[5] = {-0.9061798459386640, -0.5384693101056831, 0, 0.5384693101056831, 0.9061798459386640};
+      static const double gw[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665, 0.2369268850561891};
+      table_.assign(N + 1, 0.0), slope_.assign(N + 1, 0.0);
+      for (int i = N; i >= 0; --i) {
+        slope_[i] = -shearRate(force_ * i * h);
+        if (i == N) continue;
+        double sum = 0;
+        for (int q = 0; q < 5; ++q) sum += gw[q] * shearRate(force_ * (i + 0.5 + 0.5 * gx[q]) * h);
+        table_[i] = table_[i + 1] + 0.5 * h * sum;
+      }
+    }
+    const int i = std::min(N - 1, (int)(z / h));
+    const double t = z / h - i, t2 = t * t, t3 = t2 * t;
+    return (2 * t3 - 3 * t2 + 1) * table_[i] + (t3 - 2 * t2 + t) * h * slope_[i] + (-2 * t3 + 3 * t2) * table_[i + 1] + (t3 - t2) * h * slope_[i + 1];
+  }
+
+  mutable std::vector<double> table_, slope_;  // the regularised profile, made on first use
   PetscReal force_ = 1, height_ = 1, length_ = 0.25;
   MaterialTable materials_;
 };

@@ -10,6 +10,8 @@
   round-off floor); the assembled consistent tangent (-nonlinear_jacobian newton, Picard until
   |F| falls by 1e-2) the same answer, <= 15 iterations, order > 1.8, and on a layered n = 5 law
   at most half Picard's iterations; 1 and 2 ranks agree;
+- the rate floor -mat_0_strain_rate_min: against the profile computed by bisection and quadrature
+  (the closed form when the floor is negligible), second order at e_min 0.02 and 0.1;
 - a linear material does exactly one linear solve and has no SNES (-snes_* options unused);
 - 1 and 2 ranks with the default iterative solver agree (their errors within 1e-6 u_max);
 - bad input: -mat_0_n <= 0, eta_min > eta_max, a power law with elasticity or couple stresses:
@@ -44,6 +46,26 @@ for label, fluid in (("isotropic", []), ("layered", ["-mat_0_eta", 10, "-mat_0_e
         if n == 1:
             check("nonlinear_iterations" not in runs[0] and runs[0]["stokes_iterations"] == [1],
                   f"{label}, n = 1: one linear solve, no SNES (iterations {runs[0]['stokes_iterations']})")
+
+
+# The rate floor -mat_0_strain_rate_min (e = sqrt(e_II^2 + e_min^2)): against the profile the scene
+# computes independently (bisection for the rate, quadrature along the channel). With a negligible
+# floor it equals the closed form; with e_min 0.02 and 0.1 (of the order of the channel's rates)
+# the profile changes (u_max 2.8 and 7 times larger) and Q1-P0 converges to it at second order.
+law = ["-mat_0_n", 3, "-mat_0_eta_max", 1e4, "-snes_rtol", 1e-10, "-snes_max_it", 200] + MUMPS
+plain, tiny = channel(law, 16), channel(law + ["-mat_0_strain_rate_min", 1e-9], 16)
+a, b = plain["diagnostics"], tiny["diagnostics"]
+check(abs(a["u_max_exact"] - b["u_max_exact"]) < 1e-9 * a["u_max_exact"] and abs(a["u_L2"] - b["u_L2"]) < 1e-6 * a["u_L2"],
+      f"rate floor 1e-9: the computed profile is the closed form (u_max {a['u_max_exact']:.10e}, {b['u_max_exact']:.10e})")
+for floor in (0.02, 0.1):
+    runs = [channel(law + ["-mat_0_strain_rate_min", floor], my) for my in (16, 32, 64)]
+    errors = [r["diagnostics"]["u_L2"] for r in runs]
+    s = slope([1 / 16, 1 / 32, 1 / 64], errors)
+    umax = runs[0]["diagnostics"]["u_max_exact"]
+    print(f"rate floor {floor}: u_max {umax:.4e}, u_L2 " + ", ".join(f"{e:.3e}" for e in errors) + f", slope {s:.2f}, "
+          f"SNES iterations {runs[-1].get('nonlinear_iterations')}")
+    check(1.8 <= s <= 2.3 and errors[-1] < 1e-3 * umax and umax > 2 * a["u_max_exact"],
+          f"rate floor {floor}: second order to the regularised profile (slope {s:.2f}, u_max {umax:.4e})")
 
 
 def monitored(args):
