@@ -46,6 +46,9 @@ cases = {
  "fletcher": ["-scene", "fletcher", "-mx", 32, "-my", 64],
  "compressible_layer": ["-scene", "compressible_layer", "-mx", 16, "-my", 16, "-max_steps", 2],
  "rotation": ["-scene", "rotation", "-mx", 16, "-my", 16, "-max_steps", 5],
+ "fold_n3": ["-scene", "fold", "-mx", 64, "-my", 32, "-max_steps", 3, "-mat_1_n", 3, "-mat_2_n", 3, "-mat_1_strain_rate_min", 0.5,
+             "-mat_2_strain_rate_min", 0.5, "-nonlinear_jacobian", "newton"],
+ "channel_n3": ["-scene", "channel", "-mx", 4, "-my", 32, "-mat_0_n", 3, "-mat_0_eta_max", 1e4],
 }
 SERIAL = {"case3_cs", "fig6b_direct"}
 

@@ -9,6 +9,8 @@
   scripts/fold_studies.py power_law   # case 1 q = 2 pi, 256 x 128, 2 ranks, to 40%: linear, power-law
                                       # layer and matrix, power-law layer (n = 3, assembled Newton);
                                       # plot and time per step by phase
+  scripts/fold_studies.py power_law_floor  # the rate floor e_min of that fold: 0.1, 0.07, 0.05 e_ref,
+                                      # 64 x 32, 1 rank, to 20%
 
 Runs go to output/paper (paper_runs.py naming: <case>_<mx>x<my>[_tag].json); plots to doc/img."""
 import json
@@ -24,9 +26,9 @@ PLOT = ["/usr/bin/python3", os.path.join(ROOT, "scripts", "plot_fold.py")]
 IMG = os.path.join(ROOT, "doc", "img")
 
 
-def runs(cases, mx, my, extra=(), tag=""):
+def runs(cases, mx, my, extra=(), tag="", ranks=2):
     # Options before the case names: paper_runs.py hands everything after them to lamina.
-    cmd = RUNS + ["--mx", str(mx), "--my", str(my), "--output-every", "0"] + (["--tag", tag] if tag else []) + list(cases)
+    cmd = RUNS + ["--ranks", str(ranks), "--mx", str(mx), "--my", str(my), "--output-every", "0"] + (["--tag", tag] if tag else []) + list(cases)
     if extra:
         cmd += ["--"] + list(extra)
     subprocess.run(cmd, check=True)
@@ -78,5 +80,21 @@ def power_law():
               + (f"; SNES iterations median {sorted(nl)[len(nl) // 2]}, max {max(nl)}" if nl else ""))
 
 
+def power_law_floor():
+    # The rate floor's effect on the power-law fold (layer and matrix n = 3, assembled Newton),
+    # 64 x 32 on 1 rank to 20%: e_min = 0.1, 0.07, 0.05 e_ref (e_ref = V/L = 5). Smaller floors
+    # stall at 8.6% (0.02 e_ref) or past 9% (design.md, "Nonlinear laws").
+    rows = []
+    for floor in ("0.5", "0.35", "0.25"):
+        tag = "floor" + floor
+        runs(["case1_q2"], 64, 32, ["-mat_1_n", "3", "-mat_2_n", "3", "-nonlinear_jacobian", "newton", "-mat_1_strain_rate_min", floor,
+                                    "-mat_2_strain_rate_min", floor, "-max_shortening", "0.2"], tag, ranks=1)
+        s = json.load(open(os.path.join(OUT, f"case1_q2_64x32_{tag}.json")))
+        mid = s["diagnostics"]["amplitude"]["mid"]
+        rows.append((floor, s["status"], s["shortening"], mid[-1] / mid[0], s["diagnostics"]["growth_rate"][-1]))
+    for r in rows:
+        print("e_min %s: %s to %.3f, mid-line amplification %.5f, growth rate %.4f" % r)
+
+
 if __name__ == "__main__":
-    {"mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law}[sys.argv[1]]()
+    {"mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law, "power_law_floor": power_law_floor}[sys.argv[1]]()

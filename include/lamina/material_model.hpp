@@ -82,6 +82,13 @@ void blendStress(const MaterialResponse &r, const double carried[3], double dt, 
 // the spin constraint's multiplier: old + min(1, dt/dt_e) (updated - old).
 double blendScalar(double updated, double old, double dt, double dtElastic);
 
+// The layered law's director evolution (paper eq. 1, theory §7), the state the law carries on
+// its points: the normal m of a material line, m_dot = -L^T m (L_ij = dv_i/dx_j), integrated with
+// the positions and renormalised after the step. The particles integrate whatever rate they are
+// handed (Particles::move): the ODE is the law's.
+void directorEvolutionRate(const double L[2][2], const double m[2], double mdot[2]);
+void finishDirector(double m[2]);
+
 enum class StressRate { Director, Jaumann };
 // How the corrector treats the spin of the new velocity in the carried stress: fixed point (the
 // previous iterate's spin; the matrix stays symmetric) or monolithic (its linearisation in the

@@ -26,6 +26,15 @@ struct ParticleLayout {
 
 enum class AdvectionScheme { RK2, RK4 };
 
+// A two-component point state carried by the flow at a rate set by the velocity gradient L: the
+// layered law's director (material_model.hpp directorEvolutionRate, finishDirector). Particles
+// integrate it with the same Runge-Kutta stages as the position and then apply finish; which
+// ODE it is belongs to the law.
+struct CarriedRate {
+  void (*rate)(const double L[2][2], const double y[2], double ydot[2]) = nullptr;
+  void (*finish)(double y[2]) = nullptr;
+};
+
 // The particle module's options: -particles_per_cell_dim, -particles_jitter, -particles_seed,
 // -particles_min, -particles_max, -advection, -director_fixed (starting from the values set).
 struct ParticleOptions {
@@ -107,10 +116,11 @@ public:
   PetscErrorCode assignDirector(const std::function<void(const double x[2], double n[2])> &directorAt);
   // Deletes the points at which drop(x) holds (deliberately: counted as removed), re-sorts.
   PetscErrorCode removeWhere(const std::function<bool(const double x[2])> &drop, PetscInt step);
-  // Moves positions (and directors) through the nodal velocity field (ghosted local array,
-  // `dofs` per node, velocity in the first two) as `move` says; relocate() follows (a moving mesh
-  // is remapped in between). A predictor or corrector needs the kStart* fields.
-  PetscErrorCode move(const PetscScalar *localVelocity, const AdvanceStep &move, PetscInt step);
+  // Moves positions through the nodal velocity field (ghosted local array, `dofs` per node,
+  // velocity in the first two) as `move` says, and the directors by `director`'s rate (where the
+  // points carry one, it is not fixed and a rate is given); relocate() follows (a moving mesh is
+  // remapped in between). A predictor or corrector needs the kStart* fields.
+  PetscErrorCode move(const PetscScalar *localVelocity, const AdvanceStep &move, PetscInt step, const CarriedRate &director);
 
   // Velocity (and, if L is given, its gradient L_ij = dv_i/dx_j) interpolated at a point on
   // this rank (false when the point is outside the halo).

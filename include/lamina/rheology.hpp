@@ -30,8 +30,6 @@ void directorRate(const double L[2][2], const double n[2], double ndot[2]);
 // term only changes the length), and RK4 integrates it exactly when L^T is nilpotent.
 void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]);
 
-// Unit normal of the perturbed layering y = y0 + A cos(q x) at x: n ∝ (A q sin(q x), 1).
-void perturbedLayerNormal(double x, double amplitude, double q, double n[2]);
 
 // Second invariant of the deviatoric strain rate (D11, D22, 2 D12): e_II = sqrt(d^2 + D12^2),
 // d = (D11 - D22) / 2 (simple shear at rate g: g / 2; pure shear D11 = -D22 = e: e).

@@ -2,6 +2,7 @@
 // materials and boundary conditions, declares which physics and particle fields it needs, and
 // computes its diagnostics.
 #pragma once
+#include <cmath>
 #include <functional>
 #include <map>
 #include <memory>
@@ -19,6 +20,14 @@
 namespace lamina {
 
 // Run controls a scene may preset; command-line options override them.
+// Geometry of a scene's initial layering: the unit normal of y = y0 + A cos(q x) at x,
+// n ∝ (A q sin(q x), 1) (the fold's and fletcher's directors).
+inline void perturbedLayerNormal(double x, double amplitude, double q, double n[2]) {
+  const double nx = amplitude * q * std::sin(q * x), len = std::hypot(nx, 1.0);
+  n[0] = nx / len;
+  n[1] = 1.0 / len;
+}
+
 struct SceneDefaults {
   Box box;
   bool periodicX = false;

@@ -3,6 +3,7 @@
 #include <petscviewer.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "lamina/options.hpp"
 
@@ -74,6 +75,14 @@ MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, con
   r.penaltyHistory = p.spinStress ? mm.chiP * *p.spinStress : 0.0;
   r.exactConstraint = m.exactSpinConstraint();
   return r;
+}
+
+void directorEvolutionRate(const double L[2][2], const double m[2], double mdot[2]) { rheology::materialNormalRate(L, m, mdot); }
+
+void finishDirector(double m[2]) {
+  // The normal of a material line, renormalised: the director of paper eq. (1).
+  const double len = std::hypot(m[0], m[1]);
+  m[0] /= len, m[1] /= len;
 }
 
 void carryStress(const double stress[3], double spin, double dt, double carried[3]) {

@@ -9,7 +9,6 @@
 #include "lamina/fault.hpp"
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 
 namespace lamina {
 
@@ -421,11 +420,11 @@ RungeKutta rungeKutta(AdvectionScheme scheme) {
   return scheme == AdvectionScheme::RK2 ? RungeKutta{2, a2, b2} : RungeKutta{4, a4, b4};
 }
 
-PetscErrorCode Particles::move(const PetscScalar *localVelocity, const AdvanceStep &move, PetscInt step) {
+PetscErrorCode Particles::move(const PetscScalar *localVelocity, const AdvanceStep &move, PetscInt step, const CarriedRate &carried) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(logEvents().advect, 0, 0, 0, 0));
   const PetscInt n = localCount();
-  const bool director = hasField(kDirector) && !directorFrozen_, split = move.stage != AdvanceStage::Whole;
+  const bool director = hasField(kDirector) && !directorFrozen_ && carried.rate, split = move.stage != AdvanceStage::Whole;
   double *pos, *dir = nullptr, *startPos = nullptr, *startDir = nullptr;
   PetscCall(get(kPosition, &pos));
   if (director) PetscCall(get(kDirector, &dir));
@@ -447,7 +446,7 @@ PetscErrorCode Particles::move(const PetscScalar *localVelocity, const AdvanceSt
       }
       x[0] = startPos[2 * k] + dt * v[0], x[1] = startPos[2 * k + 1] + dt * v[1];
       if (director) {
-        rheology::materialNormalRate(L, m, mdot);
+        carried.rate(L, m, mdot);
         m[0] = startDir[2 * k] + dt * mdot[0], m[1] = startDir[2 * k + 1] + dt * mdot[1];
       }
     } else {
@@ -468,7 +467,7 @@ PetscErrorCode Particles::move(const PetscScalar *localVelocity, const AdvanceSt
         dx[0] += rk.b[s] * dt * kx[0], dx[1] += rk.b[s] * dt * kx[1];
         if (director) {
           const double ym[2] = {m[0] + rk.a[s] * dt * km[0], m[1] + rk.a[s] * dt * km[1]};
-          rheology::materialNormalRate(L, ym, km);
+          carried.rate(L, ym, km);
           dm[0] += rk.b[s] * dt * km[0], dm[1] += rk.b[s] * dt * km[1];
         }
       }
@@ -476,11 +475,7 @@ PetscErrorCode Particles::move(const PetscScalar *localVelocity, const AdvanceSt
       x[0] += dx[0], x[1] += dx[1];
       if (director) m[0] += dm[0], m[1] += dm[1];
     }
-    if (director) {
-      // The normal of a material line, renormalised: the director of paper eq. (1).
-      const double len = std::hypot(m[0], m[1]);
-      m[0] /= len, m[1] /= len;
-    }
+    if (director && carried.finish) carried.finish(m);
   }
   PetscCall(restore(kPosition, &pos));
   if (director) PetscCall(restore(kDirector, &dir));

@@ -53,12 +53,6 @@ void directorRate(const double L[2][2], const double n[2], double ndot[2]) {
   ndot[1] += nDn * n[1];
 }
 
-void perturbedLayerNormal(double x, double amplitude, double q, double n[2]) {
-  const double nx = amplitude * q * std::sin(q * x), len = std::hypot(nx, 1.0);
-  n[0] = nx / len;
-  n[1] = 1.0 / len;
-}
-
 double strainRateInvariant(const double D[3]) {
   const double d = 0.5 * (D[0] - D[1]), s = 0.5 * D[2];
   return std::sqrt(d * d + s * s);

@@ -7,7 +7,6 @@
 
 #include "lamina/donea_huerta.hpp"
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 
 namespace lamina {
@@ -48,15 +47,19 @@ public:
     bodyForce(p.x, in.force);
     in.schurViscosity = 0.5 * (eta + etaS);
   }
-  // The manufactured force needs the law's C(n(x)) and its derivative along x: the one place a
-  // scene evaluates the law (test_aniso_mms_forcing.cpp checks it against the tensor form).
+  // The manufactured force needs the law's C(n(x)) (asked of the material model, the one law
+  // path) and its derivative along x (test_aniso_mms_forcing.cpp checks it against the tensor form).
   void bodyForce(const double x[2], double f[2]) const {
     const double eta = 1.0, etaS = eta / ratio_;
     double phi, g[2];
     angle(x, &phi, g);
     const double n[2] = {std::sin(phi), std::cos(phi)};
-    rheology::Matrix3 C;
-    rheology::layeredViscous(eta, etaS, n, C);
+    Material layered;
+    layered.eta = eta, layered.etaS = etaS;
+    MaterialPoint point{{x[0], x[1]}, 0};
+    point.director = n;
+    const MaterialResponse response = evaluateMaterial(layered, point, nullptr, 0.0, 0.0);
+    const auto &C = response.C;
     // Strain rates (Voigt) and their x and y derivatives.
     double Fx[4], Fy[4];
     doneaHuertaPolynomial(x[0], Fx);

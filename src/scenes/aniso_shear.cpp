@@ -7,7 +7,6 @@
 
 #include "lamina/materials.hpp"
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 
 namespace lamina {

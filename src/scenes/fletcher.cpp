@@ -12,7 +12,6 @@
 #include "lamina/fletcher.hpp"
 #include "lamina/materials.hpp"
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 
 namespace lamina {
@@ -127,7 +126,7 @@ public:
     scratch.stressExponent = layer ? n_ : nMatrix_;  // at the background rate e_II = 1 (the default reference)
     in.material = &scratch;
     in.director = true;
-    rheology::perturbedLayerNormal(p.x[0], amplitude_, k(), in.n);
+    perturbedLayerNormal(p.x[0], amplitude_, k(), in.n);
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;

@@ -11,7 +11,6 @@
 
 #include "lamina/materials.hpp"
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 #include "lamina/tracers.hpp"
 
@@ -134,7 +133,7 @@ public:
     }));
     // The internal layering: normals of y = y0 + A cos(q x) when the director is perturbed.
     const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude(), wavenumber = q();
-    PetscCall(particles.assignDirector([A, wavenumber](const double x[2], double n[2]) { rheology::perturbedLayerNormal(x[0], A, wavenumber, n); }));
+    PetscCall(particles.assignDirector([A, wavenumber](const double x[2], double n[2]) { perturbedLayerNormal(x[0], A, wavenumber, n); }));
     auto line = [this, yc](double offset) { return [this, yc, offset](double x) { return yc + offset + interfaceShift(x); }; };
     tracers_.add("bottom", 0, length_, tracerPoints_, line(-half));
     tracers_.add("mid", 0, length_, tracerPoints_, line(0));

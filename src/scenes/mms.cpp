@@ -4,7 +4,6 @@
 
 #include "lamina/donea_huerta.hpp"
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 
 namespace lamina {

@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 
 namespace lamina {

@@ -9,7 +9,6 @@
 #include <cstring>
 
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 
 namespace lamina {

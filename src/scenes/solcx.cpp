@@ -3,7 +3,6 @@
 #include <memory>
 
 #include "lamina/options.hpp"
-#include "lamina/rheology.hpp"
 #include "lamina/scene.hpp"
 #include "lamina/solcx.hpp"
 

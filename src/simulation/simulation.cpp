@@ -779,7 +779,7 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
   *iterations = progress.linear + startIts;
   t_.nonlinearIterations.push_back((long)progress.iterations);
   if (progress.reason <= 0) {  // the series and a "failed" summary follow (recordFailure)
-    SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the nonlinear (power-law) solve did not converge: %s after %" PetscInt_FMT " iterations, |F| = %g (-snes_* options; -snes_monitor shows the history)",
+    SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the nonlinear (power-law) solve did not converge: %s after %" PetscInt_FMT " iterations, |F| = %g (-snes_* options, -snes_monitor shows the history; a power law whose rate nearly vanishes somewhere needs -mat_<k>_strain_rate_min or -mat_<k>_eta_max)",
             t_.step, SNESConvergedReasons[progress.reason], progress.iterations, (double)*residual);
   }
   PetscCall(stokes_.fixPressureConstant(x));
@@ -913,7 +913,7 @@ PetscErrorCode Simulation::move(const AdvanceStep &move, const Box &from) {
   const PetscScalar *vl;
   PetscCall(VecGetArrayRead(velocityLocal_, &vl));
   PetscCall(scene_->observer().advance(sceneState(vl), move));
-  if (particles_) PetscCall(swarm_.move(vl, move, t_.step + 1));
+  if (particles_) PetscCall(swarm_.move(vl, move, t_.step + 1, CarriedRate{directorEvolutionRate, finishDirector}));
   PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
   if (options_.run.closingVelocity > 0) {  // the mesh follows the walls (same element shares)
     const double half = 0.5 * options_.run.closingVelocity * move.dt;

@@ -6,6 +6,7 @@
 
 #include "lamina/material_model.hpp"
 #include "lamina/rheology.hpp"
+#include "lamina/scene.hpp"
 
 using namespace lamina::rheology;
 
@@ -118,7 +119,7 @@ TEST(Director, PerturbedLayerNormalIsNormalToTheCurve) {
   const double A = 0.03, q = 2 * M_PI / 0.7;
   for (double x : {0.0, 0.1, 0.33, 0.5, 0.91}) {
     double n[2];
-    perturbedLayerNormal(x, A, q, n);
+    lamina::perturbedLayerNormal(x, A, q, n);
     const double h = 1e-6;  // tangent of y = A cos(q x) by central differences
     const double t[2] = {2 * h, A * std::cos(q * (x + h)) - A * std::cos(q * (x - h))};
     EXPECT_NEAR(n[0] * t[0] + n[1] * t[1], 0, 1e-12);
