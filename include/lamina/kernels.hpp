@@ -19,6 +19,11 @@ struct PointGeometry {
   double N[kMaxElementNodes], dNdx[kMaxElementNodes][2], x[2], detJ;
 };
 void mapPoint(const ElementType &el, const double X[][2], const double xi[2], PointGeometry &g);
+// Node a's strain matrix at g: B_a = [[dN/dx, 0], [0, dN/dy], [dN/dy, dN/dx]], so that
+// (D11, D22, 2 D12) = sum_a B_a v_a (engineering shear).
+void strainMatrix(const PointGeometry &g, int a, double B[3][2]);
+// The strain rate (D11, D22, 2 D12) at g of the element's nodal velocities.
+void strainRate(const PointGeometry &g, int nen, const double velocity[][2], double D[3]);
 
 // The dense element system: matrix E (n x n, row-major) over the element dofs (per node vx, vy
 // [, phi3], then the cell dofs: pressure, then the multiplier), vector F, and the cell block S of

@@ -26,6 +26,19 @@ void mapPoint(const ElementType &el, const double X[][2], const double xi[2], Po
   }
 }
 
+void strainMatrix(const PointGeometry &g, int a, double B[3][2]) {
+  B[0][0] = g.dNdx[a][0], B[0][1] = 0;
+  B[1][0] = 0, B[1][1] = g.dNdx[a][1];
+  B[2][0] = g.dNdx[a][1], B[2][1] = g.dNdx[a][0];
+}
+
+void strainRate(const PointGeometry &g, int nen, const double velocity[][2], double D[3]) {
+  double L[2][2] = {{0, 0}, {0, 0}};
+  for (int a = 0; a < nen; ++a)
+    for (int i = 0; i < 2; ++i) L[i][0] += velocity[a][i] * g.dNdx[a][0], L[i][1] += velocity[a][i] * g.dNdx[a][1];
+  D[0] = L[0][0], D[1] = L[1][1], D[2] = L[0][1] + L[1][0];
+}
+
 ElementSystem::ElementSystem(int nodes, int nodalDofs, int pressureDofs, int cellDofs)
     : nen(nodes), dofs(nodalDofs), np(pressureDofs), nc(cellDofs) {
   clear();
@@ -40,12 +53,14 @@ void ElementSystem::clear() {
 void addViscousPressure(const PointGeometry &g, const Coefficient &c, const double Np[], double w, ElementSystem &es) {
   // K_ab = B_a^T C B_b with B_a = [[dx, 0], [0, dy], [dy, dx]] (engineering shear).
   for (int a = 0; a < es.nen; ++a) {
-    const double Ba[3][2] = {{g.dNdx[a][0], 0}, {0, g.dNdx[a][1]}, {g.dNdx[a][1], g.dNdx[a][0]}};
+    double Ba[3][2];
+    strainMatrix(g, a, Ba);
     double CB[3][2];  // (C B_a) reused for every b by symmetry of C
     for (int r = 0; r < 3; ++r)
       for (int s = 0; s < 2; ++s) CB[r][s] = c.C[r][0] * Ba[0][s] + c.C[r][1] * Ba[1][s] + c.C[r][2] * Ba[2][s];
     for (int b = 0; b < es.nen; ++b) {
-      const double Bb[3][2] = {{g.dNdx[b][0], 0}, {0, g.dNdx[b][1]}, {g.dNdx[b][1], g.dNdx[b][0]}};
+      double Bb[3][2];
+      strainMatrix(g, b, Bb);
       for (int s = 0; s < 2; ++s)
         for (int t = 0; t < 2; ++t) es.e(es.vel(b, t), es.vel(a, s)) += w * (Bb[0][t] * CB[0][s] + Bb[1][t] * CB[1][s] + Bb[2][t] * CB[2][s]);
     }
@@ -61,7 +76,8 @@ void addViscousPressure(const PointGeometry &g, const Coefficient &c, const doub
 
 void addForces(const PointGeometry &g, const Coefficient &c, double w, ElementSystem &es) {
   for (int a = 0; a < es.nen; ++a) {
-    const double Ba[3][2] = {{g.dNdx[a][0], 0}, {0, g.dNdx[a][1]}, {g.dNdx[a][1], g.dNdx[a][0]}};
+    double Ba[3][2];
+    strainMatrix(g, a, Ba);
     es.F[es.vel(a, 0)] += w * g.N[a] * c.f[0];
     es.F[es.vel(a, 1)] += w * g.N[a] * c.f[1];
     // History force of paper eq. (12): -(D(v), sigma_history) = -B^T sigma_history.
@@ -102,7 +118,8 @@ void addCorotation(const PointGeometry &g, const double G[3], const double r[], 
   double wk = 0;  // the spin of the iterate the history was carried with
   for (int j = 0; j < es.nu(); ++j) wk += r[j] * uk[j];
   for (int a = 0; a < es.nen; ++a) {
-    const double Ba[3][2] = {{g.dNdx[a][0], 0}, {0, g.dNdx[a][1]}, {g.dNdx[a][1], g.dNdx[a][0]}};
+    double Ba[3][2];
+    strainMatrix(g, a, Ba);
     for (int s = 0; s < 2; ++s) {
       const double BtG = Ba[0][s] * G[0] + Ba[1][s] * G[1] + Ba[2][s] * G[2];
       if (BtG == 0) continue;

@@ -1,5 +1,6 @@
 #include "lamina/quadrature.hpp"
 
+#include "lamina/kernels.hpp"
 #include "lamina/options.hpp"
 
 #include <cmath>
@@ -26,30 +27,22 @@ ElementMap::ElementMap(const Mesh &mesh, PetscInt ei, PetscInt ej) : element_(me
   mesh.elementGeometry(ei, ej, nodes_, X_);
 }
 
+// The one reference-to-physical map of the assembly (kernels::mapPoint): the quadrature's
+// positions and strain rates are those of the element kernels.
 void ElementMap::strainRate(const double xi[2], const PetscScalar *velocityLocal, double D[3]) const {
-  double N[kMaxElementNodes], dN[kMaxElementNodes][2], J[2][2] = {{0, 0}, {0, 0}}, L[2][2] = {{0, 0}, {0, 0}};
-  element_.shape(xi, N, dN);
+  kernels::PointGeometry g;
+  kernels::mapPoint(element_, X_, xi, g);
   const int nen = element_.nodesPerElement();
+  double v[kMaxElementNodes][2];
   for (int a = 0; a < nen; ++a)
-    for (int i = 0; i < 2; ++i)
-      for (int j = 0; j < 2; ++j) J[i][j] += X_[a][i] * dN[a][j];  // dx_i / dxi_j
-  const double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
-  const double inv[2][2] = {{J[1][1] / det, -J[0][1] / det}, {-J[1][0] / det, J[0][0] / det}};  // dxi_i / dx_j
-  for (int a = 0; a < nen; ++a) {
-    const double dx[2] = {dN[a][0] * inv[0][0] + dN[a][1] * inv[1][0], dN[a][0] * inv[0][1] + dN[a][1] * inv[1][1]};
-    for (int i = 0; i < 2; ++i) {
-      const double v = PetscRealPart(velocityLocal[dofs_ * nodes_[a] + i]);
-      L[i][0] += v * dx[0], L[i][1] += v * dx[1];
-    }
-  }
-  D[0] = L[0][0], D[1] = L[1][1], D[2] = L[0][1] + L[1][0];
+    for (int i = 0; i < 2; ++i) v[a][i] = PetscRealPart(velocityLocal[dofs_ * nodes_[a] + i]);
+  kernels::strainRate(g, nen, v, D);
 }
 
 void ElementMap::operator()(const double xi[2], double x[2]) const {
-  double N[kMaxElementNodes], dN[kMaxElementNodes][2];
-  element_.shape(xi, N, dN);
-  x[0] = x[1] = 0;
-  for (int a = 0; a < element_.nodesPerElement(); ++a) x[0] += N[a] * X_[a][0], x[1] += N[a] * X_[a][1];
+  kernels::PointGeometry g;
+  kernels::mapPoint(element_, X_, xi, g);
+  x[0] = g.x[0], x[1] = g.x[1];
 }
 
 void FunctionQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
