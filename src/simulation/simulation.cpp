@@ -130,10 +130,14 @@ bool sameValue(const std::string &a, const std::string &b) {
 }
 
 // -restart PATH: the checkpoint file, or the directory holding checkpoint.h5.
+// -restart names a checkpoint file, the directory holding checkpoint.h5, or a run's output
+// directory (its checkpoint/checkpoint.h5), as LaMEM and pTatin3d users restart from the run.
 std::string checkpointFile(const std::string &path) {
   struct stat st;
-  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return path + "/checkpoint.h5";
-  return path;
+  if (stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return path;
+  const std::string inRun = path + "/checkpoint/checkpoint.h5";
+  if (stat((path + "/checkpoint.h5").c_str(), &st) != 0 && stat(inRun.c_str(), &st) == 0) return inRun;
+  return path + "/checkpoint.h5";
 }
 
 // A run's id: 16 hex digits from the clock, the process and the host, drawn on rank 0.
@@ -218,7 +222,7 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(LaminaOptionsString("-summary", "Write the JSON run summary to this file (rewritten at every output step)", NULL, summary, summary, sizeof summary, NULL));
   PetscCall(LaminaOptionsInt("-checkpoint_every", "Write a checkpoint every N steps (0: off)", NULL, checkpointEvery, &checkpointEvery, NULL));
   PetscCall(LaminaOptionsReal("-checkpoint_wall", "Write a checkpoint every this many minutes of wall time (0: off)", NULL, checkpointWall, &checkpointWall, NULL));
-  PetscCall(LaminaOptionsString("-restart", "Continue from this checkpoint (file, or the directory holding checkpoint.h5)", NULL, restart, restart, sizeof restart, NULL));
+  PetscCall(LaminaOptionsString("-restart", "Continue from this checkpoint (file, the directory holding checkpoint.h5, or the run's output directory)", NULL, restart, restart, sizeof restart, NULL));
   PetscCall(LaminaOptionsBool("-simulation_view", "Print every module's set-up before the first step", NULL, view, &view, NULL));
   {  // read where the sizes are checked (requireFeasibleSize); listed here for -help
     PetscBool memoryCheck = PETSC_TRUE;

@@ -182,6 +182,9 @@ with tempfile.TemporaryDirectory() as tmp:
     rc, text = lamina(["-restart", os.path.join(out, "checkpoint"), "-options_file", os.path.join(SOURCE, "input", "solvers", "mumps.opts"), "-max_steps", 6], 1, out)
     lines = [l for l in text.splitlines() if "error" in l]
     check(rc == 0 and not lines, f"a restart may change the solver to MUMPS: rc {rc}, {lines}")
+    # The run's output directory names its checkpoint too.
+    rc, text = lamina(["-restart", out, "-max_steps", 8], 1, out)
+    check(rc == 0 and "restart: step 6" in text, f"restart from the run's output directory: rc {rc}, {text.splitlines()[:1]}")
     rc, text = lamina(["-restart", os.path.join(out, "fold_00000.h5")], 1, out)
     lines = [l for l in text.splitlines() if "error" in l]
     check(rc != 0 and len(lines) == 1 and "-restart" in lines[0], f"an output file is not a checkpoint: {lines}")
