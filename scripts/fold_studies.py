@@ -6,9 +6,10 @@
   scripts/fold_studies.py sensitivity # case 1 q = 2 pi at 128 x 64: bulk viscosity, matrix thickness, box height
   scripts/fold_studies.py director    # small seed (0.005 h), case 2 q = 10 pi, 128 x 64, to 4%:
                                       # director evolving vs -director_fixed
-  scripts/fold_studies.py power_law   # case 1 q = 2 pi, 256 x 128, 2 ranks, to 40%: linear, power-law
-                                      # layer and matrix, power-law layer (n = 3, assembled Newton);
-                                      # plot and time per step by phase
+  scripts/fold_studies.py power_law   # case 1 q = 2 pi, to 40%: linear at 256 x 128 (2 ranks), power-law
+                                      # layer and matrix (n = 3, assembled Newton, rate floor) at
+                                      # 64 x 32, 128 x 64 and 256 x 128; plot, mesh dependence and
+                                      # time per step by phase
   scripts/fold_studies.py power_law_floor  # the rate floor e_min of that fold: 0.1, 0.07, 0.05 e_ref,
                                       # 64 x 32, 1 rank, to 20%
 
@@ -61,14 +62,23 @@ def power_law():
     runs(["case1_q2"], 256, 128)
     # Layer and matrix power law (n = 3), both with the rate floor e_min = 0.1 e_ref (the fold's
     # e_ref is V/L = 5): without it the matrix particles that enter the mixed elements at the
-    # matrix / outer-matrix interface see e_II down to 0.03 e_ref and the solve stalls (design.md,
-    # "Nonlinear laws"). Then a power-law layer in the Newtonian matrix.
-    floor = ["-mat_1_strain_rate_min", "0.5", "-mat_2_strain_rate_min", "0.5"]
-    runs(["case1_q2"], 256, 128, ["-mat_1_n", "3", "-mat_2_n", "3", "-nonlinear_jacobian", "newton"] + floor, "n3")
-    runs(["case1_q2"], 256, 128, ["-mat_2_n", "3", "-nonlinear_jacobian", "newton"], "layer_n3")
-    files = [os.path.join(OUT, f"case1_q2_256x128{t}.json") for t in ("", "_n3", "_layer_n3")]
-    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "power_law_fold.png"), "--title", "case 1, q = 2 pi: linear, power-law layer and matrix, power-law layer (n = 3)"],
+    # matrix / outer-matrix interface see e_II down to 0.02 e_ref and the solve stalls (design.md,
+    # "Nonlinear laws"). Three meshes for its mesh dependence (64 x 32 and 128 x 64 on 1 rank).
+    law = ["-mat_1_n", "3", "-mat_2_n", "3", "-nonlinear_jacobian", "newton", "-mat_1_strain_rate_min", "0.5", "-mat_2_strain_rate_min", "0.5"]
+    for mx, my, ranks in ((64, 32, 1), (128, 64, 1), (256, 128, 2)):
+        runs(["case1_q2"], mx, my, law, "n3", ranks=ranks)
+    files = [os.path.join(OUT, f) for f in ("case1_q2_256x128.json", "case1_q2_64x32_n3.json", "case1_q2_128x64_n3.json", "case1_q2_256x128_n3.json")]
+    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "power_law_fold.png"), "--title", "case 1, q = 2 pi: linear (256 x 128) and power-law layer and matrix (n = 3)"],
                    check=True)
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    from convergence import extrapolate
+    amp = []
+    for f in files[1:]:
+        mid = json.load(open(f))["diagnostics"]["amplitude"]["mid"]
+        amp.append(mid[-1] / mid[0])
+    study = extrapolate(amp)
+    print("power law, mid-line amplification at 40%: " + ", ".join(f"{a:.4f}" for a in amp) + f"; orders {study['orders']}, "
+          f"limit {study['limit']} +- {study['error_bar']} ({study['reason']})")
     for f in files:
         s = json.load(open(f))
         steps = max(1, s["steps"])
