@@ -68,7 +68,7 @@ def power_law():
     for mx, my, ranks in ((64, 32, 1), (128, 64, 1), (256, 128, 2)):
         runs(["case1_q2"], mx, my, law, "n3", ranks=ranks)
     files = [os.path.join(OUT, f) for f in ("case1_q2_256x128.json", "case1_q2_64x32_n3.json", "case1_q2_128x64_n3.json", "case1_q2_256x128_n3.json")]
-    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "power_law_fold.png"), "--title", "case 1, q = 2 pi: linear (256 x 128) and power-law layer and matrix (n = 3)"],
+    subprocess.run(PLOT + files + ["-o", os.path.join(IMG, "power_law_fold.png"), "--title", "case 1: linear and power law n = 3 (layer, matrix)"],
                    check=True)
     sys.path.insert(0, os.path.join(ROOT, "scripts"))
     from convergence import extrapolate
