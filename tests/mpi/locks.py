@@ -64,9 +64,11 @@ with tempfile.TemporaryDirectory() as tmp:
     rc, errors, _ = lamina(["-output_dir", d])
     check(rc == 0, f"the same lock once that process is dead: taken over ({errors})")
 
-    # Heartbeat: a running job renews its lock's time.
+    # Heartbeat: a running job renews its lock's time. The job must outlive the 3-s wait: a fixed
+    # step of 1e-5 makes its 60% about 30 times longer than the default step's (which a quiet
+    # machine ran in about 3 s, so the lock was sometimes gone before it was read).
     d = os.path.join(tmp, "d")
-    job = subprocess.Popen(command(["-scene", "fold", "-mx", 32, "-my", 16, "-max_steps", 100000, "-max_shortening", 0.6, "-output_every", 0,
+    job = subprocess.Popen(command(["-scene", "fold", "-mx", 32, "-my", 16, "-max_steps", 100000, "-max_shortening", 0.6, "-dt", 1e-5, "-output_every", 0,
                                     "-checkpoint_every", 100000, "-output_dir", d], 1), env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     lock = os.path.join(d, ".lamina.lock")
     while job.poll() is None and not os.path.exists(lock):
