@@ -49,8 +49,11 @@ cases = {
  "fold_n3": ["-scene", "fold", "-mx", 64, "-my", 32, "-max_steps", 3, "-mat_1_n", 3, "-mat_2_n", 3, "-mat_1_strain_rate_min", 0.5,
              "-mat_2_strain_rate_min", 0.5, "-nonlinear_jacobian", "newton"],
  "channel_n3": ["-scene", "channel", "-mx", 4, "-my", 32, "-mat_0_n", 3, "-mat_0_eta_max", 1e4],
+ "fletcher_n3": ["-scene", "fletcher", "-mx", 32, "-my", 64, "-fletcher_n", 3, "-fletcher_n_matrix", 3],
+ "case4_cs_exact": ["-options_file", P + "case4_cs.opts", "-mx", 32, "-my", 16, "-max_steps", 2, "-mat_2_spin_constraint", "exact"],
+ "ve_shear_jaumann": ["-scene", "ve_shear", "-mx", 4, "-my", 8, "-max_steps", 3, "-stress_rate", "jaumann", "-corotation_coupling", "monolithic"],
 }
-SERIAL = {"case3_cs", "fig6b_direct"}
+SERIAL = {"case3_cs", "fig6b_direct", "case4_cs_exact"}
 
 
 def dsets(path):

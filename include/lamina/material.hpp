@@ -2,6 +2,7 @@
 #pragma once
 #include <string>
 
+#include "lamina/constitutive.hpp"
 #include "lamina/rheology.hpp"
 
 namespace lamina {
@@ -39,6 +40,12 @@ struct Material {
   bool nonlinear() const { return stressExponent != 1; }
   // mu_s, by default in the ratio of the viscosities (the paper's mu / mu_s = eta / eta_s).
   double layerShearModulus() const { return muS > 0 ? muS : mu * etaS / eta; }
+  // The parts of its law (constitutive.hpp), composed from the parameters above by composeLaw
+  // once they are final (default: linear, no memory, no couple stresses).
+  MaterialLaw law = defaultLaw();
 };
+
+// m.law from m's parameters, without composeLaw's check of the combination (unit tests).
+inline void selectLaw(Material &m) { LawRegistry::instance().select(m, m.law); }
 
 } // namespace lamina

@@ -33,20 +33,14 @@ struct MaterialPoint {
   bool tangent = false;
 };
 
-// Maxwell modes of a material over the elastic step: effective normal and layer-parallel shear
-// viscosities and their history factors; with couple stresses (thickness t > 0) the bending
-// stiffness B = (eta - eta_s) t^2 / 3 (paper eq. 29), visco-elastic as the mode eta - eta_s,
-// mu - mu_s (eq. C.6, C.7; doc/theory.md §9), and its history factor. mu_s absent: the same
-// relaxation time as the normal mode (the paper's eta/eta_s = mu/mu_s). Viscous material:
-// (eta, eta_s, 0, 0, B, 0). The spin constraint (SpinConstraint): penalty P_bar eta_s,eff with
-// the history factor chi_s of the layer-shear mode (Maxwell; the element's modulus P_bar mu_s
-// has that mode's relaxation time) or 0 (viscous law, or no elasticity); exact: no penalty.
-struct MaxwellModes {
-  double eta, etaS, chiN, chiS, bending, chiB, penalty, chiP;
-};
-MaxwellModes maxwellModes(const Material &m, double dtElastic);
-// The power-law factor on m's viscosities at p (1 for a linear material or without a strain rate).
-double viscosityFactor(const Material &m, const MaterialPoint &p);
+// The modes of m's law at p over the elastic step (LawModes, constitutive.hpp), from its parts in
+// role order: the viscous part's viscosities at p's strain rate, relaxed by the memory part, and
+// the couple-stress part's bending and spin penalty. mu_s absent: the same relaxation time as
+// the normal mode (the paper's eta/eta_s = mu/mu_s). The spin constraint (SpinConstraint):
+// penalty P_bar eta_s,eff with the history factor chi_s of the layer-shear mode (Maxwell; the
+// element's modulus P_bar mu_s has that mode's relaxation time) or 0 (viscous law, or no
+// elasticity); exact: no penalty.
+LawModes lawModes(const Material &m, const MaterialPoint &p, double dtElastic);
 
 // The response at one point: effective viscous matrix (Maxwell effective viscosities over dt_e
 // when the material is elastic and dt_e > 0, plus the Kelvin-Voigt viscosity beside it, whose

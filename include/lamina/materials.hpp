@@ -21,7 +21,8 @@ public:
   const Material &operator[](PetscInt k) const { return materials_[k]; }
   // Sets material k's shear modulus (a scene's Deborah-number option); mu_s follows eta_s/eta.
   // A scene's modulus (e.g. from a Deborah number); a -mat_<k>_mu_s the user gave is kept.
-  void setModulus(PetscInt k, double mu) { materials_[k].mu = mu; }
+  // Composes its law again (the modulus selects the Maxwell memory).
+  PetscErrorCode setModulus(MPI_Comm comm, PetscInt k, double mu);
   // mu_s <= mu where both are given (one error line naming -mat_<k>_mu_s otherwise).
   PetscErrorCode checkModuli(MPI_Comm comm, PetscInt k) const;
   // The scene's spin penalty P_bar = P / eta_s for every material with couple stresses.
@@ -32,10 +33,6 @@ public:
   // For a scene without gravity: a density would have no effect, so one error line names the
   // first -mat_<k>_density that is set.
   PetscErrorCode requireNoDensity(MPI_Comm comm, const char *scene) const;
-  bool elastic() const;
-  bool nonlinear() const;  // some material has a power law
-  bool spinHistory() const;          // some elastic couple-stress material has the Maxwell spin constraint
-  bool exactSpinConstraint() const;  // some couple-stress material has the exact one
 
 private:
   template <class Predicate> bool any(Predicate p) const {

@@ -8,15 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "lamina/constitutive.hpp"
 #include "lamina/mesh.hpp"
 
 namespace lamina {
-
-struct ParticleField {
-  std::string name;
-  PetscInt blockSize;
-  PetscDataType type;
-};
 
 struct ParticleLayout {
   PetscInt perCellDim = 4;  // p x p per element
@@ -155,10 +150,11 @@ public:
   }
 
   static constexpr const char *kPosition = "position", *kXi = "xi", *kCell = "cell", *kMaterial = "material",
-                              *kWeight = "weight", *kDirector = "director", *kStress = "stress",
-                              *kHistory = "history", *kCoupleStress = "couple_stress",
-                              *kSpinStress = "spin_stress", *kCorotation = "corotation", *kStartPosition = "start_position",
+                              *kWeight = "weight", *kDirector = "director", *kStartPosition = "start_position",
                               *kStartDirector = "start_director";  // -time_order 2: the step's start
+  // The fields the laws carry (constitutive.hpp declares them).
+  static constexpr const char *kStress = law_fields::kStress, *kHistory = law_fields::kHistory, *kCoupleStress = law_fields::kCoupleStress,
+                              *kSpinStress = law_fields::kSpinStress, *kCorotation = law_fields::kCorotation;
   bool hasField(const std::string &name) const;
   // Director evolution (paper eq. 1) during advect(); off with -director_fixed.
   void setDirectorFrozen(bool frozen) { directorFrozen_ = frozen; }

@@ -57,18 +57,15 @@ struct SceneState {
 };
 
 // Physics and fields a scene needs (nothing else is created: no rotation dof without couple
-// stresses, no stress history when purely viscous).
+// stresses, no stress history when purely viscous). What its materials' laws need (stress
+// history, rotation dof, spin multiplier, a nonlinear solve) their parts declare (LawNeeds,
+// constitutive.hpp): the Simulation collects it from material(0 .. materialCount() - 1).
 struct SceneNeeds {
   bool particles = false;     // material points
   bool stokes = true;         // a Stokes solve (else the scene prescribes the velocity)
   bool compressible = false;  // some material has a finite bulk viscosity (no pressure null space)
-  bool elastic = false;       // Maxwell stress and history on the particles (doc/theory.md §8)
-  bool cosserat = false;      // couple stresses: a rotation dof on the nodes
-  bool spinHistory = false;   // an elastic couple-stress material with the Maxwell spin constraint: its multiplier on the particles
-  bool exactSpinConstraint = false;  // some material ties its rotation to the director spin exactly
   bool layered = false;       // some material is layered (eta_s != eta): grid-scale monitor
   bool buoyancy = false;      // a body force from the materials' densities (the Schur default, below)
-  bool nonlinear = false;     // a strain-rate dependent material (power law): the solve goes through SNES
   std::vector<ParticleField> particleFields;  // the scene's own particle fields
 };
 
@@ -113,7 +110,8 @@ public:
     static const Material viscous;
     return viscous;
   }
-  // The material ids are 0 .. materialCount() - 1.
+  // The material ids are 0 .. materialCount() - 1: every material a point can have, each with
+  // its law composed (composeLaw); the run's physics follows from their laws.
   virtual PetscInt materialCount() const { return 1; }
   // Thickness of the layer that a couple-stress material forms when the box is `box` (its
   // interfaces held by a viscous matrix: the bending-aware load monitor's clamped layer,

@@ -101,6 +101,7 @@ private:
   PetscErrorCode readArchive(const std::string &file);
   PetscErrorCode requireDistinctOutputs() const;
   PetscErrorCode requireFeasibleSize(const FieldLayout &layout) const;
+  PetscErrorCode collectLawNeeds(bool monolithicCorotation);
   PetscErrorCode archive(Archive &ar);
   SceneState sceneState(const PetscScalar *velocityLocal) const;
   std::string checkpointPath() const;
@@ -117,6 +118,7 @@ private:
   OutputOptions outputOptions_;
   std::unique_ptr<Scene> scene_;
   SceneNeeds needs_;
+  LawNeeds laws_;  // what the materials' laws need (collectLawNeeds)
   bool particles_ = false;  // material points exist (the scene's or the quadrature's)
   std::unique_ptr<ElementType> element_;
   Mesh mesh_;

@@ -13,36 +13,18 @@ namespace {
 const double kUp[2] = {0, 1};
 } // namespace
 
-MaxwellModes maxwellModes(const Material &m, double dtElastic) {
-  const double plate = m.thickness * m.thickness / 3;  // alpha t^2 with alpha = 1/3 (App. C)
-  MaxwellModes mm{m.eta, m.etaS, 0, 0, plate * (m.eta - m.etaS), 0, 0, 0};
-  if (dtElastic > 0 && m.elastic()) {
-    const double muS = m.layerShearModulus();
-    rheology::maxwellFactors(m.eta, m.mu, dtElastic, &mm.eta, &mm.chiN);
-    rheology::maxwellFactors(m.etaS, muS, dtElastic, &mm.etaS, &mm.chiS);
-    double bendingViscosity;
-    rheology::maxwellFactors(m.eta - m.etaS, m.mu - muS, dtElastic, &bendingViscosity, &mm.chiB);
-    mm.bending = plate * bendingViscosity;
-  }
-  if (m.coupleStresses() && m.spinConstraint != SpinConstraint::Exact) {
-    mm.penalty = m.penalty * mm.etaS;
-    if (m.spinConstraint == SpinConstraint::Maxwell) mm.chiP = mm.chiS;
-  }
+LawModes lawModes(const Material &m, const MaterialPoint &p, double dtElastic) {
+  LawModes mm{0, 0, 0, 0, 0, 0, 0, 0};
+  m.law.viscous->viscosities(m, p, &mm.eta, &mm.etaS);
+  const double eta = mm.eta, etaS = mm.etaS;  // the bending mode's (eta - eta_s) is the viscous part's
+  m.law.memory->relaxModes(m, dtElastic, mm);
+  m.law.coupleStress->coupleModes(m, eta, etaS, *m.law.memory, dtElastic, mm);
   return mm;
-}
-
-double viscosityFactor(const Material &m, const MaterialPoint &p) {
-  if (!m.nonlinear() || !p.strainRate) return 1;
-  return rheology::powerLawFactor(m.powerLaw(), rheology::strainRateInvariant(p.strainRate));
 }
 
 MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, const double *strainRate, double curvatureRate, double dtElastic) {
   MaterialResponse r;
-  MaxwellModes mm = maxwellModes(m, dtElastic);
-  if (m.nonlinear()) {  // viscous only (MaterialTable refuses elasticity and couple stresses): both viscosities scale
-    const double f = viscosityFactor(m, p);
-    mm.eta *= f, mm.etaS *= f;
-  }
+  const LawModes mm = lawModes(m, p, dtElastic);
   const double *n = p.director ? p.director : kUp;
   // Equal viscosities give the isotropic matrix whatever the director.
   rheology::layeredViscous(mm.eta, mm.etaS, n, r.C);
@@ -56,9 +38,8 @@ MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, con
     const double viscous = strainRate ? r.C[i][0] * strainRate[0] + r.C[i][1] * strainRate[1] + r.C[i][2] * strainRate[2] : 0.0;
     r.stress[i] = viscous + r.history[i];
   }
-  // Newton's Jacobian (after the stress, which is the secant's): the power law's tangent.
-  if (p.tangent && m.nonlinear() && p.strainRate)
-    rheology::addPowerLawTangent(m.powerLaw(), p.strainRate, r.C);
+  // Newton's Jacobian (after the stress, which is the secant's): the viscous part's tangent.
+  if (p.tangent) m.law.viscous->addTangent(m, p, r.C);
   // A Kelvin-Voigt viscosity beside the Maxwell element: it stiffens the step (C, the Schur
   // scale) but has no memory, so the stored stress (r.stress) is the Maxwell element's alone.
   if (m.etaParallel > 0) {

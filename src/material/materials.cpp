@@ -78,11 +78,10 @@ PetscErrorCode MaterialTable::setFromOptions(MPI_Comm comm, const std::vector<Ma
     }
     PetscCheck(m.etaMax <= 0 || m.etaMin <= m.etaMax, comm, kInputError, "option -mat_%" PetscInt_FMT "_eta_min must not exceed -mat_%" PetscInt_FMT "_eta_max (%g > %g)", k,
                k, (double)m.etaMin, (double)m.etaMax);
-    // The power law is viscous: its Maxwell and couple-stress forms are not derived yet.
-    PetscCheck(!m.nonlinear() || !m.elastic(), comm, kInputError,
-               "option -mat_%" PetscInt_FMT "_n: a power-law material cannot be visco-elastic yet (-mat_%" PetscInt_FMT "_mu is set)", k, k);
-    PetscCheck(!m.nonlinear() || !m.coupleStresses(), comm, kInputError,
-               "option -mat_%" PetscInt_FMT "_n: a power-law material cannot carry couple stresses yet (-mat_%" PetscInt_FMT "_thickness is set)", k, k);
+    // The law's parts; the power law is viscous (its Maxwell and couple-stress forms are not
+    // derived yet): composeLaw refuses the combination naming -mat_<k>_n.
+    PetscCall(PetscSNPrintf(opt, sizeof opt, "-mat_%" PetscInt_FMT "_", k));
+    PetscCall(composeLaw(comm, opt, m));
     PetscCheck(!constraintSet || m.coupleStresses(), comm, kInputError,
                "option -mat_%" PetscInt_FMT "_spin_constraint: material %" PetscInt_FMT " has no couple stresses (-mat_%" PetscInt_FMT "_thickness is 0)", k, k, k);
   }
@@ -122,20 +121,13 @@ bool MaterialTable::buoyant() const {
   return any([](const Material &m) { return m.density != 0; });
 }
 
-bool MaterialTable::nonlinear() const {
-  return any([](const Material &m) { return m.nonlinear(); });
-}
-
-bool MaterialTable::elastic() const {
-  return any([](const Material &m) { return m.elastic(); });
-}
-
-bool MaterialTable::spinHistory() const {
-  return any([](const Material &m) { return m.carriesSpinStress(); });
-}
-
-bool MaterialTable::exactSpinConstraint() const {
-  return any([](const Material &m) { return m.exactSpinConstraint(); });
+PetscErrorCode MaterialTable::setModulus(MPI_Comm comm, PetscInt k, double mu) {
+  PetscFunctionBeginUser;
+  materials_[k].mu = mu;
+  char prefix[32];
+  PetscCall(PetscSNPrintf(prefix, sizeof prefix, "-mat_%" PetscInt_FMT "_", k));
+  PetscCall(composeLaw(comm, prefix, materials_[k]));  // a modulus selects the Maxwell memory
+  PetscFunctionReturn(0);
 }
 
 } // namespace lamina

@@ -82,15 +82,16 @@ PetscErrorCode updateParticleStress(const MaterialModel &model, const MaterialLo
     p.history = carried;
     p.coupleStress = f.couple ? &f.couple[k] : nullptr;
     p.spinStress = f.spin ? &f.spin[k] : nullptr;
-    const MaterialResponse r = evaluateMaterial(materials(f.material[k]), p, D, curvatureRate, dtElastic);
-    blendStress(r, carried, dt, dtElastic, &f.stress[3 * k]);
-    if (f.couple) f.couple[k] = blendScalar(r.coupleStress, f.couple[k], dt, dtElastic);
-    // The Maxwell spin constraint: the relative spin is one value per element (the one-point
-    // mixed form); each point updates its own multiplier with it, as it does its stress.
-    if (f.spin && relativeSpin && materials(f.material[k]).carriesSpinStress()) {
-      const PetscInt ei = f.cell[k] % mesh.mx(), ej = f.cell[k] / mesh.mx();
-      f.spin[k] = blendScalar(2 * r.penalty * relativeSpin[mesh.cellLocalIndex(ei, ej)] + r.penaltyHistory, f.spin[k], dt, dtElastic);
-    }
+    const Material &m = materials(f.material[k]);
+    const MaterialResponse r = evaluateMaterial(m, p, D, curvatureRate, dtElastic);
+    // Each part of the point's law updates the state it carries.
+    const StepClose step{dt, dtElastic, relativeSpin ? &relativeSpin[mesh.cellLocalIndex(f.cell[k] % mesh.mx(), f.cell[k] / mesh.mx())] : nullptr};
+    CarriedState state;
+    state.stress = &f.stress[3 * k], state.history = &f.history[3 * k];
+    state.coupleStress = f.couple ? &f.couple[k] : nullptr;
+    state.spinStress = f.spin ? &f.spin[k] : nullptr;
+    m.law.memory->closeStep(m, r, step, state);
+    m.law.coupleStress->closeStep(m, r, step, state);
   }
   PetscCall(f.restore());
   PetscFunctionReturn(0);

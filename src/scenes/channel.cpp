@@ -53,7 +53,6 @@ public:
   SceneNeeds needs() const override {
     SceneNeeds n;
     n.layered = materials_.layered();
-    n.nonlinear = materials_.nonlinear();
     return n;
   }
   const Material &material(PetscInt) const override { return materials_[0]; }

@@ -43,6 +43,7 @@ public:
     layer_.thickness = thickness_;
     layer_.mu = mu_;
     layer_.penalty = penaltyBar_;
+    PetscCall(composeLaw(comm, "-cosserat_shear_", layer_));
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {
@@ -54,10 +55,7 @@ public:
   }
   SceneNeeds needs() const override {
     SceneNeeds n;
-    n.particles = n.cosserat = true;
-    n.elastic = layer_.elastic();
-    n.spinHistory = layer_.carriesSpinStress();
-    n.exactSpinConstraint = layer_.exactSpinConstraint();
+    n.particles = true;
     n.layered = layer_.layered();
     n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
     return n;

@@ -49,14 +49,16 @@ public:
     PetscCall(requirePositive(comm, "-fletcher_n_matrix", nMatrix_));
     if (!etaSSet) etaS_ = R_;
     PetscCheck(etaS_ > 0 && etaS_ <= R_, comm, kInputError, "option -fletcher_eta_s must lie in (0, R], got %g", (double)etaS_);
+    // Viscosities at the background rate e_II = 1 (the default reference rate).
+    layer_.name = "layer", layer_.eta = R_, layer_.etaS = etaS_, layer_.stressExponent = n_;
+    matrix_.name = "matrix", matrix_.stressExponent = nMatrix_;
+    PetscCall(composeLaw(comm, "-fletcher_", layer_));
+    PetscCall(composeLaw(comm, "-fletcher_", matrix_));
     PetscCheck(halfDepth() > 0.5 + amplitude_, comm, kInputError, "option -fletcher_depth: the walls must lie outside the layer");
     PetscFunctionReturn(0);
   }
-  SceneNeeds needs() const override {
-    SceneNeeds n;
-    n.nonlinear = n_ != 1 || nMatrix_ != 1;
-    return n;
-  }
+  const Material &material(PetscInt id) const override { return id == 1 ? layer_ : matrix_; }
+  PetscInt materialCount() const override { return 2; }
   double halfDepth() const { return depth_ * lambda_; }
   // -my / 8 by default (the nearest count that leaves an even number outside), so refining
   // -mx -my refines the layer too.
@@ -119,12 +121,8 @@ public:
   }
   bool inLayer(const double x[2]) const { return std::fabs(x[1] - amplitude_ * std::cos(k() * x[0])) < 0.5; }
   // The layering parallel to the perturbed interfaces.
-  void pointInput(const MaterialPoint &p, Material &scratch, PointInput &in) const override {
-    const bool layer = inLayer(p.x);
-    scratch.eta = layer ? R_ : 1.0;
-    scratch.etaS = layer ? etaS_ : 1.0;
-    scratch.stressExponent = layer ? n_ : nMatrix_;  // at the background rate e_II = 1 (the default reference)
-    in.material = &scratch;
+  void pointInput(const MaterialPoint &p, Material &, PointInput &in) const override {
+    in.material = inLayer(p.x) ? &layer_ : &matrix_;
     in.director = true;
     perturbedLayerNormal(p.x[0], amplitude_, k(), in.n);
   }
@@ -164,6 +162,7 @@ public:
 
 private:
   PetscReal R_ = 100, lambda_ = 20, amplitude_ = 1e-3, depth_ = 1, etaS_ = -1, n_ = 1, nMatrix_ = 1;
+  Material layer_, matrix_;  // material ids 1 and 0
   PetscInt layerElements_ = 0;
 };
 

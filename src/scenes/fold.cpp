@@ -76,7 +76,7 @@ public:
     // The paper's De = eta V / (mu L) does not say whether V closes the box or moves one wall
     // (doc/paper-comparison.md): "wall" reads it per wall, giving half the modulus.
     const double deV = deVelocity == 1 ? 0.5 * V_ : V_;
-    if (De > 0) materials_.setModulus(2, materials_[2].eta * deV / (De * length_));
+    if (De > 0) PetscCall(materials_.setModulus(comm, 2, materials_[2].eta * deV / (De * length_)));
     materials_.setPenalty(penalty_);
     PetscCall(materials_.checkModuli(comm, 2));
     PetscFunctionReturn(0);
@@ -96,20 +96,10 @@ public:
     SceneNeeds n;
     n.particles = true;
     n.compressible = materials_.compressible();
-    n.elastic = materials_.elastic();
-    n.cosserat = cosserat();
-    n.spinHistory = materials_.spinHistory();
-    n.exactSpinConstraint = materials_.exactSpinConstraint();
     n.layered = materials_.layered();
     n.buoyancy = materials_.buoyant();
-    n.nonlinear = materials_.nonlinear();
     n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
     return n;
-  }
-  bool cosserat() const {
-    for (PetscInt k = 0; k < materials_.size(); ++k)
-      if (materials_[k].coupleStresses()) return true;
-    return false;
   }
   // Each point's own material (sceneCoefficient). Couple stresses where the material has them
   // (doc/theory.md §9): its bending stiffness and the spin constraint that ties the rotation to

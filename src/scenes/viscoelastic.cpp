@@ -36,7 +36,7 @@ public:
   SceneObserver &observer() override { return *this; }
   SceneNeeds needs() const override {
     SceneNeeds n;
-    n.particles = n.elastic = true;
+    n.particles = true;
     n.layered = m_.layered();
     n.particleFields = fields();
     return n;
@@ -81,6 +81,7 @@ public:
     PetscCall(requirePositive(comm, "-ve_buildup_eta", m_.eta));
     PetscCall(requirePositive(comm, "-ve_buildup_mu", m_.mu));
     m_.etaS = m_.eta;
+    PetscCall(composeLaw(comm, "-ve_buildup_", m_));
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {
@@ -139,6 +140,7 @@ public:
     PetscCheck(m_.etaS <= m_.eta, comm, kInputError, "option -ve_shear_eta_s must not exceed -ve_shear_eta");
     PetscCall(requirePositive(comm, "-ve_shear_mu", m_.mu));
     PetscCall(requirePositive(comm, "-ve_shear_mu_s", m_.muS));
+    PetscCall(composeLaw(comm, "-ve_shear_", m_));
     PetscFunctionReturn(0);
   }
   SceneDefaults defaults() const override {

@@ -309,16 +309,18 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
   }
   PetscCall(scene_->setFromOptions(comm));
   needs_ = scene_->needs();
+  PetscCall(collectLawNeeds(false));
   const SceneDefaults defaults = scene_->defaults();
   meshOptions_.box = defaults.box;
   meshOptions_.periodicX = defaults.periodicX ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(meshOptions_.setFromOptions(comm));
   options_.run = defaults;
   PetscCall(options_.setFromOptions(comm));
-  PetscCall(model_.setFromOptions(comm, defaults.dtElastic, needs_.elastic));
+  PetscCall(model_.setFromOptions(comm, defaults.dtElastic, laws_.elastic));
+  PetscCall(collectLawNeeds(model_.coupling() == CorotationCoupling::Monolithic));
   // The Maxwell update carries the stress over whole steps (first order in dt_e): a midpoint
   // solve would need a half-step history it does not have.
-  PetscCheck(options_.timeOrder == 1 || !needs_.elastic, comm, kInputError,
+  PetscCheck(options_.timeOrder == 1 || !laws_.elastic, comm, kInputError,
              "option -time_order 2: visco-elastic scenes advance at first order (the Maxwell update is first order in -dt_elastic)");
   PetscCall(quadratureOptions_.setFromOptions(comm));
   particleOptions_.minimum = defaults.particlesMin;
@@ -328,6 +330,22 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
   particles_ = needs_.particles || quadratureOptions_.kind == QuadratureKind::Particles;
   PetscCall(PetscLogStagePop());
   setupTime_.end();
+  PetscFunctionReturn(0);
+}
+
+// What the laws of the scene's materials need of the run (constitutive.hpp). A material whose
+// law does not match its parameters was changed after composeLaw: a scene defect, caught here.
+PetscErrorCode Simulation::collectLawNeeds(bool monolithicCorotation) {
+  PetscFunctionBeginUser;
+  laws_ = LawNeeds{};
+  laws_.monolithicCorotation = monolithicCorotation;
+  for (PetscInt k = 0; k < scene_->materialCount(); ++k) {
+    const Material &m = scene_->material(k);
+    MaterialLaw fresh;
+    PetscCheck(LawRegistry::instance().select(m, fresh) && fresh == m.law, comm_, PETSC_ERR_PLIB,
+               "scene %s: material %" PetscInt_FMT " (%s) was changed after its law was composed (composeLaw)", scene_->name(), k, m.name.c_str());
+    m.law.addNeeds(m, laws_);
+  }
   PetscFunctionReturn(0);
 }
 
@@ -419,16 +437,16 @@ PetscErrorCode Simulation::setUp() {
   element_ = createElementType(meshOptions_.element);
   PetscCheck(element_, comm_, kInputError, "option -element: unknown element type '%s' (available: q1p0)", meshOptions_.element);
   // The rotation dof exists only when the scene has couple stresses.
-  const bool multiplier = needs_.cosserat && stokesOptions_.multiplier();
+  const bool multiplier = laws_.cosserat && stokesOptions_.multiplier();
   // A carried or exact spin constraint lives on the one-point multiplier of the mixed form.
-  const char *constraintKind = needs_.exactSpinConstraint ? "exact" : "Maxwell (an elastic couple-stress material's default)";
-  PetscCheck(!(needs_.spinHistory || needs_.exactSpinConstraint) || stokesOptions_.penaltyQuadrature == PenaltyQuadrature::OnePoint, comm_,
+  const char *constraintKind = laws_.exactSpinConstraint ? "exact" : "Maxwell (an elastic couple-stress material's default)";
+  PetscCheck(!(laws_.spinHistory || laws_.exactSpinConstraint) || stokesOptions_.penaltyQuadrature == PenaltyQuadrature::OnePoint, comm_,
              kInputError, "option -cosserat_penalty_quadrature full: the %s spin constraint needs one_point (one multiplier per element); or -mat_<k>_spin_constraint viscous",
              constraintKind);
-  PetscCheck(!(needs_.spinHistory || needs_.exactSpinConstraint) || multiplier, comm_, kInputError,
+  PetscCheck(!(laws_.spinHistory || laws_.exactSpinConstraint) || multiplier, comm_, kInputError,
              "option -cosserat_penalty_form penalty: the %s spin constraint needs the mixed form (its multiplier); or -mat_<k>_spin_constraint viscous", constraintKind);
   FieldLayout layout;
-  layout.rotation = needs_.cosserat;
+  layout.rotation = laws_.cosserat;
   layout.multiplier = multiplier;
   layout.pressureDofs = element_->pressureDofsPerElement();
   if (!help_) PetscCall(requireFeasibleSize(layout));
@@ -453,7 +471,7 @@ PetscErrorCode Simulation::setUp() {
   }
   if (needs_.stokes) {
     stokes_.setPenaltyQuadrature(stokesOptions_.penaltyQuadrature);
-    stokes_.setLinearisedCorotation(needs_.elastic && model_.coupling() == CorotationCoupling::Monolithic);
+    stokes_.setLinearisedCorotation(laws_.elastic && model_.coupling() == CorotationCoupling::Monolithic);
     // Particles as quadrature points put the element-scale jumps of a particle-carried density
     // into the right-hand side, where the mass-matrix Schur stalls (Rayleigh-Taylor): LSC. Without
     // a body force (the folds) LSC does not converge and the mass matrix does (doc/performance.md).
@@ -468,20 +486,16 @@ PetscErrorCode Simulation::setUp() {
       PetscCall(stokes_.setInitialGuess(background));
       PetscCall(VecDestroy(&background));
     }
-    if (needs_.nonlinear) PetscCall(createNonlinearSolver());
+    if (laws_.nonlinear) PetscCall(createNonlinearSolver());
   } else {
     PetscCall(DMCreateGlobalVector(mesh_.pack(), &prescribed_));
   }
   const bool restart = options_.restart[0] != 0;
   if (particles_) {
+    // The scene's fields, then those its materials' laws carry (stress history only where a
+    // material is visco-elastic, the couple and spin stresses where one carries them).
     std::vector<ParticleField> fields = needs_.particleFields;
-    if (needs_.elastic) {  // stress history only where the scene is visco-elastic
-      fields.push_back({Particles::kStress, 3, PETSC_REAL});
-      fields.push_back({Particles::kHistory, 3, PETSC_REAL});
-      if (needs_.cosserat) fields.push_back({Particles::kCoupleStress, 1, PETSC_REAL});  // the bending moment's history
-      if (needs_.spinHistory) fields.push_back({Particles::kSpinStress, 1, PETSC_REAL});  // the spin constraint's multiplier
-      if (model_.coupling() == CorotationCoupling::Monolithic) fields.push_back({Particles::kCorotation, 3, PETSC_REAL});
-    }
+    fields.insert(fields.end(), laws_.fields.begin(), laws_.fields.end());
     if (options_.timeOrder == 2) {  // the step's start, for the midpoint rule's corrector
       fields.push_back({Particles::kStartPosition, 2, PETSC_REAL});
       for (const ParticleField &f : needs_.particleFields)
@@ -495,9 +509,9 @@ PetscErrorCode Simulation::setUp() {
       PetscCall(swarm_.checkFinite(0));
     }
   }
-  if (needs_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
+  if (laws_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
   gridScale_.setUp(particles_ && needs_.layered);
-  elasticLoad_.setUp(particles_ && needs_.layered && needs_.elastic, model_.stressRate() == StressRate::Jaumann);
+  elasticLoad_.setUp(particles_ && needs_.layered && laws_.elastic, model_.stressRate() == StressRate::Jaumann);
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
   if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
   PetscCall(newRunId(comm_, &runId_));
@@ -574,7 +588,7 @@ PetscErrorCode Simulation::solveOnce(PetscInt *iterations, PetscReal *residual) 
   PetscCheck(!particles_ || swarm_.weights().minPerElement > 0, comm_, kInputError,
              "step %" PetscInt_FMT ": an element holds no particle; raise -particles_min or -particles_per_cell_dim", t_.step);
   PetscCall(faultPoint(comm_, "solve"));
-  if (needs_.nonlinear) PetscFunctionReturn(solveNonlinear(iterations, residual));
+  if (laws_.nonlinear) PetscFunctionReturn(solveNonlinear(iterations, residual));
   PetscCall(assemble());
   solveTime_.begin();
   PetscCall(PetscLogStagePush(stageSolve_));
@@ -812,7 +826,7 @@ PetscErrorCode Simulation::solveMidpoint(PetscReal time) {
 // then the stress update.
 PetscErrorCode Simulation::solveStep() {
   PetscFunctionBeginUser;
-  const bool elastic = needs_.elastic;
+  const bool elastic = laws_.elastic;
   const MaterialLookup materials = [this](PetscInt id) -> const Material & { return scene_->material(id); };
   PetscInt its = 0, picard = 0;
   PetscReal residual = 0;
@@ -854,9 +868,9 @@ PetscErrorCode Simulation::solveStep() {
     t_.picardIterations.push_back((long)picard);
     const PetscScalar *vl;
     std::vector<double> spin;  // the elements' relative spins, for the Maxwell spin constraint
-    if (needs_.spinHistory) PetscCall(stokes_.relativeSpin(&spin));
+    if (laws_.spinHistory) PetscCall(stokes_.relativeSpin(&spin));
     PetscCall(VecGetArrayRead(velocityLocal_, &vl));
-    PetscCall(updateParticleStress(model_, materials, swarm_, vl, needs_.spinHistory ? spin.data() : nullptr, t_.previousDt));
+    PetscCall(updateParticleStress(model_, materials, swarm_, vl, laws_.spinHistory ? spin.data() : nullptr, t_.previousDt));
     PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
   }
   PetscFunctionReturn(0);
@@ -881,14 +895,14 @@ PetscErrorCode Simulation::nextTimeStep(PetscReal *dt) const {
   } else PetscCall(courantStep(mesh_, vl, o.courant, dt));
   PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
   if (o.dt > 0 && !dtCapWarned_) {  // a fixed step the caps shorten: said once, naming the cap
-    const bool elasticCap = needs_.elastic && model_.dtElastic() < std::min(o.dt, o.run.dtMax);
+    const bool elasticCap = laws_.elastic && model_.dtElastic() < std::min(o.dt, o.run.dtMax);
     if (elasticCap || o.dt > o.run.dtMax)
       PetscCall(PetscPrintf(comm_, "lamina: warning: -dt %g is larger than %s %g; the step is %g\n", (double)o.dt, elasticCap ? "-dt_elastic" : "-dt_max",
                             elasticCap ? (double)model_.dtElastic() : (double)o.run.dtMax, elasticCap ? (double)model_.dtElastic() : (double)o.run.dtMax));
     dtCapWarned_ = true;
   }
   *dt = std::min({*dt, o.run.dtMax, o.run.maxTime - t_.time});
-  if (needs_.elastic) *dt = std::min(*dt, model_.dtElastic());  // the advection step never exceeds dt_e
+  if (laws_.elastic) *dt = std::min(*dt, model_.dtElastic());  // the advection step never exceeds dt_e
   // Land on the final shortening exactly.
   if (o.run.closingVelocity > 0) *dt = std::min(*dt, (o.run.maxShortening - t_.shortening) * length0_ / o.run.closingVelocity);
   PetscCheck(*dt > 0 && *dt < PETSC_MAX_REAL, comm_, kInputError, "step %" PetscInt_FMT ": no time step (zero velocity and no -dt or -dt_max)", t_.step);
@@ -1038,8 +1052,8 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
     s.set("particle_weights", weights);
   }
   s.set("stokes_iterations", t_.iterations);
-  if (needs_.elastic) s.set("picard_iterations", t_.picardIterations);
-  if (needs_.nonlinear) s.set("nonlinear_iterations", t_.nonlinearIterations);
+  if (laws_.elastic) s.set("picard_iterations", t_.picardIterations);
+  if (laws_.nonlinear) s.set("nonlinear_iterations", t_.nonlinearIterations);
   s.set("stokes_residuals", t_.residuals);
   PetscCall(gridScale_.diagnostics(s));
   PetscCall(elasticLoad_.diagnostics(s));
@@ -1362,7 +1376,7 @@ PetscErrorCode Simulation::run(bool *stopped) {
     PetscInt nParticles = 0;
     if (particles_) PetscCall(swarm_.globalCount(&nParticles));
     char corrector[32] = "";
-    if (needs_.elastic) PetscCall(PetscSNPrintf(corrector, sizeof corrector, "  picard %ld", t_.picardIterations.back()));
+    if (laws_.elastic) PetscCall(PetscSNPrintf(corrector, sizeof corrector, "  picard %ld", t_.picardIterations.back()));
     PetscCall(PetscPrintf(comm_, "step %4" PetscInt_FMT "  time %.6e  shortening %.4f  dt %.3e  its %3ld  residual %.3e  particles %" PetscInt_FMT
                                  "%s  wall %.2f s\n",
                           t_.step, (double)t_.time, (double)solveShortening, (double)dt, needs_.stokes ? t_.iterations.back() : 0L,

@@ -177,6 +177,7 @@ TEST(PowerLaw, ConsistentTangentAgainstDifferences) {
       // the order of e_II (0.96): the regularised law's tangent differs from the plain one
       lamina::Material m;
       m.eta = kEta, m.etaS = kEtaS, m.stressExponent = exponent, m.strainRateRef = 0.05, m.etaMax = etaMax, m.strainRateMin = rateMin;
+      lamina::selectLaw(m);
       auto stress = [&](const double d[3], double s[3]) {
         lamina::MaterialPoint p{{0, 0}, 0};
         p.director = n, p.strainRate = d;

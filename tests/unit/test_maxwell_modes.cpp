@@ -106,6 +106,7 @@ void frame(const double s[3], const double n[2], double *a, double *b) {
 void particleSteps(const Law &law, double theta0, double T, int N, double s[3], double n[2]) {
   lamina::Material m;
   m.eta = law.eta, m.etaS = law.etaS, m.mu = law.mu, m.muS = law.muS;
+  lamina::selectLaw(m);
   const double dt = T / N, D[3] = {law.L[0][0], law.L[1][1], law.L[0][1] + law.L[1][0]};
   n[0] = -std::sin(theta0), n[1] = std::cos(theta0);
   s[0] = s[1] = s[2] = 0;

@@ -19,6 +19,7 @@ Material caseThree(SpinConstraint law) {
   Material m;
   m.eta = 1000, m.etaS = 10, m.mu = 1000, m.thickness = 0.024, m.penalty = 1000;
   m.spinConstraint = law;
+  selectLaw(m);
   return m;
 }
 
@@ -67,6 +68,7 @@ TEST(SpinConstraint, ViscousMaterialsAndTheExactConstraint) {
   for (SpinConstraint law : {SpinConstraint::Maxwell, SpinConstraint::Viscous}) {
     Material m = caseThree(law);
     m.mu = 0;
+    selectLaw(m);
     double carried = 5;
     MaterialPoint p{{0, 0}, 0};
     p.spinStress = &carried;
@@ -80,6 +82,7 @@ TEST(SpinConstraint, ViscousMaterialsAndTheExactConstraint) {
   EXPECT_EQ(exact.penalty, 0.0);
   Material plain = caseThree(SpinConstraint::Exact);
   plain.thickness = 0;  // no couple stresses: no constraint at all
+  selectLaw(plain);
   const MaterialResponse none = evaluateMaterial(plain, MaterialPoint{{0, 0}, 0}, nullptr, 0.0, 0.01);
   EXPECT_FALSE(none.exactConstraint);
   EXPECT_EQ(none.penalty, 0.0);

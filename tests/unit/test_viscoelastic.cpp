@@ -94,6 +94,7 @@ TEST(Maxwell, CarriedStressIsDeviatoric) {
 TEST(Maxwell, BlendedStepIsFrameIndifferent) {
   lamina::Material m;
   m.eta = 10, m.etaS = 2, m.mu = 5;
+  lamina::selectLaw(m);
   const double dtE = 0.4, dt = 0.05, omega = 0.7, e = 0.3;
   const double D0[3] = {e, -e, 0};
   double s0[3] = {0, 0, 0}, s1[3] = {0, 0, 0};
@@ -157,6 +158,7 @@ TEST(Maxwell, DirectorSpinSpecialCases) {
 TEST(MaterialModel, EntryPointGivesEffectiveTensorHistoryAndStress) {
   lamina::Material m;
   m.eta = 100, m.etaS = 10, m.mu = 50;  // mu_s follows eta_s / eta: the same relaxation time
+  lamina::selectLaw(m);
   const double dtE = 0.5, n[2] = {0.6, 0.8}, history[3] = {0.25, -0.25, 0.1}, D[3] = {0.4, -0.4, 0.25};
   const lamina::MaterialResponse r = lamina::evaluateMaterial(m, state(n, history), D, 0, dtE);
   double etaEff, chi, etaSEff, chiS;
@@ -177,6 +179,7 @@ TEST(MaterialModel, EntryPointGivesEffectiveTensorHistoryAndStress) {
   EXPECT_NEAR(r.eta, etaEff, 1e-13);
   // Purely viscous (mu = 0) or no elastic step: the raw viscosities, whatever dt_e is.
   m.mu = 0;
+  lamina::selectLaw(m);
   const lamina::MaterialResponse v = lamina::evaluateMaterial(m, state(n, nullptr), D, 0, dtE);
   layeredViscous(m.eta, m.etaS, n, C);
   for (int i = 0; i < 3; ++i)
@@ -191,8 +194,9 @@ TEST(MaterialModel, EntryPointGivesEffectiveTensorHistoryAndStress) {
 TEST(MaterialModel, BendingIsTheViscoElasticModeEtaMinusEtaS) {
   lamina::Material m;
   m.eta = 100, m.etaS = 10, m.mu = 50, m.thickness = 0.3;
+  lamina::selectLaw(m);
   const double dtE = 0.5, plate = 0.3 * 0.3 / 3, n[2] = {0, 1}, kappa = 0.2;
-  const lamina::MaxwellModes mm = lamina::maxwellModes(m, dtE);
+  const lamina::LawModes mm = lamina::lawModes(m, lamina::MaterialPoint{}, dtE);
   EXPECT_NEAR(mm.bending, (mm.eta - mm.etaS) * plate, 1e-13);
   EXPECT_NEAR(mm.chiB, mm.chiN, 1e-15);
   double moment = 0;
@@ -204,10 +208,12 @@ TEST(MaterialModel, BendingIsTheViscoElasticModeEtaMinusEtaS) {
   }
   // Viscous, or no couple stresses: B from the raw viscosities, or zero.
   m.mu = 0;
-  EXPECT_NEAR(lamina::maxwellModes(m, dtE).bending, 90 * plate, 1e-13);
-  EXPECT_EQ(lamina::maxwellModes(m, dtE).chiB, 0.0);
+  lamina::selectLaw(m);
+  EXPECT_NEAR(lamina::lawModes(m, lamina::MaterialPoint{}, dtE).bending, 90 * plate, 1e-13);
+  EXPECT_EQ(lamina::lawModes(m, lamina::MaterialPoint{}, dtE).chiB, 0.0);
   m.thickness = 0;
-  EXPECT_EQ(lamina::maxwellModes(m, dtE).bending, 0.0);
+  lamina::selectLaw(m);
+  EXPECT_EQ(lamina::lawModes(m, lamina::MaterialPoint{}, dtE).bending, 0.0);
 }
 
 // The internal-buckling load ratio is where the Maxwell step loses its stiffness against a shear
