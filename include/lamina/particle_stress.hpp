@@ -1,6 +1,7 @@
 // The visco-elastic state the particles carry (doc/theory.md §8), updated with the material
-// model's per-point functions: the Maxwell step's two halves over every local particle. Owns
-// no state; the fields are the particles' (stress, history, couple stress, spin stress).
+// model's per-point functions: the Maxwell step's two halves over every local particle, the
+// second by each part of the particle's law (ConstitutivePart::closeStep). Owns no state; the
+// fields are the particles' (stress, history, couple stress, spin stress).
 #pragma once
 #include "lamina/material_model.hpp"
 #include "lamina/particles.hpp"

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "lamina/rheology.hpp"
+#include "lamina/voigt.hpp"
 
 namespace lamina {
 namespace rheology {
@@ -33,12 +34,7 @@ void rotateStressDerivative(const double s[3], double angle, double out[3]) {
   out[2] = 2 * (-half * c - s[2] * sn);
 }
 
-void deviator(const double s[3], double out[3]) {
-  const double mean = 0.5 * (s[0] + s[1]);
-  out[0] = s[0] - mean;
-  out[1] = s[1] - mean;
-  out[2] = s[2];
-}
+void deviator(const double s[3], double out[3]) { Voigt<2>::deviator(s, out); }
 
 void historyStress(const double sHat[3], const double n[2], double chiN, double chiS, double out[3]) {
   if (chiN == chiS) {  // equal relaxation times: no need to split the modes

@@ -2,34 +2,15 @@
 #include <cmath>
 
 #include "lamina/rheology.hpp"
+#include "lamina/voigt.hpp"
 
 namespace lamina {
 namespace rheology {
 
-void isotropicViscous(double eta, Matrix3 C) {
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) C[i][j] = 0.0;
-  C[0][0] = 2.0 * eta;
-  C[1][1] = 2.0 * eta;
-  C[2][2] = eta;  // s12 = eta * (2 D12)
-}
-
-void layerProjector(const double n[2], Matrix3 L) {
-  const double n1 = n[0], n2 = n[1];
-  const double d0 = 2 * n1 * n1 * n2 * n2, d1 = n1 * n2 * n2 * n2 - n1 * n1 * n1 * n2;
-  const double rows[3][3] = {{d0, -d0, d1}, {-d0, d0, -d1}, {d1, -d1, 0.5 - d0}};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) L[i][j] = rows[i][j];
-}
-
-void layeredViscous(double eta, double etaS, const double n[2], Matrix3 C) {
-  isotropicViscous(eta, C);
-  if (etaS == eta) return;  // isotropic material: nothing to add
-  Matrix3 L;
-  layerProjector(n, L);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) C[i][j] -= 2 * (eta - etaS) * L[i][j];
-}
+// The 2-D viscous algebra is Voigt<2>'s (voigt.hpp): one implementation for both dimensions.
+void isotropicViscous(double eta, Matrix3 C) { Voigt<2>::isotropicViscous(eta, C); }
+void layerProjector(const double n[2], Matrix3 L) { Voigt<2>::layerProjector(n, L); }
+void layeredViscous(double eta, double etaS, const double n[2], Matrix3 C) { Voigt<2>::layeredViscous(eta, etaS, n, C); }
 
 double layerShearViscosity(const Matrix3 C, const double n[2]) {
   const double t[2] = {-n[1], n[0]};
@@ -40,10 +21,7 @@ double layerShearViscosity(const Matrix3 C, const double n[2]) {
   return s;
 }
 
-void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]) {
-  mdot[0] = -(L[0][0] * m[0] + L[1][0] * m[1]);
-  mdot[1] = -(L[0][1] * m[0] + L[1][1] * m[1]);
-}
+void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]) { Voigt<2>::materialNormalRate(L, m, mdot); }
 
 void directorRate(const double L[2][2], const double n[2], double ndot[2]) {
   materialNormalRate(L, n, ndot);
@@ -53,10 +31,7 @@ void directorRate(const double L[2][2], const double n[2], double ndot[2]) {
   ndot[1] += nDn * n[1];
 }
 
-double strainRateInvariant(const double D[3]) {
-  const double d = 0.5 * (D[0] - D[1]), s = 0.5 * D[2];
-  return std::sqrt(d * d + s * s);
-}
+double strainRateInvariant(const double D[3]) { return Voigt<2>::strainRateInvariant(D); }
 
 double PowerLaw::rate(double eII) const { return eMin > 0 ? std::sqrt(eII * eII + eMin * eMin) : eII; }
 
