@@ -124,6 +124,9 @@ struct MaterialLaw {
   const ViscousPart *viscous;
   const MemoryPart *memory;
   const CoupleStressPart *coupleStress;
+  // Which roles have their fallback (linear, none, none): lawModes does those inline, as a
+  // virtual call per role and point cost 3% of the Assembly stage (doc/design.md).
+  bool linear, noMemory, noCoupleStress;
   bool operator==(const MaterialLaw &o) const { return viscous == o.viscous && memory == o.memory && coupleStress == o.coupleStress; }
   bool operator!=(const MaterialLaw &o) const { return !(*this == o); }
   // Each part's needs, added to `needs`.

@@ -19,6 +19,8 @@ struct PointGeometry {
   double N[kMaxElementNodes], dNdx[kMaxElementNodes][2], x[2], detJ;
 };
 void mapPoint(const ElementType &el, const double X[][2], const double xi[2], PointGeometry &g);
+// Only the physical point of that map (the quadrature's positions: no Jacobian needed).
+void mapPosition(const ElementType &el, const double X[][2], const double xi[2], double x[2]);
 // Node a's strain matrix at g: B_a = [[dN/dx, 0], [0, dN/dy], [dN/dy, dN/dx]], so that
 // (D11, D22, 2 D12) = sum_a B_a v_a (engineering shear).
 void strainMatrix(const PointGeometry &g, int a, double B[3][2]);

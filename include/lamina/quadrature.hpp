@@ -39,8 +39,9 @@ private:
 
 class ParticleQuadrature final : public QuadratureSource {
 public:
+  // positionFree: the coefficients do not read the point's position (Scene::pointInputReadsPosition).
   ParticleQuadrature(const Particles &particles, CoefficientFunction coefficient, const QuadratureOptions &options,
-                     const PetscScalar *velocityLocal = nullptr);
+                     const PetscScalar *velocityLocal = nullptr, bool positionFree = false);
   ~ParticleQuadrature() override;
   void points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const override;
 
@@ -50,6 +51,7 @@ private:
   QuadratureKind kind_;
   GaussProperty property_;
   const PetscScalar *velocity_;
+  bool positionFree_;
   double *pos_ = nullptr, *xi_ = nullptr, *weight_ = nullptr, *director_ = nullptr, *history_ = nullptr, *couple_ = nullptr, *spin_ = nullptr, *corotation_ = nullptr;
   // Particle k's state as the material laws see it, at position x.
   MaterialPoint materialPoint(PetscInt k, const double x[2]) const;

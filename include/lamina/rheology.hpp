@@ -2,21 +2,23 @@
 // Voigt convention throughout: strain rate (D11, D22, 2 D12), stress (s11, s22, s12).
 // Director n = unit normal of the layering. Derivations: doc/theory.md §7.
 #pragma once
+#include "lamina/voigt.hpp"
 
 namespace lamina {
 namespace rheology {
 
 using Matrix3 = double[3][3];
 
+// The 2-D viscous algebra is Voigt<2>'s (voigt.hpp): one implementation for both dimensions.
 // C_iso = 2 eta diag(1, 1, 1/2): the isotropic viscous matrix in the mixed Voigt form.
-void isotropicViscous(double eta, Matrix3 C);
+inline void isotropicViscous(double eta, Matrix3 C) { Voigt<2>::isotropicViscous(eta, C); }
 
 // [Lambda(n)] of paper eq. (4) in the mixed Voigt form:
 // [[d0, -d0, d1], [-d0, d0, -d1], [d1, -d1, 1/2 - d0]], d0 = 2 n1^2 n2^2, d1 = n1 n2^3 - n1^3 n2.
-void layerProjector(const double n[2], Matrix3 L);
+inline void layerProjector(const double n[2], Matrix3 L) { Voigt<2>::layerProjector(n, L); }
 
 // Paper eq. (8): C = C_iso - 2 (eta - eta_s) [Lambda(n)]; eta_s = eta gives C_iso.
-void layeredViscous(double eta, double etaS, const double n[2], Matrix3 C);
+inline void layeredViscous(double eta, double etaS, const double n[2], Matrix3 C) { Voigt<2>::layeredViscous(eta, etaS, n, C); }
 // Viscosity against shear along the layering with unit normal n: v^T C v, v the Voigt vector
 // (D11, D22, 2 D12) of D = (n t^T + t n^T) / 2 (D:D = 1/2). eta_s for layeredViscous, eta for an
 // isotropic C, whatever n is.
@@ -28,12 +30,12 @@ void directorRate(const double L[2][2], const double n[2], double ndot[2]);
 // The part of the director rate that is linear in n: m_dot = -L^T m, the rate of the normal of a
 // material line. Integrated and then normalised it gives the director exactly (the omitted
 // term only changes the length), and RK4 integrates it exactly when L^T is nilpotent.
-void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]);
+inline void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]) { Voigt<2>::materialNormalRate(L, m, mdot); }
 
 
 // Second invariant of the deviatoric strain rate (D11, D22, 2 D12): e_II = sqrt(d^2 + D12^2),
 // d = (D11 - D22) / 2 (simple shear at rate g: g / 2; pure shear D11 = -D22 = e: e).
-double strainRateInvariant(const double D[3]);
+inline double strainRateInvariant(const double D[3]) { return Voigt<2>::strainRateInvariant(D); }
 // Power law (doc/theory.md §13): the factor f = (e / eRef)^(1/n - 1) on the viscosities at the
 // reference rate, of the regularised rate e = sqrt(e_II^2 + eMin^2) (smooth: it bounds f by
 // (eMin / eRef)^(1/n - 1) without a kink; eMin = 0: e = e_II, floored at 1e-12 eRef for a point at

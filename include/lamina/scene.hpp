@@ -130,6 +130,10 @@ public:
   // the same fields at every call: the scratch is reused over an assembly). One virtual call per
   // point: the seam's cost in the Assembly stage.
   virtual void pointInput(const MaterialPoint &p, Material &scratch, PointInput &in) const { in.material = &material(p.material); }
+  // Whether pointInput reads the point's position p.x. A scene whose input is its particles'
+  // materials says false: the particle quadrature's element average of a linear law is then the
+  // same at every Gauss point and is evaluated once per element, not once per Gauss point.
+  virtual bool pointInputReadsPosition() const { return true; }
   virtual void prescribedVelocity(const double x[2], PetscReal t, double v[2]) const { v[0] = v[1] = 0; }
   // A known flow (velocity v and pressure p at x) the solution is a small perturbation of, e.g.
   // the background pure shear of a growth-rate measurement: the solves start from it and the

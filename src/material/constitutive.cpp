@@ -44,6 +44,7 @@ bool LawRegistry::select(const Material &m, MaterialLaw &law) const {
   law.viscous = static_cast<const ViscousPart *>(chosen[0]);
   law.memory = static_cast<const MemoryPart *>(chosen[1]);
   law.coupleStress = static_cast<const CoupleStressPart *>(chosen[2]);
+  law.linear = chosen[0]->fallback(), law.noMemory = chosen[1]->fallback(), law.noCoupleStress = chosen[2]->fallback();
   return true;
 }
 

@@ -133,6 +133,6 @@ LAMINA_REGISTER_LAW_PART(CosseratCoupleStress);
 
 } // namespace
 
-MaterialLaw defaultLaw() { return {&LinearViscous::instance(), &NoMemory::instance(), &NoCoupleStress::instance()}; }
+MaterialLaw defaultLaw() { return {&LinearViscous::instance(), &NoMemory::instance(), &NoCoupleStress::instance(), true, true, true}; }
 
 } // namespace lamina

@@ -14,11 +14,14 @@ const double kUp[2] = {0, 1};
 } // namespace
 
 LawModes lawModes(const Material &m, const MaterialPoint &p, double dtElastic) {
-  LawModes mm{0, 0, 0, 0, 0, 0, 0, 0};
-  m.law.viscous->viscosities(m, p, &mm.eta, &mm.etaS);
+  // The fallback parts (linear, none, none) inline: what LinearViscous, NoMemory and
+  // NoCoupleStress do, without their virtual calls.
+  const MaterialLaw &law = m.law;
+  LawModes mm{m.eta, m.etaS, 0, 0, 0, 0, 0, 0};
+  if (!law.linear) law.viscous->viscosities(m, p, &mm.eta, &mm.etaS);
   const double eta = mm.eta, etaS = mm.etaS;  // the bending mode's (eta - eta_s) is the viscous part's
-  m.law.memory->relaxModes(m, dtElastic, mm);
-  m.law.coupleStress->coupleModes(m, eta, etaS, *m.law.memory, dtElastic, mm);
+  if (!law.noMemory) law.memory->relaxModes(m, dtElastic, mm);
+  if (!law.noCoupleStress) law.coupleStress->coupleModes(m, eta, etaS, *law.memory, dtElastic, mm);
   return mm;
 }
 

@@ -7,10 +7,6 @@
 namespace lamina {
 namespace rheology {
 
-// The 2-D viscous algebra is Voigt<2>'s (voigt.hpp): one implementation for both dimensions.
-void isotropicViscous(double eta, Matrix3 C) { Voigt<2>::isotropicViscous(eta, C); }
-void layerProjector(const double n[2], Matrix3 L) { Voigt<2>::layerProjector(n, L); }
-void layeredViscous(double eta, double etaS, const double n[2], Matrix3 C) { Voigt<2>::layeredViscous(eta, etaS, n, C); }
 
 double layerShearViscosity(const Matrix3 C, const double n[2]) {
   const double t[2] = {-n[1], n[0]};
@@ -21,7 +17,6 @@ double layerShearViscosity(const Matrix3 C, const double n[2]) {
   return s;
 }
 
-void materialNormalRate(const double L[2][2], const double m[2], double mdot[2]) { Voigt<2>::materialNormalRate(L, m, mdot); }
 
 void directorRate(const double L[2][2], const double n[2], double ndot[2]) {
   materialNormalRate(L, n, ndot);
@@ -31,7 +26,6 @@ void directorRate(const double L[2][2], const double n[2], double ndot[2]) {
   ndot[1] += nDn * n[1];
 }
 
-double strainRateInvariant(const double D[3]) { return Voigt<2>::strainRateInvariant(D); }
 
 double PowerLaw::rate(double eII) const { return eMin > 0 ? std::sqrt(eII * eII + eMin * eMin) : eII; }
 

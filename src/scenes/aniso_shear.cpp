@@ -50,6 +50,7 @@ public:
     return n;
   }
   const Material &material(PetscInt) const override { return material_; }
+  bool pointInputReadsPosition() const override { return false; }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     PetscFunctionBeginUser;
     double *n, *n0;

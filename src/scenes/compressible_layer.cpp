@@ -55,6 +55,7 @@ public:
   }
   const Material &material(PetscInt id) const override { return materials_[id]; }
   PetscInt materialCount() const override { return materials_.size(); }
+  bool pointInputReadsPosition() const override { return false; }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     std::vector<double> div, pre, area;

@@ -79,6 +79,7 @@ public:
     in.material = &layer_;
     in.meanSchurViscosity = true;
   }
+  bool pointInputReadsPosition() const override { return false; }
   // benchmarks.md section 4: V_bar, and phi_bar = phi3(h/2) eta_s / tau.
   double kh() const {
     const double Bbar = (ratio_ - 1) * thickness_ * thickness_ / 3, P = penaltyBar_;

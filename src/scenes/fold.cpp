@@ -106,6 +106,10 @@ public:
   // the director spin; elsewhere the rotation has no stiffness and the Stokes system holds it at 0.
   const Material &material(PetscInt id) const override { return materials_[id]; }
   PetscInt materialCount() const override { return materials_.size(); }
+  // The default's table entry without its second virtual call (material()): the fold's
+  // assembly evaluates about 64 particle points per element.
+  void pointInput(const MaterialPoint &p, Material &, PointInput &in) const override { in.material = &materials_[p.material]; }
+  bool pointInputReadsPosition() const override { return false; }
   // The incompressible layer keeps its area h L: its mean thickness grows as the box shortens.
   double layerThickness(PetscInt material, const Box &box) const override { return material == 2 ? h_ * length_ / (box.x1 - box.x0) : 0.0; }
 

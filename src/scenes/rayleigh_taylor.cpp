@@ -60,6 +60,7 @@ public:
     in.material = &material(p.material);
     in.gravity = 1.0;
   }
+  bool pointInputReadsPosition() const override { return false; }
   PetscErrorCode observe(const SceneState &state) override {
     PetscReal uL2, pL2;
     PetscFunctionBeginUser;

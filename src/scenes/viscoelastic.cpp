@@ -43,6 +43,7 @@ public:
   }
   virtual std::vector<ParticleField> fields() const { return {}; }
   const Material &material(PetscInt) const override { return m_; }
+  bool pointInputReadsPosition() const override { return false; }
   PetscErrorCode observe(const SceneState &state) override {
     double s[3];
     PetscFunctionBeginUser;

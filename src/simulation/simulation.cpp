@@ -575,7 +575,7 @@ PetscErrorCode Simulation::withQuadrature(bool tangent, const std::function<Pets
   };
   const PetscScalar *vl = nullptr;  // a power law's iterate: its strain rate at the points
   if (strainRates_) PetscCall(VecGetArrayRead(velocityLocal_, &vl));
-  if (particles_) PetscCall(body(ParticleQuadrature(swarm_, coefficient, quadratureOptions_, vl)));
+  if (particles_) PetscCall(body(ParticleQuadrature(swarm_, coefficient, quadratureOptions_, vl, !scene.pointInputReadsPosition())));
   else PetscCall(body(FunctionQuadrature(mesh_, coefficient, vl)));
   if (vl) PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
   PetscFunctionReturn(0);

@@ -5,15 +5,27 @@
 namespace lamina {
 namespace kernels {
 
+// x = sum_a N_a X_a: the map's position (mapPoint's and mapPosition's, one sum).
+static void position(int nen, const double N[], const double X[][2], double x[2]) {
+  x[0] = x[1] = 0;
+  for (int a = 0; a < nen; ++a)
+    for (int d = 0; d < 2; ++d) x[d] += N[a] * X[a][d];
+}
+
+void mapPosition(const ElementType &el, const double X[][2], const double xi[2], double x[2]) {
+  double N[kMaxElementNodes], dN[kMaxElementNodes][2];
+  el.shape(xi, N, dN);
+  position(el.nodesPerElement(), N, X, x);
+}
+
 void mapPoint(const ElementType &el, const double X[][2], const double xi[2], PointGeometry &g) {
   double dN[kMaxElementNodes][2];
   el.shape(xi, g.N, dN);
   const int nen = el.nodesPerElement();
   double J[2][2] = {{0, 0}, {0, 0}};
-  g.x[0] = g.x[1] = 0;
+  position(nen, g.N, X, g.x);
   for (int a = 0; a < nen; ++a) {
     for (int d = 0; d < 2; ++d) {
-      g.x[d] += g.N[a] * X[a][d];
       J[d][0] += X[a][d] * dN[a][0];
       J[d][1] += X[a][d] * dN[a][1];
     }

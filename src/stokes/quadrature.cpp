@@ -39,11 +39,7 @@ void ElementMap::strainRate(const double xi[2], const PetscScalar *velocityLocal
   kernels::strainRate(g, nen, v, D);
 }
 
-void ElementMap::operator()(const double xi[2], double x[2]) const {
-  kernels::PointGeometry g;
-  kernels::mapPoint(element_, X_, xi, g);
-  x[0] = g.x[0], x[1] = g.x[1];
-}
+void ElementMap::operator()(const double xi[2], double x[2]) const { kernels::mapPosition(element_, X_, xi, x); }
 
 void FunctionQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
   out.clear();
@@ -60,8 +56,9 @@ void FunctionQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
 }
 
 ParticleQuadrature::ParticleQuadrature(const Particles &particles, CoefficientFunction coefficient,
-                                       const QuadratureOptions &options, const PetscScalar *velocityLocal)
-    : particles_(particles), coefficient_(std::move(coefficient)), kind_(options.kind), property_(options.property), velocity_(velocityLocal) {
+                                       const QuadratureOptions &options, const PetscScalar *velocityLocal, bool positionFree)
+    : particles_(particles), coefficient_(std::move(coefficient)), kind_(options.kind), property_(options.property), velocity_(velocityLocal),
+      positionFree_(positionFree) {
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kPosition, &pos_));
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kXi, &xi_));
   PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kWeight, &weight_));
@@ -73,7 +70,7 @@ ParticleQuadrature::ParticleQuadrature(const Particles &particles, CoefficientFu
   if (particles.hasField(Particles::kSpinStress)) PetscCallAbort(PETSC_COMM_SELF, particles.get(Particles::kSpinStress, &spin_));
 }
 
-MaterialPoint ParticleQuadrature::materialPoint(PetscInt k, const double x[2]) const {
+inline MaterialPoint ParticleQuadrature::materialPoint(PetscInt k, const double x[2]) const {
   MaterialPoint p{{x[0], x[1]}, material_[k]};
   p.director = director_ ? &director_[2 * k] : nullptr;
   p.history = history_ ? &history_[3 * k] : nullptr;
@@ -138,8 +135,16 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
   // Gauss points carrying the particles' properties (material) at the Gauss point's position:
   // the weighted average over the element's particles, or the nearest particle's.
   const ElementMap map(m, ei, ej);
+  // Without a strain rate and a position to read, the element average is the same at every
+  // Gauss point: evaluated at the first, copied to the others.
+  const bool once = property_ == GaussProperty::Average && !velocity_ && positionFree_;
   for (const ReferencePoint &r : m.element().assemblyRule()) {
     QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
+    if (once && !out.empty()) {
+      q.c = out.front().c;
+      out.push_back(q);
+      continue;
+    }
     double x[2], D[3];
     map(r.xi, x);
     if (velocity_) map.strainRate(r.xi, velocity_, D);
