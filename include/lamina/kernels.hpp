@@ -3,6 +3,8 @@
 // coefficients with no PETSc objects, so that each is unit-tested without MPI
 // (tests/unit/test_kernels.cpp). The one assembly loop (StokesSystem::assemblyLoop) calls them.
 // Derivations: doc/theory.md §1 (viscous, pressure, history), §5 (compressible), §9 (Cosserat).
+// The map, the strain matrix and the Stokes terms take the dimension as a template argument
+// (PointGeometry, ElementSystem: the 2-D instantiations); the Cosserat terms are 2-D.
 #pragma once
 #include "lamina/coefficient.hpp"
 #include "lamina/element.hpp"
@@ -10,30 +12,37 @@
 namespace lamina {
 namespace kernels {
 
-constexpr int kMaxCell = kMaxPressureDofs + 1;  // pressure dofs and the penalty multiplier
-constexpr int kMaxDofs = 3 * kMaxElementNodes + kMaxCell;
+template <int dim> constexpr int kVoigt = dim * (dim + 1) / 2;
+template <int dim> constexpr int kMaxCellDofs = kMaxPressure<dim> + 1;  // pressure dofs and the penalty multiplier
+template <int dim> constexpr int kMaxElementDofs = 3 * kMaxNodes<dim> + kMaxCellDofs<dim>;  // 2-D: vx, vy, phi3
+constexpr int kMaxCell = kMaxCellDofs<2>;
+constexpr int kMaxDofs = kMaxElementDofs<2>;
 
 // Isoparametric map at one reference point: physical point, shape functions, their physical
 // gradients and the Jacobian determinant.
-struct PointGeometry {
-  double N[kMaxElementNodes], dNdx[kMaxElementNodes][2], x[2], detJ;
+template <int dim> struct PointGeometryT {
+  double N[kMaxNodes<dim>], dNdx[kMaxNodes<dim>][dim], x[dim], detJ;
 };
-void mapPoint(const ElementType &el, const double X[][2], const double xi[2], PointGeometry &g);
+using PointGeometry = PointGeometryT<2>;
+template <int dim> void mapPoint(const ElementTypeT<dim> &el, const double X[][dim], const double xi[dim], PointGeometryT<dim> &g);
 // Only the physical point of that map (the quadrature's positions: no Jacobian needed).
-void mapPosition(const ElementType &el, const double X[][2], const double xi[2], double x[2]);
-// Node a's strain matrix at g: B_a = [[dN/dx, 0], [0, dN/dy], [dN/dy, dN/dx]], so that
-// (D11, D22, 2 D12) = sum_a B_a v_a (engineering shear).
-void strainMatrix(const PointGeometry &g, int a, double B[3][2]);
-// The strain rate (D11, D22, 2 D12) at g of the element's nodal velocities.
-void strainRate(const PointGeometry &g, int nen, const double velocity[][2], double D[3]);
+template <int dim> void mapPosition(const ElementTypeT<dim> &el, const double X[][dim], const double xi[dim], double x[dim]);
+// Node a's strain matrix at g, so that the Voigt strain rate (engineering shears) is
+// sum_a B_a v_a: 2-D B_a = [[dN/dx, 0], [0, dN/dy], [dN/dy, dN/dx]]; a shear row (i, j) has
+// dN/dx_j in column i and dN/dx_i in column j.
+template <int dim> void strainMatrix(const PointGeometryT<dim> &g, int a, double B[][dim]);
+// The strain rate (D11, D22, 2 D12; 3-D: D11, D22, D33, 2 D23, 2 D13, 2 D12) at g of the
+// element's nodal velocities.
+template <int dim> void strainRate(const PointGeometryT<dim> &g, int nen, const double velocity[][dim], double D[]);
 
-// The dense element system: matrix E (n x n, row-major) over the element dofs (per node vx, vy
-// [, phi3], then the cell dofs: pressure, then the multiplier), vector F, and the cell block S of
-// the Schur-complement preconditioner (nc x nc).
-struct ElementSystem {
-  int nen = 0, dofs = 2, np = 1, nc = 1;  // nodes, dofs per node, pressure dofs, cell dofs
-  double E[kMaxDofs * kMaxDofs], F[kMaxDofs], S[kMaxCell * kMaxCell];
-  ElementSystem(int nodes, int nodalDofs, int pressureDofs, int cellDofs);
+// The dense element system: matrix E (n x n, row-major) over the element dofs (per node the
+// velocity components [, phi3 in 2-D], then the cell dofs: pressure, then the multiplier),
+// vector F, and the cell block S of the Schur-complement preconditioner (nc x nc).
+template <int dim> struct ElementSystemT {
+  static constexpr int kMax = kMaxElementDofs<dim>, kMaxC = kMaxCellDofs<dim>;
+  int nen = 0, dofs = dim, np = 1, nc = 1;  // nodes, dofs per node, pressure dofs, cell dofs
+  double E[kMax * kMax], F[kMax], S[kMaxC * kMaxC];
+  ElementSystemT(int nodes, int nodalDofs, int pressureDofs, int cellDofs);
   int nu() const { return dofs * nen; }
   int n() const { return nu() + nc; }
   int vel(int a, int s) const { return dofs * a + s; }
@@ -44,13 +53,14 @@ struct ElementSystem {
   double &s(int row, int col) { return S[row * nc + col]; }
   void clear();
 };
+using ElementSystem = ElementSystemT<2>;
 
 // Viscous stiffness B^T C B and the pressure coupling -(q, div v) in both off-diagonal blocks.
-void addViscousPressure(const PointGeometry &g, const Coefficient &c, const double Np[], double w, ElementSystem &es);
+template <int dim> void addViscousPressure(const PointGeometryT<dim> &g, const CoefficientT<dim> &c, const double Np[], double w, ElementSystemT<dim> &es);
 // Body force f and the history force -B^T sigma_history of paper eq. (12).
-void addForces(const PointGeometry &g, const Coefficient &c, double w, ElementSystem &es);
+template <int dim> void addForces(const PointGeometryT<dim> &g, const CoefficientT<dim> &c, double w, ElementSystemT<dim> &es);
 // -(q, p / kappa) in the pressure block, and the Schur preconditioner -(1/eta + 1/kappa) M_p.
-void addPressureBlock(const Coefficient &c, const double Np[], double w, ElementSystem &es);
+template <int dim> void addPressureBlock(const CoefficientT<dim> &c, const double Np[], double w, ElementSystemT<dim> &es);
 // The relative spin W^n_12 + phi3 at a point as a row over the element's (u, phi3) dofs, for
 // the unit director nd.
 void relativeSpinRow(const PointGeometry &g, const double nd[2], const ElementSystem &es, double r[]);
@@ -79,11 +89,11 @@ void addCorotation(const PointGeometry &g, const double G[3], const double r[], 
 // moment M_h (doc/theory.md §9) as the load -(t . grad psi) M_h.
 void addBending(const PointGeometry &g, double B, double historyMoment, const double nd[2], double w, ElementSystem &es);
 // Traction (t_x, t_y) on the free components of a wall, at a point of weight w ds.
-void addTraction(const PointGeometry &g, const double t[2], double w, ElementSystem &es);
+template <int dim> void addTraction(const PointGeometryT<dim> &g, const double t[dim], double w, ElementSystemT<dim> &es);
 // Eliminates prescribed nodal dofs (fixed[i] for element dof i, value g[i]), keeping the
 // element's own diagonal so that the assembled row reads K_ii u_i = K_ii g_i and the matrix
 // stays symmetric and scaled.
-void eliminateDirichlet(const bool fixed[], const double values[], ElementSystem &es);
+template <int dim> void eliminateDirichlet(const bool fixed[], const double values[], ElementSystemT<dim> &es);
 
 } // namespace kernels
 } // namespace lamina

@@ -116,7 +116,7 @@ PetscErrorCode MaterialModel::view(PetscViewer viewer) const {
   PetscFunctionReturn(0);
 }
 
-double Coefficient::layerShearViscosity() const { return rheology::layerShearViscosity(C, n); }
+template <> double CoefficientT<2>::layerShearViscosity() const { return rheology::layerShearViscosity(C, n); }
 
 void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, double gravity, Coefficient &c) const {
   const MaterialResponse r = evaluateMaterial(m, p, nullptr, 0.0, dtElastic_);

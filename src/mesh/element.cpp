@@ -5,7 +5,7 @@
 
 namespace lamina {
 
-std::vector<ReferencePoint> gaussRule(int n) {
+template <int dim> std::vector<ReferencePointT<dim>> gaussRule(int n) {
   // Gauss-Legendre abscissae and weights on [-1, 1].
   static const std::vector<std::vector<std::pair<double, double>>> line = {
       {{0.0, 2.0}},
@@ -21,46 +21,65 @@ std::vector<ReferencePoint> gaussRule(int n) {
        {0.5384693101056831, 0.4786286704993665},
        {0.9061798459386640, 0.2369268850561891}}};
   if (n < 1 || n > 5) throw std::invalid_argument("gaussRule: n must be 1..5");
-  std::vector<ReferencePoint> rule;
-  for (const auto &[eta, wy] : line[n - 1])
-    for (const auto &[xi, wx] : line[n - 1]) rule.push_back({{xi, eta}, wx * wy});
+  const auto &points = line[n - 1];
+  int count = 1;
+  for (int d = 0; d < dim; ++d) count *= n;
+  std::vector<ReferencePointT<dim>> rule;
+  for (int k = 0; k < count; ++k) {  // x fastest
+    ReferencePointT<dim> r;
+    int rest = k;
+    r.weight = points[rest % n].second;
+    for (int d = 0; d < dim; ++d, rest /= n) {
+      r.xi[d] = points[rest % n].first;
+      if (d > 0) r.weight *= points[rest % n].second;
+    }
+    rule.push_back(r);
+  }
   return rule;
 }
 
 namespace {
 
-// Bilinear velocity, constant pressure.
-class Q1P0 final : public ElementType {
+// Multilinear velocity (bilinear, trilinear), constant pressure.
+template <int dim> class Q1P0 final : public ElementTypeT<dim> {
 public:
   const char *name() const override { return "q1p0"; }
   int order() const override { return 1; }
   int pressureDofsPerElement() const override { return 1; }
-  void shape(const double xi[2], double N[], double dN[][2]) const override {
-    const double sx[2] = {0.5 * (1 - xi[0]), 0.5 * (1 + xi[0])};
-    const double sy[2] = {0.5 * (1 - xi[1]), 0.5 * (1 + xi[1])};
-    const double dsx[2] = {-0.5, 0.5};
-    for (int b = 0; b < 2; ++b)
-      for (int a = 0; a < 2; ++a) {
-        const int k = a + 2 * b;
-        N[k] = sx[a] * sy[b];
-        dN[k][0] = dsx[a] * sy[b];
-        dN[k][1] = sx[a] * dsx[b];
+  void shape(const double xi[dim], double N[], double dN[][dim]) const override {
+    double s[dim][2];
+    for (int d = 0; d < dim; ++d) s[d][0] = 0.5 * (1 - xi[d]), s[d][1] = 0.5 * (1 + xi[d]);
+    const double ds[2] = {-0.5, 0.5};
+    for (int k = 0; k < (1 << dim); ++k) {  // node k: corner (k & 1, (k >> 1) & 1, (k >> 2) & 1)
+      double value = s[0][k & 1];
+      for (int d = 1; d < dim; ++d) value *= s[d][(k >> d) & 1];
+      N[k] = value;
+      for (int e = 0; e < dim; ++e) {
+        double g = e == 0 ? ds[k & 1] : s[0][k & 1];
+        for (int d = 1; d < dim; ++d) g *= e == d ? ds[(k >> d) & 1] : s[d][(k >> d) & 1];
+        dN[k][e] = g;
       }
+    }
   }
-  void pressureBasis(const double[2], double Np[]) const override { Np[0] = 1.0; }
-  const std::vector<ReferencePoint> &assemblyRule() const override { return gauss2_; }
-  const std::vector<ReferencePoint> &errorRule() const override { return gauss3_; }
+  void pressureBasis(const double[dim], double Np[]) const override { Np[0] = 1.0; }
+  const std::vector<ReferencePointT<dim>> &assemblyRule() const override { return gauss2_; }
+  const std::vector<ReferencePointT<dim>> &errorRule() const override { return gauss3_; }
 
 private:
-  std::vector<ReferencePoint> gauss2_ = gaussRule(2);
-  std::vector<ReferencePoint> gauss3_ = gaussRule(3);
+  std::vector<ReferencePointT<dim>> gauss2_ = gaussRule<dim>(2);
+  std::vector<ReferencePointT<dim>> gauss3_ = gaussRule<dim>(3);
 };
 
 } // namespace
 
-std::unique_ptr<ElementType> createElementType(const std::string &name) {
-  if (name == "q1p0") return std::make_unique<Q1P0>();
+template <int dim> std::unique_ptr<ElementTypeT<dim>> createElementType(const std::string &name) {
+  if (name == "q1p0") return std::make_unique<Q1P0<dim>>();
   return nullptr;
 }
+
+template std::vector<ReferencePointT<2>> gaussRule<2>(int);
+template std::vector<ReferencePointT<3>> gaussRule<3>(int);
+template std::unique_ptr<ElementTypeT<2>> createElementType<2>(const std::string &);
+template std::unique_ptr<ElementTypeT<3>> createElementType<3>(const std::string &);
 
 } // namespace lamina

@@ -2,83 +2,111 @@
 
 #include <cstring>
 
+#include "lamina/voigt.hpp"
+
 namespace lamina {
 namespace kernels {
 
 // x = sum_a N_a X_a: the map's position (mapPoint's and mapPosition's, one sum).
-static void position(int nen, const double N[], const double X[][2], double x[2]) {
-  x[0] = x[1] = 0;
+template <int dim> static void position(int nen, const double N[], const double X[][dim], double x[dim]) {
+  for (int d = 0; d < dim; ++d) x[d] = 0;
   for (int a = 0; a < nen; ++a)
-    for (int d = 0; d < 2; ++d) x[d] += N[a] * X[a][d];
+    for (int d = 0; d < dim; ++d) x[d] += N[a] * X[a][d];
 }
 
-void mapPosition(const ElementType &el, const double X[][2], const double xi[2], double x[2]) {
-  double N[kMaxElementNodes], dN[kMaxElementNodes][2];
+template <int dim> void mapPosition(const ElementTypeT<dim> &el, const double X[][dim], const double xi[dim], double x[dim]) {
+  double N[kMaxNodes<dim>], dN[kMaxNodes<dim>][dim];
   el.shape(xi, N, dN);
-  position(el.nodesPerElement(), N, X, x);
+  position<dim>(el.nodesPerElement(), N, X, x);
 }
 
-void mapPoint(const ElementType &el, const double X[][2], const double xi[2], PointGeometry &g) {
-  double dN[kMaxElementNodes][2];
+template <int dim> void mapPoint(const ElementTypeT<dim> &el, const double X[][dim], const double xi[dim], PointGeometryT<dim> &g) {
+  double dN[kMaxNodes<dim>][dim];
   el.shape(xi, g.N, dN);
   const int nen = el.nodesPerElement();
-  double J[2][2] = {{0, 0}, {0, 0}};
-  position(nen, g.N, X, g.x);
-  for (int a = 0; a < nen; ++a) {
-    for (int d = 0; d < 2; ++d) {
-      J[d][0] += X[a][d] * dN[a][0];
-      J[d][1] += X[a][d] * dN[a][1];
-    }
-  }
-  g.detJ = J[0][0] * J[1][1] - J[0][1] * J[1][0];
-  const double inv = 1.0 / g.detJ;
-  for (int a = 0; a < nen; ++a) {
-    g.dNdx[a][0] = inv * (J[1][1] * dN[a][0] - J[1][0] * dN[a][1]);
-    g.dNdx[a][1] = inv * (-J[0][1] * dN[a][0] + J[0][0] * dN[a][1]);
-  }
-}
-
-void strainMatrix(const PointGeometry &g, int a, double B[3][2]) {
-  B[0][0] = g.dNdx[a][0], B[0][1] = 0;
-  B[1][0] = 0, B[1][1] = g.dNdx[a][1];
-  B[2][0] = g.dNdx[a][1], B[2][1] = g.dNdx[a][0];
-}
-
-void strainRate(const PointGeometry &g, int nen, const double velocity[][2], double D[3]) {
-  double L[2][2] = {{0, 0}, {0, 0}};
+  double J[dim][dim] = {};  // J_de = dx_d / dxi_e
+  position<dim>(nen, g.N, X, g.x);
   for (int a = 0; a < nen; ++a)
-    for (int i = 0; i < 2; ++i) L[i][0] += velocity[a][i] * g.dNdx[a][0], L[i][1] += velocity[a][i] * g.dNdx[a][1];
-  D[0] = L[0][0], D[1] = L[1][1], D[2] = L[0][1] + L[1][0];
+    for (int d = 0; d < dim; ++d)
+      for (int e = 0; e < dim; ++e) J[d][e] += X[a][d] * dN[a][e];
+  if constexpr (dim == 2) {
+    g.detJ = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+    const double inv = 1.0 / g.detJ;
+    for (int a = 0; a < nen; ++a) {
+      g.dNdx[a][0] = inv * (J[1][1] * dN[a][0] - J[1][0] * dN[a][1]);
+      g.dNdx[a][1] = inv * (-J[0][1] * dN[a][0] + J[0][0] * dN[a][1]);
+    }
+  } else {
+    // dN/dx = J^-T dN/dxi, J^-1 = adj(J) / det J (cofactors).
+    double A[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+        A[j][i] = J[i1][j1] * J[i2][j2] - J[i1][j2] * J[i2][j1];  // adj(J)_ji = cofactor_ij
+      }
+    g.detJ = J[0][0] * A[0][0] + J[0][1] * A[1][0] + J[0][2] * A[2][0];
+    const double inv = 1.0 / g.detJ;
+    for (int a = 0; a < nen; ++a)
+      for (int d = 0; d < 3; ++d) g.dNdx[a][d] = inv * (A[0][d] * dN[a][0] + A[1][d] * dN[a][1] + A[2][d] * dN[a][2]);
+  }
 }
 
-ElementSystem::ElementSystem(int nodes, int nodalDofs, int pressureDofs, int cellDofs)
-    : nen(nodes), dofs(nodalDofs), np(pressureDofs), nc(cellDofs) {
+template <int dim> void strainMatrix(const PointGeometryT<dim> &g, int a, double B[][dim]) {
+  for (int I = 0; I < kVoigt<dim>; ++I) {
+    int i, j;
+    rheology::Voigt<dim>::index(I, &i, &j);
+    for (int s = 0; s < dim; ++s) B[I][s] = i == j ? (s == i ? g.dNdx[a][i] : 0.0) : (s == i ? g.dNdx[a][j] : (s == j ? g.dNdx[a][i] : 0.0));
+  }
+}
+
+template <int dim> void strainRate(const PointGeometryT<dim> &g, int nen, const double velocity[][dim], double D[]) {
+  double L[dim][dim] = {};
+  for (int a = 0; a < nen; ++a)
+    for (int i = 0; i < dim; ++i)
+      for (int k = 0; k < dim; ++k) L[i][k] += velocity[a][i] * g.dNdx[a][k];
+  for (int I = 0; I < kVoigt<dim>; ++I) {
+    int i, j;
+    rheology::Voigt<dim>::index(I, &i, &j);
+    D[I] = i == j ? L[i][i] : L[i][j] + L[j][i];
+  }
+}
+
+template <int dim>
+ElementSystemT<dim>::ElementSystemT(int nodes, int nodalDofs, int pressureDofs, int cellDofs) : nen(nodes), dofs(nodalDofs), np(pressureDofs), nc(cellDofs) {
   clear();
 }
 
-void ElementSystem::clear() {
+template <int dim> void ElementSystemT<dim>::clear() {
   std::memset(E, 0, sizeof(double) * n() * n());
   std::memset(F, 0, sizeof(double) * n());
   std::memset(S, 0, sizeof(double) * nc * nc);
 }
 
-void addViscousPressure(const PointGeometry &g, const Coefficient &c, const double Np[], double w, ElementSystem &es) {
-  // K_ab = B_a^T C B_b with B_a = [[dx, 0], [0, dy], [dy, dx]] (engineering shear).
+// sum_q a[q] b[q] over q < n, from the first term (so the 2-D sums round as the written-out ones).
+static inline double dotFrom(const double *a, int strideA, const double *b, int strideB, int n) {
+  double s = a[0] * b[0];
+  for (int q = 1; q < n; ++q) s += a[q * strideA] * b[q * strideB];
+  return s;
+}
+
+template <int dim> void addViscousPressure(const PointGeometryT<dim> &g, const CoefficientT<dim> &c, const double Np[], double w, ElementSystemT<dim> &es) {
+  constexpr int V = kVoigt<dim>;
+  // K_ab = B_a^T C B_b (engineering shear).
   for (int a = 0; a < es.nen; ++a) {
-    double Ba[3][2];
+    double Ba[V][dim];
     strainMatrix(g, a, Ba);
-    double CB[3][2];  // (C B_a) reused for every b by symmetry of C
-    for (int r = 0; r < 3; ++r)
-      for (int s = 0; s < 2; ++s) CB[r][s] = c.C[r][0] * Ba[0][s] + c.C[r][1] * Ba[1][s] + c.C[r][2] * Ba[2][s];
+    double CB[V][dim];  // (C B_a) reused for every b by symmetry of C
+    for (int r = 0; r < V; ++r)
+      for (int s = 0; s < dim; ++s) CB[r][s] = dotFrom(c.C[r], 1, &Ba[0][s], dim, V);
     for (int b = 0; b < es.nen; ++b) {
-      double Bb[3][2];
+      double Bb[V][dim];
       strainMatrix(g, b, Bb);
-      for (int s = 0; s < 2; ++s)
-        for (int t = 0; t < 2; ++t) es.e(es.vel(b, t), es.vel(a, s)) += w * (Bb[0][t] * CB[0][s] + Bb[1][t] * CB[1][s] + Bb[2][t] * CB[2][s]);
+      for (int s = 0; s < dim; ++s)
+        for (int t = 0; t < dim; ++t) es.e(es.vel(b, t), es.vel(a, s)) += w * dotFrom(&Bb[0][t], dim, &CB[0][s], dim, V);
     }
     // Pressure coupling: -(q, div v) in both off-diagonal blocks (symmetric system).
     for (int k = 0; k < es.np; ++k)
-      for (int s = 0; s < 2; ++s) {
+      for (int s = 0; s < dim; ++s) {
         const double v = -w * g.dNdx[a][s] * Np[k];
         es.e(es.vel(a, s), es.pressure(k)) += v;
         es.e(es.pressure(k), es.vel(a, s)) += v;
@@ -86,18 +114,18 @@ void addViscousPressure(const PointGeometry &g, const Coefficient &c, const doub
   }
 }
 
-void addForces(const PointGeometry &g, const Coefficient &c, double w, ElementSystem &es) {
+template <int dim> void addForces(const PointGeometryT<dim> &g, const CoefficientT<dim> &c, double w, ElementSystemT<dim> &es) {
+  constexpr int V = kVoigt<dim>;
   for (int a = 0; a < es.nen; ++a) {
-    double Ba[3][2];
+    double Ba[V][dim];
     strainMatrix(g, a, Ba);
-    es.F[es.vel(a, 0)] += w * g.N[a] * c.f[0];
-    es.F[es.vel(a, 1)] += w * g.N[a] * c.f[1];
+    for (int s = 0; s < dim; ++s) es.F[es.vel(a, s)] += w * g.N[a] * c.f[s];
     // History force of paper eq. (12): -(D(v), sigma_history) = -B^T sigma_history.
-    for (int s = 0; s < 2; ++s) es.F[es.vel(a, s)] -= w * (Ba[0][s] * c.history[0] + Ba[1][s] * c.history[1] + Ba[2][s] * c.history[2]);
+    for (int s = 0; s < dim; ++s) es.F[es.vel(a, s)] -= w * dotFrom(&Ba[0][s], dim, c.history, 1, V);
   }
 }
 
-void addPressureBlock(const Coefficient &c, const double Np[], double w, ElementSystem &es) {
+template <int dim> void addPressureBlock(const CoefficientT<dim> &c, const double Np[], double w, ElementSystemT<dim> &es) {
   // The Schur preconditioner approximates C - G^T K^-1 G by -(1/eta + 1/kappa) M_p.
   for (int k = 0; k < es.np; ++k)
     for (int l = 0; l < es.np; ++l) {
@@ -175,12 +203,12 @@ void addBending(const PointGeometry &g, double B, double historyMoment, const do
   }
 }
 
-void addTraction(const PointGeometry &g, const double t[2], double w, ElementSystem &es) {
+template <int dim> void addTraction(const PointGeometryT<dim> &g, const double t[dim], double w, ElementSystemT<dim> &es) {
   for (int a = 0; a < es.nen; ++a)
-    for (int s = 0; s < 2; ++s) es.F[es.vel(a, s)] += w * g.N[a] * t[s];
+    for (int s = 0; s < dim; ++s) es.F[es.vel(a, s)] += w * g.N[a] * t[s];
 }
 
-void eliminateDirichlet(const bool fixed[], const double values[], ElementSystem &es) {
+template <int dim> void eliminateDirichlet(const bool fixed[], const double values[], ElementSystemT<dim> &es) {
   const int n = es.n();
   for (int i = 0; i < es.nu(); ++i) {
     if (!fixed[i]) continue;
@@ -194,6 +222,21 @@ void eliminateDirichlet(const bool fixed[], const double values[], ElementSystem
     es.F[i] = es.e(i, i) * gval;
   }
 }
+
+#define LAMINA_KERNELS_FOR(D)                                                                                                        \
+  template void mapPoint<D>(const ElementTypeT<D> &, const double[][D], const double[D], PointGeometryT<D> &);                       \
+  template void mapPosition<D>(const ElementTypeT<D> &, const double[][D], const double[D], double[D]);                              \
+  template void strainMatrix<D>(const PointGeometryT<D> &, int, double[][D]);                                                        \
+  template void strainRate<D>(const PointGeometryT<D> &, int, const double[][D], double[]);                                          \
+  template struct ElementSystemT<D>;                                                                                                 \
+  template void addViscousPressure<D>(const PointGeometryT<D> &, const CoefficientT<D> &, const double[], double, ElementSystemT<D> &); \
+  template void addForces<D>(const PointGeometryT<D> &, const CoefficientT<D> &, double, ElementSystemT<D> &);                       \
+  template void addPressureBlock<D>(const CoefficientT<D> &, const double[], double, ElementSystemT<D> &);                           \
+  template void addTraction<D>(const PointGeometryT<D> &, const double[D], double, ElementSystemT<D> &);                             \
+  template void eliminateDirichlet<D>(const bool[], const double[], ElementSystemT<D> &);
+LAMINA_KERNELS_FOR(2)
+LAMINA_KERNELS_FOR(3)
+#undef LAMINA_KERNELS_FOR
 
 } // namespace kernels
 } // namespace lamina
