@@ -52,6 +52,10 @@ double powerLawSlope(const PowerLaw &law, double eII);
 // (C D) (x) d f/dD / f = slope (C D) (x) d ln e / dD to C, which becomes d s / d D. Not symmetric
 // for a layered C; for an isotropic C it is Newton's 2 eta (I + slope d (x) d / e^2).
 void addPowerLawTangent(const PowerLaw &law, const double D[3], Matrix3 C);
+// The same tangent in dim (voigt.hpp components), with d ln e / dD_I = d_I / (2 e^2), d the
+// deviator of D (its shears d_ij = D_I / 2). The 2-D function above is its dim = 2 form, written
+// out (they agree to round-off, test_voigt.cpp); the 3-D runs will use this one.
+template <int dim> void addPowerLawTangentDim(const PowerLaw &law, const double D[], double C[][Voigt<dim>::size]);
 
 // True when value is finite and strictly positive.
 bool isPositiveFinite(double value);

@@ -35,6 +35,18 @@ template <int dim> struct Voigt {
   static void deviator(const double s[size], double out[size]);
   // The rate of the normal m of a material surface, m_dot = -L^T m (L_ij = dv_i / dx_j).
   static void materialNormalRate(const double L[dim][dim], const double m[dim], double mdot[dim]);
+  // The spins of the corotational rates (paper eq. 1, 2): the continuum spin W = (L - L^T) / 2
+  // and the director's W^n = W - (D lambda - lambda D), lambda = n (x) n, whose W^n n is the
+  // director rate of eq. (1). In 2-D both are W_12 of rheology.hpp's continuumSpin, directorSpin.
+  static void continuumSpin(const double L[dim][dim], double W[dim][dim]);
+  static void directorSpin(const double L[dim][dim], const double n[dim], double W[dim][dim]);
+  // The old stress carried over dt by the spin W, exactly: R s R^T with R = exp(W dt) (in 3-D by
+  // Rodrigues' formula about the axial vector of W). 2-D: rheology::rotateStress(s, W_12 dt).
+  static void rotateStress(const double s[size], const double W[dim][dim], double dt, double out[size]);
+  // The history split chi_n (I - Pi) s_hat + chi_s Pi s_hat, with Pi s = n (x) sn + sn (x) n
+  // - 2 (n . sn) n (x) n the layer-parallel shear part of a stress (Lambda of eq. 4 acting on
+  // stresses). 2-D: rheology::historyStress.
+  static void historyStress(const double sHat[size], const double n[dim], double chiN, double chiS, double out[size]);
   // Voigt vector <-> symmetric tensor; engineering: the shears of v are 2 T_ij.
   static void toTensor(const double v[size], bool engineering, double T[dim][dim]);
   static void fromTensor(const double T[dim][dim], bool engineering, double v[size]);

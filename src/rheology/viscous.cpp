@@ -57,6 +57,24 @@ void addPowerLawTangent(const PowerLaw &law, const double D[3], Matrix3 C) {
     for (int j = 0; j < 3; ++j) C[i][j] += stress[i] * g[j];
 }
 
+template <int dim> void addPowerLawTangentDim(const PowerLaw &law, const double D[], double C[][Voigt<dim>::size]) {
+  constexpr int V = Voigt<dim>::size;
+  const double eII = Voigt<dim>::strainRateInvariant(D), e = law.rate(eII), e2 = e * e, slope = powerLawSlope(law, eII);
+  if (slope == 0 || e2 == 0) return;
+  double trace = 0;
+  for (int I = 0; I < dim; ++I) trace += D[I];
+  double g[V], stress[V];
+  for (int I = 0; I < V; ++I) g[I] = slope * (I < dim ? D[I] - trace / dim : 0.5 * D[I]) / (2 * e2);
+  for (int I = 0; I < V; ++I) {
+    stress[I] = 0;
+    for (int J = 0; J < V; ++J) stress[I] += C[I][J] * D[J];
+  }
+  for (int I = 0; I < V; ++I)
+    for (int J = 0; J < V; ++J) C[I][J] += stress[I] * g[J];
+}
+template void addPowerLawTangentDim<2>(const PowerLaw &, const double[], double[][3]);
+template void addPowerLawTangentDim<3>(const PowerLaw &, const double[], double[][6]);
+
 bool isPositiveFinite(double value) { return std::isfinite(value) && value > 0.0; }
 
 } // namespace rheology

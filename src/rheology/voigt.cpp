@@ -102,6 +102,69 @@ template <int dim> void Voigt<dim>::fromTensor(const double T[dim][dim], bool en
   }
 }
 
+template <int dim> void Voigt<dim>::continuumSpin(const double L[dim][dim], double W[dim][dim]) {
+  for (int i = 0; i < dim; ++i)
+    for (int j = 0; j < dim; ++j) W[i][j] = 0.5 * (L[i][j] - L[j][i]);
+}
+
+template <int dim> void Voigt<dim>::directorSpin(const double L[dim][dim], const double n[dim], double W[dim][dim]) {
+  continuumSpin(L, W);
+  double D[dim][dim];
+  for (int i = 0; i < dim; ++i)
+    for (int j = 0; j < dim; ++j) D[i][j] = 0.5 * (L[i][j] + L[j][i]);
+  double Dn[dim] = {};
+  for (int i = 0; i < dim; ++i)
+    for (int k = 0; k < dim; ++k) Dn[i] += D[i][k] * n[k];
+  // (D lambda - lambda D)_ij = (Dn)_i n_j - n_i (Dn)_j
+  for (int i = 0; i < dim; ++i)
+    for (int j = 0; j < dim; ++j) W[i][j] -= Dn[i] * n[j] - n[i] * Dn[j];
+}
+
+template <int dim> void Voigt<dim>::rotateStress(const double s[size], const double W[dim][dim], double dt, double out[size]) {
+  double R[dim][dim];
+  if constexpr (dim == 2) {
+    const double angle = W[0][1] * dt, c = std::cos(angle), sn = std::sin(angle);
+    R[0][0] = c, R[0][1] = sn, R[1][0] = -sn, R[1][1] = c;  // exp(angle [[0, 1], [-1, 0]])
+  } else {
+    double K[3][3], K2[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) K[i][j] = W[i][j] * dt;
+    const double theta = std::sqrt(K[0][1] * K[0][1] + K[0][2] * K[0][2] + K[1][2] * K[1][2]);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) K2[i][j] = K[i][0] * K[0][j] + K[i][1] * K[1][j] + K[i][2] * K[2][j];
+    // sin(t)/t and (1 - cos t)/t^2, by their series where t is small (no cancellation).
+    const double t2 = theta * theta, a = theta < 1e-4 ? 1 - t2 / 6 : std::sin(theta) / theta,
+                 b = theta < 1e-4 ? 0.5 - t2 / 24 : (1 - std::cos(theta)) / t2;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) R[i][j] = (i == j ? 1.0 : 0.0) + a * K[i][j] + b * K2[i][j];
+  }
+  double S[dim][dim], RS[dim][dim], T[dim][dim];
+  toTensor(s, false, S);
+  for (int i = 0; i < dim; ++i)
+    for (int j = 0; j < dim; ++j) {
+      RS[i][j] = 0;
+      for (int k = 0; k < dim; ++k) RS[i][j] += R[i][k] * S[k][j];
+    }
+  for (int i = 0; i < dim; ++i)
+    for (int j = 0; j < dim; ++j) {
+      T[i][j] = 0;
+      for (int k = 0; k < dim; ++k) T[i][j] += RS[i][k] * R[j][k];
+    }
+  fromTensor(T, false, out);
+}
+
+template <int dim> void Voigt<dim>::historyStress(const double sHat[size], const double n[dim], double chiN, double chiS, double out[size]) {
+  double S[dim][dim], sn[dim] = {}, nsn = 0, P[dim][dim], shear[size];
+  toTensor(sHat, false, S);
+  for (int i = 0; i < dim; ++i)
+    for (int k = 0; k < dim; ++k) sn[i] += S[i][k] * n[k];
+  for (int i = 0; i < dim; ++i) nsn += n[i] * sn[i];
+  for (int i = 0; i < dim; ++i)
+    for (int j = 0; j < dim; ++j) P[i][j] = n[i] * sn[j] + sn[i] * n[j] - 2 * nsn * n[i] * n[j];
+  fromTensor(P, false, shear);
+  for (int I = 0; I < size; ++I) out[I] = chiN * (sHat[I] - shear[I]) + chiS * shear[I];
+}
+
 template struct Voigt<2>;
 template struct Voigt<3>;
 
