@@ -4,9 +4,11 @@ both, and every dataset of the last output file compared to the bit (the cases w
 solve on 1 rank: MUMPS on 2 ranks differs from run to run in the last bits). For refactors that must
 not change a 2-D result (doc/design.md).
 
-  scripts/bit_identity.py OLD_LAMINA NEW_LAMINA [--work /tmp/bit_identity]
+  scripts/bit_identity.py OLD_LAMINA NEW_LAMINA [--work /tmp/bit_identity] [--only CASE ...] [--rtol R]
 
-Prints one line per case; exit status 1 when any dataset differs or a run fails."""
+Prints one line per case, with each differing dataset's largest difference relative to the
+dataset's largest magnitude; exit status 1 when any dataset differs (by more than --rtol, default
+0: to the bit) or a run fails."""
 import argparse
 import glob
 import os
@@ -24,6 +26,7 @@ ap.add_argument("old")
 ap.add_argument("new")
 ap.add_argument("--work", default="/tmp/bit_identity")
 ap.add_argument("--only", nargs="*", help="run only these cases")
+ap.add_argument("--rtol", type=float, default=0.0, help="accept differences up to this relative size (round-off changes)")
 opts = ap.parse_args()
 OLD, NEW = opts.old, opts.new
 os.makedirs(opts.work, exist_ok=True)
@@ -77,7 +80,14 @@ for name, args in cases.items():
         res.append(dsets(files[-1]) if files else {})
     if None in res: bad += 1; continue
     a, b = res
-    diff = [k for k in a if k not in b or a[k].shape != b[k].shape or not np.array_equal(a[k], b[k])] + [k for k in b if k not in a]
-    print(f"{name}: {len(a)} datasets, differing: {diff or 'none'}", flush=True)
-    bad += bool(diff)
+    missing = [k for k in a if k not in b or a[k].shape != b[k].shape] + [k for k in b if k not in a]
+    sizes = {}
+    for k in a:
+        if k in missing or np.array_equal(a[k], b[k]):
+            continue
+        x, y = a[k].astype(float), b[k].astype(float)
+        sizes[k] = float(np.max(np.abs(x - y)) / max(np.max(np.abs(x)), 1e-300))
+    diff = missing + [f"{k} ({r:.1e})" for k, r in sizes.items()]
+    print(f"{name}: {len(a)} datasets, differing: {', '.join(diff) if diff else 'none'}", flush=True)
+    bad += bool(missing) or any(r > opts.rtol for r in sizes.values())
 sys.exit(1 if bad else 0)

@@ -8,32 +8,15 @@
 #pragma once
 #include "lamina/coefficient.hpp"
 #include "lamina/element.hpp"
+#include "lamina/element_map.hpp"
 
 namespace lamina {
 namespace kernels {
 
-template <int dim> constexpr int kVoigt = dim * (dim + 1) / 2;
 template <int dim> constexpr int kMaxCellDofs = kMaxPressure<dim> + 1;  // pressure dofs and the penalty multiplier
 template <int dim> constexpr int kMaxElementDofs = 3 * kMaxNodes<dim> + kMaxCellDofs<dim>;  // 2-D: vx, vy, phi3
 constexpr int kMaxCell = kMaxCellDofs<2>;
 constexpr int kMaxDofs = kMaxElementDofs<2>;
-
-// Isoparametric map at one reference point: physical point, shape functions, their physical
-// gradients and the Jacobian determinant.
-template <int dim> struct PointGeometryT {
-  double N[kMaxNodes<dim>], dNdx[kMaxNodes<dim>][dim], x[dim], detJ;
-};
-using PointGeometry = PointGeometryT<2>;
-template <int dim> void mapPoint(const ElementTypeT<dim> &el, const double X[][dim], const double xi[dim], PointGeometryT<dim> &g);
-// Only the physical point of that map (the quadrature's positions: no Jacobian needed).
-template <int dim> void mapPosition(const ElementTypeT<dim> &el, const double X[][dim], const double xi[dim], double x[dim]);
-// Node a's strain matrix at g, so that the Voigt strain rate (engineering shears) is
-// sum_a B_a v_a: 2-D B_a = [[dN/dx, 0], [0, dN/dy], [dN/dy, dN/dx]]; a shear row (i, j) has
-// dN/dx_j in column i and dN/dx_i in column j.
-template <int dim> void strainMatrix(const PointGeometryT<dim> &g, int a, double B[][dim]);
-// The strain rate (D11, D22, 2 D12; 3-D: D11, D22, D33, 2 D23, 2 D13, 2 D12) at g of the
-// element's nodal velocities.
-template <int dim> void strainRate(const PointGeometryT<dim> &g, int nen, const double velocity[][dim], double D[]);
 
 // The dense element system: matrix E (n x n, row-major) over the element dofs (per node the
 // velocity components [, phi3 in 2-D], then the cell dofs: pressure, then the multiplier),

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "lamina/archive.hpp"
+#include "lamina/element_map.hpp"
 #include "lamina/fault.hpp"
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
@@ -389,27 +390,32 @@ bool interpolateVelocity(const Mesh &m, const PetscScalar *localVelocity, const 
   ei = m.haloElementX(ei);
   if (!m.elementInHalo(ei, ej)) return false;
   PetscInt nodes[kMaxElementNodes];
-  double N[kMaxElementNodes], dN[kMaxElementNodes][2];
-  m.elementNodes(ei, ej, nodes);
-  m.element().shape(xi, N, dN);
+  double X[kMaxElementNodes][2], vel[kMaxElementNodes][2];
+  m.elementGeometry(ei, ej, nodes, X);
+  const int nen = m.element().nodesPerElement();
   const PetscInt dofs = m.nodalDofs();
+  for (int a = 0; a < nen; ++a)
+    for (int d = 0; d < 2; ++d) vel[a][d] = PetscRealPart(localVelocity[dofs * nodes[a] + d]);
+  if (!L && !rotationGradient) {  // the shape functions alone
+    double N[kMaxElementNodes], dN[kMaxElementNodes][2];
+    m.element().shape(xi, N, dN);
+    v[0] = v[1] = 0;
+    for (int a = 0; a < nen; ++a)
+      for (int d = 0; d < 2; ++d) v[d] += N[a] * vel[a][d];
+    return true;
+  }
+  // The gradients through the one element map (kernels::mapPoint), as the assembly's.
+  kernels::PointGeometry g;
+  kernels::mapPoint(m.element(), X, xi, g);
   v[0] = v[1] = 0;
-  for (int a = 0; a < m.element().nodesPerElement(); ++a)
-    for (int d = 0; d < 2; ++d) v[d] += N[a] * PetscRealPart(localVelocity[dofs * nodes[a] + d]);
-  if (!L && !rotationGradient) return true;
-  // Tensor-product element: dxi/dx = 2 / width, deta/dy = 2 / height.
-  const PetscInt ew = (ei % m.mx() + m.mx()) % m.mx();
-  const double sx = 2.0 / m.elementWidth(ew), sy = 2.0 / m.elementHeight(ej);
-  auto gradient = [&](int c, double g[2]) {
-    g[0] = g[1] = 0;
-    for (int a = 0; a < m.element().nodesPerElement(); ++a) {
-      const double va = PetscRealPart(localVelocity[dofs * nodes[a] + c]);
-      g[0] += dN[a][0] * sx * va;
-      g[1] += dN[a][1] * sy * va;
-    }
-  };
-  if (L) gradient(0, L[0]), gradient(1, L[1]);
-  if (rotationGradient) gradient(2, rotationGradient);  // grad phi3, the third nodal dof (couple stresses)
+  for (int a = 0; a < nen; ++a)
+    for (int d = 0; d < 2; ++d) v[d] += g.N[a] * vel[a][d];
+  if (L) kernels::velocityGradient(g, nen, vel, L);
+  if (rotationGradient) {  // grad phi3, the rotation dof (couple stresses)
+    double phi[kMaxElementNodes];
+    for (int a = 0; a < nen; ++a) phi[a] = PetscRealPart(localVelocity[dofs * nodes[a] + m.layout().rotationComponent()]);
+    kernels::scalarGradient(g, nen, phi, rotationGradient);
+  }
   return true;
 }
 
