@@ -61,13 +61,15 @@ def lamina(args):
 
 
 def richardson(hs, values):
-    """Extrapolated limit and observed order from the three finest (h halving) values; limit
-    None when they do not converge (the differences do not shrink monotonically)."""
-    a, b, c = values[-3:]
-    ratio = (a - b) / (b - c) if b != c else float("inf")
-    if not (1 < ratio < float("inf")):
-        return None, float("nan")
-    return c + (c - b) / (ratio - 1), math.log(ratio) / math.log(hs[-3] / hs[-2])
+    """The Richardson limit and the finest observed order (scripts/convergence.py, h halving).
+    The limit is None unless the sequence is in its asymptotic range: the finest two orders must
+    agree, which needs 4 meshes. Three meshes give an order but no reference, because a limit
+    from a pre-asymptotic triplet is no result (Fig. 6b's 0.5 was one)."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    from convergence import extrapolate
+    ex = extrapolate(values, hs[-2] / hs[-1])
+    order = ex["orders"][-1] if ex["orders"][-1] is not None else float("nan")
+    return (ex["limit"] if ex["asymptotic"] else None), order
 
 
 def fletcher_formula(R, lam):

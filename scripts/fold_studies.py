@@ -12,6 +12,11 @@
                                       # time per step by phase
   scripts/fold_studies.py power_law_floor  # the rate floor e_min of that fold: 0.1, 0.07, 0.05 e_ref,
                                       # 64 x 32, 1 rank, to 20%
+  scripts/fold_studies.py fitted      # Fig. 6b's first-solve growth rate, MUMPS, 2 ranks, on uniform
+                                      # meshes (64 x 32 .. 512 x 256), on layer-fitted ones
+                                      # (-fold_layer_elements my / 2), and along x alone (fitted
+                                      # my = 128, mx = 128 .. 1024), with orders, limits and error
+                                      # bars (scripts/convergence.py)
 
 Runs go to output/paper (paper_runs.py naming: <case>_<mx>x<my>[_tag].json); plots to doc/img."""
 import json
@@ -106,5 +111,37 @@ def power_law_floor():
         print("e_min %s: %s to %.3f, mid-line amplification %.5f, growth rate %.4f" % r)
 
 
+def fitted():
+    # Fig. 6b (P_bar = 1000), the first solve's growth rate with the direct solver to a tight
+    # tolerance: uniform meshes cut the layer's interfaces; -fold_layer_elements puts them on
+    # element lines with the layer's spacing graded away from them (issue 26, item 2).
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    from convergence import extrapolate
+    lamina = os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    base = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts"), "-options_file",
+            os.path.join(ROOT, "input", "solvers", "cosserat_direct.opts"), "-stokes_ksp_rtol", "1e-10", "-max_steps", "0", "-output_every", "0"]
+    square = [(64, 32), (128, 64), (256, 128), (512, 256)]
+    along = [(128, 128), (256, 128), (512, 128), (1024, 128)]
+    os.makedirs(OUT, exist_ok=True)
+    results = {}
+    for label, meshes, extra in [("uniform", square, lambda my: []), ("fitted", square, lambda my: ["-fold_layer_elements", str(my // 2)]),
+                                 ("fitted_x", along, lambda my: ["-fold_layer_elements", str(my // 2)])]:
+        values = []
+        for mx, my in meshes:
+            summary = os.path.join(OUT, f"fig6b_{mx}x{my}_{label}_first.json")
+            cmd = ["mpiexec", "-n", "2", lamina] + base + ["-mx", str(mx), "-my", str(my), "-summary", summary] + extra(my)
+            subprocess.run(cmd, env=env, check=True, capture_output=True)
+            s = json.load(open(summary))
+            values.append(s["diagnostics"]["growth_rate"][0])
+            print(f"{label} {mx} x {my}: growth rate {values[-1]:.5f}, {s['wall_seconds']['total']:.1f} s", flush=True)
+        results[label] = extrapolate(values, 2.0)
+        r = results[label]
+        orders = ", ".join("-" if o is None else f"{o:.2f}" for o in r["orders"])
+        lim = "none" if r["limit"] is None else f"{r['limit']:.4f} +- {r['error_bar']:.4f}"
+        print(f"{label}: orders {orders}; limit {lim} ({r['reason']})", flush=True)
+    json.dump(results, open(os.path.join(OUT, "fig6b_fitted_study.json"), "w"), indent=1)
+
+
 if __name__ == "__main__":
-    {"mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law, "power_law_floor": power_law_floor}[sys.argv[1]]()
+    {"fitted": fitted, "mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law, "power_law_floor": power_law_floor}[sys.argv[1]]()

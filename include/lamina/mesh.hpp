@@ -20,7 +20,15 @@ struct Box {
 // times the first along that axis (1 = uniform).
 struct Grading {
   double ratioX = 1, ratioY = 1;
+  std::vector<double> linesY;  // explicit y lines (my + 1, increasing), e.g. fitted to layers; empty: ratioY
 };
+
+// Element lines 0..m of [y0, y1] with the layer [a, b] meshed by `inside` equal elements and
+// (m - inside) / 2 on each side, growing geometrically from the layer's element size h / inside
+// at the interface to the wall (shrinking, if the elements outside are more than uniform ones
+// would need): a and b are element lines, and the shear boundary layers at the interfaces are
+// resolved at the layer's spacing. m - inside must be even and positive.
+std::vector<double> layerFittedLines(double y0, double y1, double a, double b, PetscInt m, PetscInt inside);
 
 // Element lines 0..m of [a, b] with geometric grading (last / first element size = ratio).
 std::vector<double> gradedLines(double a, double b, PetscInt m, double ratio);

@@ -159,6 +159,32 @@ std::vector<double> gradedLines(double a, double b, PetscInt m, double ratio) {
   return lines;
 }
 
+std::vector<double> layerFittedLines(double y0, double y1, double a, double b, PetscInt m, PetscInt inside) {
+  const PetscInt outside = (m - inside) / 2;
+  const double first = (b - a) / inside;
+  // Lines at distances first (r^k - 1) / (r - 1), k = 0 .. outside, from the interface; r by
+  // bisection so that the last one is the wall at distance span.
+  auto side = [&](double span) {
+    auto covered = [&](double r, PetscInt k) { return std::fabs(r - 1) < 1e-12 ? first * k : first * (std::pow(r, k) - 1) / (r - 1); };
+    double lo = 1e-3, hi = 1e3;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = std::sqrt(lo * hi);
+      (covered(mid, outside) < span ? lo : hi) = mid;
+    }
+    const double r = std::sqrt(lo * hi);
+    std::vector<double> d(outside + 1);
+    for (PetscInt k = 0; k <= outside; ++k) d[k] = k == outside ? span : covered(r, k);
+    return d;
+  };
+  const std::vector<double> below = side(a - y0), above = side(y1 - b);
+  std::vector<double> lines;
+  for (PetscInt k = outside; k > 0; --k) lines.push_back(a - below[k]);
+  for (PetscInt k = 0; k <= inside; ++k) lines.push_back(k == inside ? b : a + k * first);
+  for (PetscInt k = 1; k <= outside; ++k) lines.push_back(b + above[k]);
+  lines.front() = y0, lines.back() = y1;
+  return lines;
+}
+
 PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
                             const Box &box, FieldLayout layout, bool periodicX, const Grading &grading) {
   PetscFunctionBeginUser;
@@ -174,7 +200,9 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   const PetscInt p = element.order();
   PetscCheck(!periodicX || mx >= 3, comm, kInputError, "option -mx must be >= 3 with -periodic_x, got %" PetscInt_FMT, mx);
   xLines_ = gradedLines(box.x0, box.x1, mx, grading.ratioX);
-  yLines_ = gradedLines(box.y0, box.y1, my, grading.ratioY);
+  yLines_ = grading.linesY.empty() ? gradedLines(box.y0, box.y1, my, grading.ratioY) : grading.linesY;
+  const bool increasing = std::adjacent_find(yLines_.begin(), yLines_.end(), [](double p, double q) { return q <= p; }) == yLines_.end();
+  PetscCheck((PetscInt)yLines_.size() == my + 1 && yLines_.front() == box.y0 && yLines_.back() == box.y1 && increasing, comm, PETSC_ERR_PLIB, "mesh: %zu y lines for -my %" PetscInt_FMT " (need my + 1, strictly increasing, from y0 to y1)", yLines_.size(), my);
 
   // Ghost width 2 * order: the elements an owned element touches plus one more layer, so that
   // particles that leave the owned elements within a step can still be interpolated.

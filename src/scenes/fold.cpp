@@ -42,6 +42,8 @@ public:
     PetscCall(LaminaOptionsEList("-De_velocity", "The V of -fold_De: the total closing velocity -fold_V or the speed of one wall, -fold_V / 2", NULL,
                                  velocityNames, 2, velocityNames[deVelocity], &deVelocity, NULL));
     PetscCall(LaminaOptionsReal("-penalty", "Couple stresses: penalty P_bar = P / eta_s on the relative spin (-mat_<k>_spin_constraint says how it acts)", NULL, penalty_, &penalty_, NULL));
+    PetscCall(LaminaOptionsInt("-layer_elements", "Elements across the layer with its interfaces on element lines, the rest graded geometrically away from them (0: -grid_ratio_y's lines)", NULL,
+                               layerElements_, &layerElements_, NULL));
     PetscCall(LaminaOptionsInt("-tracer_points", "Points per tracer line", NULL, tracerPoints_, &tracerPoints_, NULL));
     PetscCall(LaminaOptionsInt("-modes", "Cosine modes of the mid-line spectrum", NULL, modes_, &modes_, NULL));
     PetscCall(LaminaOptionsString("-csv", "Series CSV (default: <output_dir>/fold_series.csv when output is on)", NULL, csv, csv, sizeof csv, NULL));
@@ -56,6 +58,7 @@ public:
     PetscCheck(!PetscIsInfOrNanReal(De) && De >= 0, comm, kInputError, "option -fold_De must be >= 0 and finite, got %g", (double)De);
     PetscCheck(h_ + 2 * matrix_ < height_, comm, kInputError, "options -fold_h/-fold_matrix_thickness: the layers (%g) do not fit in -fold_height %g",
                (double)(h_ + 2 * matrix_), (double)height_);
+    PetscCall(requireAtLeast(comm, "-fold_layer_elements", layerElements_, 0));
     PetscCall(requireAtLeast(comm, "-fold_tracer_points", tracerPoints_, 3));
     PetscCall(requireAtLeast(comm, "-fold_modes", modes_, 1));
     csv_ = csv;  // empty: fold_series.csv beside the HDF5 output, when there is output
@@ -109,6 +112,17 @@ public:
   // The default's table entry without its second virtual call (material()): the fold's
   // assembly evaluates about 64 particle points per element.
   void pointInput(const MaterialPoint &p, Material &, PointInput &in) const override { in.material = &materials_[p.material]; }
+  // -fold_layer_elements: the layer's flat interfaces (the mean of a seeded cosine) on element
+  // lines, the shear boundary layers beside them at the layer's spacing (issue 26).
+  PetscErrorCode elementLinesY(MPI_Comm comm, PetscInt my, const Box &box, std::vector<double> *lines) const override {
+    PetscFunctionBeginUser;
+    if (layerElements_ == 0) PetscFunctionReturn(0);
+    PetscCheck(my - layerElements_ >= 2 && (my - layerElements_) % 2 == 0, comm, kInputError,
+               "options -my/-fold_layer_elements: -my minus the layer's elements must be even and positive (got %" PetscInt_FMT ", %" PetscInt_FMT ")", my,
+               layerElements_);
+    *lines = layerFittedLines(box.y0, box.y1, centre() - 0.5 * h_, centre() + 0.5 * h_, my, layerElements_);
+    PetscFunctionReturn(0);
+  }
   bool pointInputReadsPosition() const override { return false; }
   // The incompressible layer keeps its area h L: its mean thickness grows as the box shortens.
   double layerThickness(PetscInt material, const Box &box) const override { return material == 2 ? h_ * length_ / (box.x1 - box.x0) : 0.0; }
@@ -263,6 +277,7 @@ private:
 
   PetscReal V_ = 10, length_ = 2, height_ = 1.2, h_ = 0.12, matrix_ = 0.18, qOverPi_ = 2, amplitude_ = 0.05;
   PetscReal penalty_ = 1000;
+  PetscInt layerElements_ = 0;
   Perturb perturb_ = kBoth;
   PetscInt tracerPoints_ = 801, modes_ = 40;
   std::string csv_;

@@ -450,6 +450,9 @@ PetscErrorCode Simulation::setUp() {
   layout.multiplier = multiplier;
   layout.pressureDofs = element_->pressureDofsPerElement();
   if (!help_) PetscCall(requireFeasibleSize(layout));
+  PetscCall(scene_->elementLinesY(comm_, meshOptions_.my, meshOptions_.box, &meshOptions_.grading.linesY));
+  PetscCheck(meshOptions_.grading.linesY.empty() || meshOptions_.grading.ratioY == 1, comm_, kInputError,
+             "option -grid_ratio_y: scene %s fits its y lines to its layers (its layer-elements option); use one or the other", scene_->name());
   PetscCall(mesh_.create(comm_, *element_, meshOptions_.mx, meshOptions_.my, meshOptions_.box, layout, meshOptions_.periodicX,
                          meshOptions_.grading));
   PetscCall(scene_->shapeMesh(mesh_));

@@ -9,8 +9,45 @@
   dt (dt = 0.004, 0.002, 0.001); with -time_order 2 (explicit midpoint in time) quadratically.
 - Case 1 (the default materials) at 48 x 30 on 1 and 2 ranks: the amplitude series of the three
   lines agree to 1e-4 relative over 20 steps and no particle is lost.
+- Layer-fitted meshes (-fold_layer_elements N): the layer's interfaces are element lines, N equal
+  elements h / N across it, the rest growing geometrically (one ratio per side) from h / N to the
+  walls; 1 and 2 ranks give the same first solve; a count that does not fit -my, or one combined
+  with -grid_ratio_y, is one error line.
 The fold's mechanics (its first solve against scripts/growth_rate.py) are tests/mpi/fold_growth.py."""
-from lamina_test import run, check, finish, slope
+import glob
+import os
+import subprocess
+import tempfile
+
+import h5py
+import numpy as np
+
+from lamina_test import run, check, finish, slope, command, ENV
+
+with tempfile.TemporaryDirectory() as tmp:
+    fitted = ["-scene", "fold", "-mx", 32, "-my", 40, "-fold_layer_elements", 8, "-max_steps", 0, "-output_every", 1]
+    growth = []
+    for ranks in (1, 2):
+        out = os.path.join(tmp, f"fit{ranks}")
+        growth.append(run(fitted + ["-output_dir", out], ranks=ranks)["diagnostics"]["growth_rate"][0])
+    with h5py.File(sorted(glob.glob(os.path.join(tmp, "fit2", "*.h5")))[0]) as f:
+        y = np.unique(f["mesh/coordinates"][()].reshape(-1, 2)[:, 1])
+    a, b, h = 0.6 - 0.06, 0.6 + 0.06, 0.12  # the default layer: centre 0.6, thickness 0.12
+    ia, ib = int(np.argmin(abs(y - a))), int(np.argmin(abs(y - b)))
+    sizes = np.diff(y)
+    below, above = sizes[:ia][::-1], sizes[ib:]
+    check(len(y) == 41 and abs(y[ia] - a) < 1e-14 and abs(y[ib] - b) < 1e-14 and ib - ia == 8,
+          f"fitted lines: the interfaces {y[ia]:.15f}, {y[ib]:.15f} are element lines, 8 elements across")
+    check(np.allclose(sizes[ia:ib], h / 8, rtol=1e-12) and len(below) == 16 and len(above) == 16, "fitted lines: h / 8 inside, 16 elements each side")
+    ratios = np.concatenate([below[1:] / below[:-1], above[1:] / above[:-1]])
+    check(abs(below[0] - h / 8) < 1e-12 and abs(above[0] - h / 8) < 1e-12 and np.allclose(ratios, ratios[0], rtol=1e-9) and ratios[0] > 1,
+          f"fitted lines: geometric growth from h / 8 at the interfaces to the walls (ratio {ratios[0]:.6f})")
+    check(abs(growth[0] - growth[1]) < 1e-6 * abs(growth[0]), f"fitted mesh: first-solve growth rate on 1 and 2 ranks {growth[0]:.8f}, {growth[1]:.8f}")
+    for args, names in (([-1], ["-fold_layer_elements"]), ([8, "-my", 41], ["-my", "-fold_layer_elements"]), ([8, "-grid_ratio_y", 2], ["-grid_ratio_y"])):
+        p = subprocess.run(command(["-scene", "fold", "-mx", 32, "-my", 40, "-max_steps", 0, "-output_every", 0, "-fold_layer_elements"] + args), env=ENV,
+                           capture_output=True, text=True)
+        errors = [l for l in (p.stdout + p.stderr).splitlines() if "lamina: error:" in l]
+        check(p.returncode != 0 and len(errors) == 1 and all(n in errors[0] for n in names), f"refused: {errors}")
 
 A = 0.05 * 0.12
 same = ["-scene", "fold", "-mx", 32, "-my", 20, "-particles_per_cell_dim", 3, "-fold_q", 2,
