@@ -17,6 +17,9 @@
                                       # (-fold_layer_elements my / 2), and along x alone (fitted
                                       # my = 128, mx = 128 .. 1024), with orders, limits and error
                                       # bars (scripts/convergence.py)
+  scripts/fold_studies.py laminate    # case 2 (q = 10 pi: eta 100, eta_s 10 in a matrix of 1), the
+                                      # first solve, uniform and fitted meshes, -gauss_property
+                                      # average and laminate, 64 x 32 .. 512 x 256
 
 Runs go to output/paper (paper_runs.py naming: <case>_<mx>x<my>[_tag].json); plots to doc/img."""
 import json
@@ -111,6 +114,44 @@ def power_law_floor():
         print("e_min %s: %s to %.3f, mid-line amplification %.5f, growth rate %.4f" % r)
 
 
+def first_solves(label, base, meshes, extra):
+    """The first-solve growth rate on each mesh (MUMPS, 2 ranks), with scripts/convergence.py's
+    orders, limit and error bar."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    from convergence import extrapolate
+    lamina = os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    direct = ["-options_file", os.path.join(ROOT, "input", "solvers", "cosserat_direct.opts"), "-stokes_ksp_rtol", "1e-10", "-max_steps", "0",
+              "-output_every", "0"]
+    os.makedirs(OUT, exist_ok=True)
+    values = []
+    for mx, my in meshes:
+        summary = os.path.join(OUT, f"first_{label}_{mx}x{my}.json")
+        cmd = ["mpiexec", "-n", "2", lamina] + base + direct + ["-mx", str(mx), "-my", str(my), "-summary", summary] + extra(my)
+        subprocess.run(cmd, env=env, check=True, capture_output=True)
+        s = json.load(open(summary))
+        values.append(s["diagnostics"]["growth_rate"][0])
+        print(f"{label} {mx} x {my}: growth rate {values[-1]:.5f}, {s['wall_seconds']['total']:.1f} s", flush=True)
+    r = extrapolate(values, 2.0)
+    orders = ", ".join("-" if o is None else f"{o:.2f}" for o in r["orders"])
+    lim = "none" if r["limit"] is None else f"{r['limit']:.4f} +- {r['error_bar']:.4f}"
+    print(f"{label}: orders {orders}; limit {lim} ({r['reason']})", flush=True)
+    return r
+
+
+def laminate():
+    # Issue 26, item 1: the laminate average where the layer's eta_s differs from the matrix's
+    # viscosity (case 2: 10 against 1), on meshes that cut the interfaces and on fitted ones.
+    base = ["-options_file", os.path.join(ROOT, "input", "paper", "case2_q10.opts")]
+    square = [(64, 32), (128, 64), (256, 128), (512, 256)]
+    results = {}
+    for mesh, fit in [("uniform", lambda my: []), ("fitted", lambda my: ["-fold_layer_elements", str(my // 2)])]:
+        for prop in ("average", "laminate"):
+            label = f"case2_q10_{mesh}_{prop}"
+            results[label] = first_solves(label, base, square, lambda my, fit=fit, prop=prop: fit(my) + ["-gauss_property", prop])
+    json.dump(results, open(os.path.join(OUT, "case2_laminate_study.json"), "w"), indent=1)
+
+
 def fitted():
     # Fig. 6b (P_bar = 1000), the first solve's growth rate with the direct solver to a tight
     # tolerance: uniform meshes cut the layer's interfaces; -fold_layer_elements puts them on
@@ -144,4 +185,4 @@ def fitted():
 
 
 if __name__ == "__main__":
-    {"fitted": fitted, "mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law, "power_law_floor": power_law_floor}[sys.argv[1]]()
+    {"laminate": laminate, "fitted": fitted, "mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law, "power_law_floor": power_law_floor}[sys.argv[1]]()

@@ -9,6 +9,7 @@ template <int dim> struct CoefficientT {
   static constexpr int kVoigt = dim * (dim + 1) / 2;
   double C[kVoigt][kVoigt];  // viscous matrix, Voigt (D11, D22, 2 D12) -> (s11, s22, s12)
   double eta;      // a scalar viscosity for the Schur-complement preconditioner
+  double etaShear; // the material's (effective) layer-parallel shear viscosity: the laminate average's
   double f[dim];   // body force per unit volume
   double invKappa; // 1 / bulk viscosity: div v = -p / kappa (0: incompressible)
   double history[kVoigt]; // visco-elastic history stress (s11, s22, s12): its force goes to the RHS

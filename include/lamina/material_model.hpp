@@ -54,7 +54,7 @@ LawModes lawModes(const Material &m, const MaterialPoint &p, double dtElastic);
 // with respect to the spin.
 struct MaterialResponse {
   rheology::Matrix3 C;
-  double eta;
+  double eta, etaShear;  // the normal (Schur) and layer-parallel shear viscosities of C
   double history[3];
   double stress[3];
   double bending, coupleHistory, coupleStress;

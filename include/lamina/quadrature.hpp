@@ -13,9 +13,16 @@
 namespace lamina {
 
 enum class QuadratureKind { Gauss, Particles };
-enum class GaussProperty { Average, Nearest };
+// How Gauss points take the element's particles' properties: their weighted average, the
+// nearest particle's, or the laminate average (the average with the layer-parallel shear
+// viscosity averaged harmonically: an element cut by a layer interface as a laminate; where
+// the particles carry no director, no layering says which way the interfaces lie, and it is the
+// plain average). The average stays the default: the laminate's sharper dependence on which
+// particles an element holds costs the folds their second order in time (doc/paper-comparison.md,
+// "Cut cells").
+enum class GaussProperty { Average, Nearest, Laminate };
 
-// -quadrature gauss|particles, -gauss_property average|nearest.
+// -quadrature gauss|particles, -gauss_property average|nearest|laminate.
 struct QuadratureOptions {
   QuadratureKind kind = QuadratureKind::Gauss;
   GaussProperty property = GaussProperty::Average;
@@ -23,6 +30,12 @@ struct QuadratureOptions {
 };
 
 using CoefficientFunction = std::function<void(const MaterialPoint &, Coefficient &)>;
+
+// The laminate average: c (an arithmetic average of the particles' coefficients, director
+// unnormalised) with the materials' layer-parallel shear viscosity changed by shearChange
+// (their harmonic mean minus c.etaShear, their arithmetic mean) along the mean director; the
+// normal modes keep the arithmetic mean.
+void laminate(double shearChange, Coefficient &c);
 
 class FunctionQuadrature final : public QuadratureSource {
 public:

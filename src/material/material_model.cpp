@@ -31,7 +31,7 @@ MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, con
   const double *n = p.director ? p.director : kUp;
   // Equal viscosities give the isotropic matrix whatever the director.
   rheology::layeredViscous(mm.eta, mm.etaS, n, r.C);
-  r.eta = mm.eta;
+  r.eta = mm.eta, r.etaShear = mm.etaS;
   if (p.history) rheology::historyStress(p.history, n, mm.chiN, mm.chiS, r.history);
   else r.history[0] = r.history[1] = r.history[2] = 0;
   if (p.corotation) rheology::historyStress(p.corotation, n, mm.chiN, mm.chiS, r.corotation);  // linear: the same split
@@ -50,7 +50,7 @@ MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, con
     rheology::isotropicViscous(m.etaParallel, parallel);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) r.C[i][j] += parallel[i][j];
-    r.eta += m.etaParallel;
+    r.eta += m.etaParallel, r.etaShear += m.etaParallel;
   }
   r.bending = mm.bending;
   r.coupleHistory = mm.chiB * coupleStress;
@@ -125,6 +125,7 @@ void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, doubl
   for (int i = 0; i < 3; ++i) c.history[i] = r.history[i], c.corotation[i] = r.corotation[i];
   c.continuumSpin = stressRate_ == StressRate::Jaumann || !p.director;
   c.eta = r.eta;
+  c.etaShear = r.etaShear;
   c.bending = r.bending;
   c.coupleHistory = r.coupleHistory;
   c.penalty = r.penalty;

@@ -9,17 +9,18 @@ namespace lamina {
 
 PetscErrorCode QuadratureOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
-  const char *kinds[] = {"gauss", "particles"}, *properties[] = {"average", "nearest"};
+  const char *kinds[] = {"gauss", "particles"}, *properties[] = {"average", "nearest", "laminate"};
   // Gauss points with the element average of the particles' properties by default: the
   // particles as quadrature points need LSC on the Schur block (doc/performance.md).
-  PetscInt k = kind == QuadratureKind::Particles ? 1 : 0, p = property == GaussProperty::Nearest ? 1 : 0;
+  PetscInt k = kind == QuadratureKind::Particles ? 1 : 0, p = (PetscInt)property;
   PetscOptionsBegin(comm, NULL, "Assembly quadrature options", NULL);
   PetscCall(LaminaOptionsEList("-quadrature", "Assembly quadrature: Gauss points or the particles", NULL, kinds, 2, kinds[k], &k, NULL));
-  PetscCall(LaminaOptionsEList("-gauss_property", "With -quadrature gauss and particles: element average or nearest particle", NULL, properties, 2,
-                              properties[p], &p, NULL));
+  PetscCall(LaminaOptionsEList("-gauss_property",
+                               "With -quadrature gauss and particles: element average, nearest particle, or laminate (the average with the layer-shear viscosity harmonic)", NULL,
+                               properties, 3, properties[p], &p, NULL));
   PetscOptionsEnd();
   kind = k == 1 ? QuadratureKind::Particles : QuadratureKind::Gauss;
-  property = p == 1 ? GaussProperty::Nearest : GaussProperty::Average;
+  property = (GaussProperty)p;
   PetscFunctionReturn(0);
 }
 
@@ -97,6 +98,7 @@ static void accumulate(Coefficient &sum, const Coefficient &c, double w) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) sum.C[i][j] += w * c.C[i][j];
   sum.eta += w * c.eta;
+  sum.etaShear += w * c.etaShear;
   sum.f[0] += w * c.f[0];
   sum.f[1] += w * c.f[1];
   sum.invKappa += w * c.invKappa;  // volume average of the compliance
@@ -110,6 +112,23 @@ static void accumulate(Coefficient &sum, const Coefficient &c, double w) {
   sum.bending += w * c.bending;
   sum.n[0] += w * c.n[0];  // averaged directors are renormalised where they are used
   sum.n[1] += w * c.n[1];
+}
+
+// The laminate average of an element cut by layer interfaces (issue 26): the arithmetic average
+// of C (the normal modes, side by side; and the spread of the particles' directors, which the
+// arithmetic mean represents exactly for a uniform strain rate) with the materials'
+// layer-parallel shear viscosity eta_s, in series across the layers, averaged harmonically
+// instead: C changes by 2 (harmonic - arithmetic mean of eta_s) Lambda(n), Lambda the
+// layer-shear projector of the mean director.
+void laminate(double shearChange, Coefficient &c) {
+  const double len = std::hypot(c.n[0], c.n[1]);
+  if (len == 0) return;
+  const double n[2] = {c.n[0] / len, c.n[1] / len};
+  rheology::Matrix3 L;
+  rheology::layerProjector(n, L);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) c.C[i][j] += 2 * shearChange * L[i][j];
+  c.etaShear += shearChange;
 }
 
 void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
@@ -137,7 +156,7 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
   const ElementMap map(m, ei, ej);
   // Without a strain rate and a position to read, the element average is the same at every
   // Gauss point: evaluated at the first, copied to the others.
-  const bool once = property_ == GaussProperty::Average && !velocity_ && positionFree_;
+  const bool once = property_ != GaussProperty::Nearest && !velocity_ && positionFree_;
   for (const ReferencePoint &r : m.element().assemblyRule()) {
     QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
     if (once && !out.empty()) {
@@ -162,7 +181,9 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
       coefficient_(mp, q.c);
     } else {
       Coefficient sum{};
-      double total = 0;
+      double total = 0, compliance = 0, firstShear = 0;
+      const bool layered = property_ == GaussProperty::Laminate && director_;
+      bool uniform = true;
       for (PetscInt t = 0; t < n; ++t) {
         const PetscInt k = pts[t];
         Coefficient c{};
@@ -171,8 +192,15 @@ void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<Quadrature
         coefficient_(mp, c);
         accumulate(sum, c, weight_[k]);
         total += weight_[k];
+        if (layered) {
+          compliance += weight_[k] / c.etaShear;
+          uniform = uniform && (t == 0 || c.etaShear == firstShear);
+          if (t == 0) firstShear = c.etaShear;
+        }
       }
       accumulate(q.c, sum, 1.0 / total);
+      // One material eta_s throughout (an uncut element): the laminate is the average.
+      if (layered && !uniform) laminate(total / compliance - q.c.etaShear, q.c);
     }
     out.push_back(q);
   }

@@ -211,3 +211,28 @@ TEST(PowerLaw, ConsistentTangentAgainstDifferences) {
     }
   }
 }
+
+// The laminate average (-gauss_property laminate): an element half layer (eta 100, eta_s 10),
+// half isotropic matrix (1), one director. The arithmetic average of C shears along the layers
+// at (10 + 1) / 2; the laminate at the harmonic 2 / (1/10 + 1) (the two in series), while the
+// modes with n as a principal direction keep the arithmetic (100 + 1) / 2.
+#include "lamina/quadrature.hpp"
+TEST(Laminate, HarmonicLayerShearArithmeticNormalModes) {
+  const double theta = 0.4, n[2] = {std::sin(theta), std::cos(theta)};
+  lamina::Coefficient avg{};
+  lamina::rheology::Matrix3 layer, matrix;
+  lamina::rheology::layeredViscous(100, 10, n, layer);
+  lamina::rheology::layeredViscous(1, 1, n, matrix);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) avg.C[i][j] = 0.5 * (layer[i][j] + matrix[i][j]);
+  avg.n[0] = 2 * n[0], avg.n[1] = 2 * n[1];  // unnormalised, as the quadrature's average leaves it
+  avg.etaShear = 5.5;
+  EXPECT_NEAR(lamina::rheology::layerShearViscosity(avg.C, n), 5.5, 1e-12);
+  lamina::laminate(2 / (0.1 + 1) - 5.5, avg);
+  EXPECT_NEAR(avg.etaShear, 2 / 1.1, 1e-14);
+  EXPECT_NEAR(lamina::rheology::layerShearViscosity(avg.C, n), 2 / 1.1, 1e-12);
+  lamina::rheology::Matrix3 expect;
+  lamina::rheology::layeredViscous(50.5, 2 / 1.1, n, expect);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(avg.C[i][j], expect[i][j], 1e-12);
+}
