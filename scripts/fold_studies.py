@@ -17,6 +17,9 @@
                                       # (-fold_layer_elements my / 2), and along x alone (fitted
                                       # my = 128, mx = 128 .. 1024), with orders, limits and error
                                       # bars (scripts/convergence.py)
+  scripts/fold_studies.py penalty_limit  # Fig. 6b on the fitted meshes at P_bar = 1e3, 1e4 and the
+                                      # exact constraint (P infinite): the paper's answer and the
+                                      # constrained limit, each with its error bar
   scripts/fold_studies.py laminate    # case 2 (q = 10 pi: eta 100, eta_s 10 in a matrix of 1), the
                                       # first solve, uniform and fitted meshes, -gauss_property
                                       # average and laminate, 64 x 32 .. 512 x 256
@@ -139,6 +142,18 @@ def first_solves(label, base, meshes, extra):
     return r
 
 
+def penalty_limit():
+    # Issue 26, item 3: the paper's P_bar = 1000 answer and the constrained (couple-stress) limit,
+    # both converged on layer-fitted meshes (the one-point mixed form, the default).
+    base = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts")]
+    square = [(64, 32), (128, 64), (256, 128), (512, 256)]
+    fit = lambda my: ["-fold_layer_elements", str(my // 2)]
+    results = {}
+    for label, extra in [("pbar1e3", []), ("pbar1e4", ["-fold_penalty", "1e4"]), ("exact", ["-mat_2_spin_constraint", "exact"])]:
+        results[label] = first_solves(f"fig6b_fitted_{label}", base, square, lambda my, extra=extra: fit(my) + extra)
+    json.dump(results, open(os.path.join(OUT, "fig6b_penalty_limit.json"), "w"), indent=1)
+
+
 def laminate():
     # Issue 26, item 1: the laminate average where the layer's eta_s differs from the matrix's
     # viscosity (case 2: 10 against 1), on meshes that cut the interfaces and on fitted ones.
@@ -185,4 +200,4 @@ def fitted():
 
 
 if __name__ == "__main__":
-    {"laminate": laminate, "fitted": fitted, "mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law, "power_law_floor": power_law_floor}[sys.argv[1]]()
+    {"penalty_limit": penalty_limit, "laminate": laminate, "fitted": fitted, "mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law, "power_law_floor": power_law_floor}[sys.argv[1]]()
