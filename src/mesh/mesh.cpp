@@ -179,7 +179,7 @@ std::vector<double> layerFittedLines(double y0, double y1, double a, double b, P
   const std::vector<double> below = side(a - y0), above = side(y1 - b);
   std::vector<double> lines;
   for (PetscInt k = outside; k > 0; --k) lines.push_back(a - below[k]);
-  for (PetscInt k = 0; k <= inside; ++k) lines.push_back(k == inside ? b : a + k * first);
+  for (PetscInt k = 0; k <= inside; ++k) lines.push_back(k == inside ? b : a + k * (b - a) / inside);
   for (PetscInt k = 1; k <= outside; ++k) lines.push_back(b + above[k]);
   lines.front() = y0, lines.back() = y1;
   return lines;

@@ -78,26 +78,14 @@ public:
     const PetscInt my = mesh.my(), nL = layerElements(my), outside = (my - nL) / 2;
     PetscCheck(outside >= 1 && my - nL == 2 * outside, mesh.comm(), kInputError,
                "options -my/-fletcher_layer_elements: -my minus the layer elements must be even and positive (got %" PetscInt_FMT ", %" PetscInt_FMT ")", my, nL);
-    // Geometric spacing outside: first element H/nL, n = outside elements filling D - H/2.
-    const double D = halfDepth(), first = 1.0 / nL, span = D - 0.5;
-    auto covered = [&](double r) { return std::fabs(r - 1) < 1e-12 ? first * outside : first * (std::pow(r, outside) - 1) / (r - 1); };
-    double lo = 1e-3, hi = 1e3;
-    for (int it = 0; it < 200; ++it) {
-      const double mid = std::sqrt(lo * hi);
-      (covered(mid) < span ? lo : hi) = mid;
-    }
-    const double r = std::sqrt(lo * hi);
-    // Distance of flat line jt + kk (or jb - kk) beyond the interface; the last one is the wall.
-    auto beyond = [&](PetscInt kk) { return kk == outside ? span : (std::fabs(r - 1) < 1e-12 ? first * kk : first * (std::pow(r, kk) - 1) / (r - 1)); };
-    const PetscInt jb = outside, jt = outside + nL;
-    auto line = [&](PetscInt j) {
-      if (j >= jb && j <= jt) return -0.5 + (double)(j - jb) / nL;
-      return j > jt ? 0.5 + beyond(j - jt) : -0.5 - beyond(jb - j);
-    };
+    // The flat lines: nL elements across the layer, geometric spacing outside from H/nL (the
+    // fold's fitted lines, mesh.hpp); then the interface perturbation, fading to the walls.
+    const double D = halfDepth();
+    const std::vector<double> lines = layerFittedLines(-D, D, -0.5, 0.5, my, nL);
     const double A = amplitude_, kx = k();
     PetscCall(mesh.displaceNodes([&](const double x[2], double d[2]) {
       const PetscInt j = (PetscInt)std::lround((x[1] + D) / (2 * D) * my);
-      const double y = line(j), w = std::fabs(y) <= 0.5 ? 1.0 : (D - std::fabs(y)) / (D - 0.5);
+      const double y = lines[j], w = std::fabs(y) <= 0.5 ? 1.0 : (D - std::fabs(y)) / (D - 0.5);
       d[0] = 0;
       d[1] = y - x[1] + A * std::cos(kx * x[0]) * w;
     }));
