@@ -14,27 +14,37 @@ PetscErrorCode MeshOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(LaminaOptionsString("-element", "Element type (q1p0)", NULL, element, element, sizeof element, NULL));
   PetscCall(LaminaOptionsInt("-mx", "Elements in x", NULL, mx, &mx, NULL));
   PetscCall(LaminaOptionsInt("-my", "Elements in y", NULL, my, &my, NULL));
+  PetscCall(LaminaOptionsInt("-mz", "Elements in z (0: a 2-D mesh)", NULL, mz, &mz, NULL));
   PetscCall(LaminaOptionsReal("-x0", "Box left", NULL, box.x0, &box.x0, NULL));
   PetscCall(LaminaOptionsReal("-x1", "Box right", NULL, box.x1, &box.x1, NULL));
   PetscCall(LaminaOptionsReal("-y0", "Box bottom", NULL, box.y0, &box.y0, NULL));
   PetscCall(LaminaOptionsReal("-y1", "Box top", NULL, box.y1, &box.y1, NULL));
+  PetscCall(LaminaOptionsReal("-z0", "Box back (3-D)", NULL, box.z0, &box.z0, NULL));
+  PetscCall(LaminaOptionsReal("-z1", "Box front (3-D)", NULL, box.z1, &box.z1, NULL));
   PetscCall(LaminaOptionsBool("-periodic_x", "Periodic in x", NULL, periodicX, &periodicX, NULL));
   PetscCall(LaminaOptionsReal("-grid_ratio_x", "Last / first element width (geometric grading; 1 = uniform)", NULL, grading.ratioX, &grading.ratioX, NULL));
   {  // read again where the DMDA is made (processGrid); listed here for -help
     PetscInt rx = PETSC_DECIDE, ry = PETSC_DECIDE;
     PetscCall(LaminaOptionsInt("-nodal_da_processors_x", "Ranks along x of the mesh's process grid (default: PETSc's choice)", NULL, rx, &rx, NULL));
     PetscCall(LaminaOptionsInt("-nodal_da_processors_y", "Ranks along y of the mesh's process grid (default: PETSc's choice)", NULL, ry, &ry, NULL));
+    PetscInt rz = PETSC_DECIDE;
+    PetscCall(LaminaOptionsInt("-nodal_da_processors_z", "Ranks along z of a 3-D mesh's process grid (default: the least interface area)", NULL, rz, &rz, NULL));
   }
   PetscCall(LaminaOptionsReal("-grid_ratio_y", "Last / first element height (geometric grading; 1 = uniform)", NULL, grading.ratioY, &grading.ratioY, NULL));
+  PetscCall(LaminaOptionsReal("-grid_ratio_z", "Last / first element depth (3-D; geometric grading; 1 = uniform)", NULL, grading.ratioZ, &grading.ratioZ, NULL));
   PetscOptionsEnd();
   PetscCall(requireAtLeast(comm, "-mx", mx, 1));
   PetscCall(requireAtLeast(comm, "-my", my, 1));
+  PetscCall(requireAtLeast(comm, "-mz", mz, 0));
   PetscCall(requirePositive(comm, "-grid_ratio_x", grading.ratioX));
   PetscCall(requirePositive(comm, "-grid_ratio_y", grading.ratioY));
-  for (const auto &[name, v] : {std::pair{"-x0", box.x0}, {"-x1", box.x1}, {"-y0", box.y0}, {"-y1", box.y1}})
+  PetscCall(requirePositive(comm, "-grid_ratio_z", grading.ratioZ));
+  for (const auto &[name, v] : {std::pair{"-x0", box.x0}, {"-x1", box.x1}, {"-y0", box.y0}, {"-y1", box.y1}, {"-z0", box.z0}, {"-z1", box.z1}})
     PetscCall(requireFinite(comm, name, v));
   PetscCheck(box.x1 > box.x0, comm, kInputError, "options -x0/-x1: need x1 > x0, got %g, %g", (double)box.x0, (double)box.x1);
   PetscCheck(box.y1 > box.y0, comm, kInputError, "options -y0/-y1: need y1 > y0, got %g, %g", (double)box.y0, (double)box.y1);
+  PetscCheck(mz == 0 || box.z1 > box.z0, comm, kInputError, "options -z0/-z1: need z1 > z0, got %g, %g", (double)box.z0, (double)box.z1);
+  PetscCheck(mz == 0 || !periodicX, comm, kInputError, "option -periodic_x: not available for a 3-D mesh (-mz %" PetscInt_FMT ") yet", mz);
   PetscFunctionReturn(0);
 }
 
@@ -85,19 +95,56 @@ PetscErrorCode checkDecomposition(MPI_Comm comm, PetscInt M, PetscInt N, PetscIn
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode processGrid3d(MPI_Comm comm, const PetscInt nodes[3], PetscInt width, PetscInt ranks[3]) {
+  PetscFunctionBeginUser;
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  PetscInt given[3] = {PETSC_DECIDE, PETSC_DECIDE, PETSC_DECIDE};
+  const char *names[3] = {"-da_processors_x", "-da_processors_y", "-da_processors_z"};
+  for (int a = 0; a < 3; ++a) {
+    PetscCall(PetscOptionsGetInt(NULL, "nodal_", names[a], &given[a], NULL));
+    PetscCheck(given[a] == PETSC_DECIDE || (given[a] >= 1 && size % given[a] == 0), comm, kInputError,
+               "option -nodal%s must divide the %d ranks, got %" PetscInt_FMT, names[a], size, given[a]);
+  }
+  // Every factorisation m n p = size that agrees with the given counts and leaves each split axis
+  // at least `width` nodes per rank; the least interface area (m - 1) N P + ... wins.
+  double best = -1;
+  for (PetscInt m = 1; m <= size; ++m)
+    for (PetscInt n = 1; m * n <= size; ++n) {
+      if (size % (m * n)) continue;
+      const PetscInt p = size / (m * n), r[3] = {m, n, p};
+      bool ok = true;
+      for (int a = 0; a < 3; ++a) ok = ok && (given[a] == PETSC_DECIDE || given[a] == r[a]) && (r[a] == 1 || nodes[a] / r[a] >= width);
+      if (!ok) continue;
+      const double area = (double)(m - 1) * nodes[1] * nodes[2] + (double)(n - 1) * nodes[0] * nodes[2] + (double)(p - 1) * nodes[0] * nodes[1];
+      if (best < 0 || area < best) best = area, ranks[0] = m, ranks[1] = n, ranks[2] = p;
+    }
+  PetscCheck(best >= 0, comm, kInputError,
+             "options -mx/-my/-mz: the %" PetscInt_FMT " x %" PetscInt_FMT " x %" PetscInt_FMT " node mesh cannot be split over %d ranks "
+             "(every process grid leaves a rank fewer than %" PetscInt_FMT " nodes along an axis); use fewer ranks or more elements",
+             nodes[0], nodes[1], nodes[2], size, width);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Mesh::archive(Archive &ar) {
   PetscFunctionBeginUser;
   if (deformed_) PetscFunctionReturn(0);
-  PetscCall(ar.reals("mesh/x_lines", &xLines_, true));
-  PetscCall(ar.reals("mesh/y_lines", &yLines_, true));
+  PetscCall(ar.reals("mesh/x_lines", &lines_[0], true));
+  PetscCall(ar.reals("mesh/y_lines", &lines_[1], true));
+  if (dim_ == 3) PetscCall(ar.reals("mesh/z_lines", &lines_[2], true));
   PetscCall(ar.real("mesh/box/x0", &box_.x0));
   PetscCall(ar.real("mesh/box/x1", &box_.x1));
   PetscCall(ar.real("mesh/box/y0", &box_.y0));
   PetscCall(ar.real("mesh/box/y1", &box_.y1));
+  if (dim_ == 3) {
+    PetscCall(ar.real("mesh/box/z0", &box_.z0));
+    PetscCall(ar.real("mesh/box/z1", &box_.z1));
+  }
   if (ar.reading()) {
-    PetscCheck((PetscInt)xLines_.size() == mx_ + 1 && (PetscInt)yLines_.size() == my_ + 1, comm_, kInputError,
+    const bool same = (PetscInt)lines_[0].size() == m_[0] + 1 && (PetscInt)lines_[1].size() == m_[1] + 1 && (dim_ == 2 || (PetscInt)lines_[2].size() == m_[2] + 1);
+    PetscCheck(same, comm_, kInputError,
                "option -restart: the checkpoint's mesh is %zu x %zu elements, this run's %" PetscInt_FMT " x %" PetscInt_FMT,
-               xLines_.size() - 1, yLines_.size() - 1, mx_, my_);
+               lines_[0].size() - 1, lines_[1].size() - 1, m_[0], m_[1]);
     PetscCall(refreshCoordinates());
   }
   PetscFunctionReturn(0);
@@ -105,10 +152,17 @@ PetscErrorCode Mesh::archive(Archive &ar) {
 
 PetscErrorCode Mesh::view(PetscViewer viewer) const {
   PetscFunctionBeginUser;
+  if (dim_ == 3) {
+    PetscCall(PetscViewerASCIIPrintf(viewer, "mesh: %s (3-D), %" PetscInt_FMT " x %" PetscInt_FMT " x %" PetscInt_FMT " elements, box [%g, %g] x [%g, %g] x [%g, %g], %" PetscInt_FMT
+                                     " nodal dofs, %" PetscInt_FMT " cell dofs, %" PetscInt_FMT " unknowns, process grid %" PetscInt_FMT " x %" PetscInt_FMT " x %" PetscInt_FMT "\n",
+                                     element3_->name(), m_[0], m_[1], m_[2], box_.x0, box_.x1, box_.y0, box_.y1, box_.z0, box_.z1, layout_.nodalDofs(),
+                                     layout_.cellDofs(), globalSize_, ranks_[0], ranks_[1], ranks_[2]));
+    PetscFunctionReturn(0);
+  }
   PetscCall(PetscViewerASCIIPrintf(viewer, "mesh: %s, %" PetscInt_FMT " x %" PetscInt_FMT " elements, box [%g, %g] x [%g, %g]%s, %" PetscInt_FMT
                                    " nodal dofs, %" PetscInt_FMT " cell dofs, %" PetscInt_FMT " unknowns, process grid %" PetscInt_FMT " x %" PetscInt_FMT "\n",
-                                   element_->name(), mx_, my_, box_.x0, box_.x1, box_.y0, box_.y1, periodicX_ ? ", periodic x" : "",
-                                   layout_.nodalDofs(), layout_.cellDofs(), globalSize_, ranksX_, ranksY_));
+                                   element_->name(), m_[0], m_[1], box_.x0, box_.x1, box_.y0, box_.y1, periodicX_ ? ", periodic x" : "",
+                                   layout_.nodalDofs(), layout_.cellDofs(), globalSize_, ranks_[0], ranks_[1]));
   PetscFunctionReturn(0);
 }
 
@@ -141,7 +195,7 @@ static PetscErrorCode cellOwnership(MPI_Comm comm, PetscInt ranks, const PetscIn
       }
     }
     PetscCheck((*cells)[r] > 0, comm, kInputError,
-               "the mesh is too coarse for this many ranks: a rank owns no element (raise -mx/-my)");
+               "the mesh is too coarse for this many ranks: a rank owns no element (raise -mx/-my/-mz)");
     start = end;
   }
   PetscFunctionReturn(0);
@@ -189,46 +243,85 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
                             const Box &box, FieldLayout layout, bool periodicX, const Grading &grading) {
   PetscFunctionBeginUser;
   comm_ = comm;
+  dim_ = 2;
   element_ = &element;
-  mx_ = mx;
-  my_ = my;
+  order_ = element.order(), nodesPerElement_ = element.nodesPerElement(), pressureDofs_ = element.pressureDofsPerElement();
   box_ = box;
+  layout.dim = 2;
   layout.pressureDofs = element.pressureDofsPerElement();
   layout_ = layout;
-  const PetscInt nodalDofs = layout.nodalDofs();
   periodicX_ = periodicX;
-  const PetscInt p = element.order();
   PetscCheck(!periodicX || mx >= 3, comm, kInputError, "option -mx must be >= 3 with -periodic_x, got %" PetscInt_FMT, mx);
-  xLines_ = gradedLines(box.x0, box.x1, mx, grading.ratioX);
-  yLines_ = grading.linesY.empty() ? gradedLines(box.y0, box.y1, my, grading.ratioY) : grading.linesY;
-  const bool increasing = std::adjacent_find(yLines_.begin(), yLines_.end(), [](double p, double q) { return q <= p; }) == yLines_.end();
-  PetscCheck((PetscInt)yLines_.size() == my + 1 && yLines_.front() == box.y0 && yLines_.back() == box.y1 && increasing, comm, PETSC_ERR_PLIB, "mesh: %zu y lines for -my %" PetscInt_FMT " (need my + 1, strictly increasing, from y0 to y1)", yLines_.size(), my);
+  std::vector<double> lines[3];
+  lines[0] = gradedLines(box.x0, box.x1, mx, grading.ratioX);
+  lines[1] = grading.linesY.empty() ? gradedLines(box.y0, box.y1, my, grading.ratioY) : grading.linesY;
+  const bool increasing = std::adjacent_find(lines[1].begin(), lines[1].end(), [](double p, double q) { return q <= p; }) == lines[1].end();
+  PetscCheck((PetscInt)lines[1].size() == my + 1 && lines[1].front() == box.y0 && lines[1].back() == box.y1 && increasing, comm, PETSC_ERR_PLIB, "mesh: %zu y lines for -my %" PetscInt_FMT " (need my + 1, strictly increasing, from y0 to y1)", lines[1].size(), my);
+  const PetscInt m[3] = {mx, my, 1};
+  PetscCall(createDMs(m, lines));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Mesh::create(MPI_Comm comm, const ElementTypeT<3> &element, const PetscInt m[3], const Box &box, FieldLayout layout, const Grading &grading) {
+  PetscFunctionBeginUser;
+  comm_ = comm;
+  dim_ = 3;
+  element3_ = &element;
+  order_ = element.order(), nodesPerElement_ = element.nodesPerElement(), pressureDofs_ = element.pressureDofsPerElement();
+  box_ = box;
+  PetscCheck(!layout.rotation, comm, PETSC_ERR_SUP, "a 3-D mesh carries no rotation dof (couple stresses are 2-D)");
+  layout.dim = 3;
+  layout.pressureDofs = element.pressureDofsPerElement();
+  layout_ = layout;
+  periodicX_ = false;
+  std::vector<double> lines[3] = {gradedLines(box.x0, box.x1, m[0], grading.ratioX), gradedLines(box.y0, box.y1, m[1], grading.ratioY),
+                                  gradedLines(box.z0, box.z1, m[2], grading.ratioZ)};
+  PetscCall(createDMs(m, lines));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Mesh::createDMs(const PetscInt m[3], const std::vector<double> lines[3]) {
+  PetscFunctionBeginUser;
+  MPI_Comm comm = comm_;
+  const PetscInt p = order_, nodalDofs = layout_.nodalDofs();
+  for (int a = 0; a < 3; ++a) m_[a] = m[a], lines_[a] = lines[a];
+  if (dim_ == 2) m_[2] = 1, lines_[2] = {0.0, 1.0};
 
   // Ghost width 2 * order: the elements an owned element touches plus one more layer, so that
   // particles that leave the owned elements within a step can still be interpolated.
-  PetscCall(checkDecomposition(comm, nodesX(), nodesY(), 2 * p, periodicX));
-  PetscInt ranksX, ranksY;
-  PetscCall(processGrid(comm, &ranksX, &ranksY));
-  PetscCall(DMDACreate2d(comm, periodicX ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE, DM_BOUNDARY_NONE,
-                         DMDA_STENCIL_BOX, nodesX(), nodesY(), ranksX, ranksY, nodalDofs, 2 * p,
-                         NULL, NULL, &nodal_));
+  const DMBoundaryType bx = periodicX_ ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE;
+  if (dim_ == 2) {
+    PetscCall(checkDecomposition(comm, nodesX(), nodesY(), 2 * p, periodicX_));
+    PetscInt ranksX, ranksY;
+    PetscCall(processGrid(comm, &ranksX, &ranksY));
+    PetscCall(DMDACreate2d(comm, bx, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, nodesX(), nodesY(), ranksX, ranksY, nodalDofs, 2 * p, NULL, NULL, &nodal_));
+  } else {
+    const PetscInt nodes3[3] = {nodes(0), nodes(1), nodes(2)};
+    PetscInt r[3];
+    PetscCall(processGrid3d(comm, nodes3, 2 * p, r));
+    PetscCall(DMDACreate3d(comm, bx, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, nodes3[0], nodes3[1], nodes3[2], r[0], r[1], r[2], nodalDofs, 2 * p,
+                           NULL, NULL, NULL, &nodal_));
+  }
   PetscCall(DMSetOptionsPrefix(nodal_, "nodal_"));
   PetscCall(DMSetUp(nodal_));
-  PetscCall(DMDASetFieldName(nodal_, 0, "vx"));
-  PetscCall(DMDASetFieldName(nodal_, 1, "vy"));
-  if (layout.rotation) PetscCall(DMDASetFieldName(nodal_, layout.rotationComponent(), "rotation"));
+  const char *velocityNames[3] = {"vx", "vy", "vz"};
+  for (int d = 0; d < dim_; ++d) PetscCall(DMDASetFieldName(nodal_, d, velocityNames[d]));
+  if (layout_.rotation) PetscCall(DMDASetFieldName(nodal_, layout_.rotationComponent(), "rotation"));
 
-  PetscInt rx, ry;
-  const PetscInt *lx, *ly;
-  PetscCall(DMDAGetInfo(nodal_, NULL, NULL, NULL, NULL, &rx, &ry, NULL, NULL, NULL, NULL, NULL, NULL, NULL));
-  PetscCall(DMDAGetOwnershipRanges(nodal_, &lx, &ly, NULL));
-  ranksX_ = rx;
-  ranksY_ = ry;
-  std::vector<PetscInt> cx, cy;
-  PetscCall(cellOwnership(comm, rx, lx, p, mx, periodicX, &cx, &cellRankX_));
-  PetscCall(cellOwnership(comm, ry, ly, p, my, false, &cy, &cellRankY_));
-  PetscCall(DMDACreate2d(comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mx, my, rx, ry,
-                         layout_.cellDofs(), 0, cx.data(), cy.data(), &cells_));
+  const PetscInt *range[3] = {NULL, NULL, NULL};
+  PetscCall(DMDAGetInfo(nodal_, NULL, NULL, NULL, NULL, &ranks_[0], &ranks_[1], &ranks_[2], NULL, NULL, NULL, NULL, NULL, NULL));
+  PetscCall(DMDAGetOwnershipRanges(nodal_, &range[0], &range[1], dim_ == 3 ? &range[2] : NULL));
+  if (dim_ == 2) ranks_[2] = 1;
+  std::vector<PetscInt> cellsPerRank[3];
+  for (int a = 0; a < dim_; ++a) PetscCall(cellOwnership(comm, ranks_[a], range[a], p, m_[a], a == 0 && periodicX_, &cellsPerRank[a], &cellRank_[a]));
+  if (dim_ == 2) {
+    cellRank_[2].assign(1, 0);
+    PetscCall(DMDACreate2d(comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, m_[0], m_[1], ranks_[0], ranks_[1], layout_.cellDofs(), 0,
+                           cellsPerRank[0].data(), cellsPerRank[1].data(), &cells_));
+  } else {
+    PetscCall(DMDACreate3d(comm, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, m_[0], m_[1], m_[2], ranks_[0], ranks_[1], ranks_[2],
+                           layout_.cellDofs(), 0, cellsPerRank[0].data(), cellsPerRank[1].data(), cellsPerRank[2].data(), &cells_));
+  }
   PetscCall(DMSetOptionsPrefix(cells_, "cells_"));
   PetscCall(DMSetUp(cells_));
   PetscCall(DMDASetFieldName(cells_, 0, "pressure"));
@@ -247,12 +340,12 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   PetscCall(PetscObjectSetName((PetscObject)isNodal_, "u"));
   PetscCall(PetscObjectSetName((PetscObject)isPressure_, "p"));
 
-  PetscInt nex, ney;
-  PetscCall(DMDAGetCorners(cells_, &ex0_, &ey0_, NULL, &nex, &ney, NULL));
-  ex1_ = ex0_ + nex;
-  ey1_ = ey0_ + ney;
-  PetscCall(DMDAGetGhostCorners(nodal_, &gxs_, &gys_, NULL, &gnx_, &gny_, NULL));
-  PetscCall(DMDAGetCorners(nodal_, &xs_, &ys_, NULL, &nxOwned_, &nyOwned_, NULL));
+  PetscInt ne[3] = {0, 0, 1};
+  PetscCall(DMDAGetCorners(cells_, &e0_[0], &e0_[1], &e0_[2], &ne[0], &ne[1], &ne[2]));
+  PetscCall(DMDAGetGhostCorners(nodal_, &gs_[0], &gs_[1], &gs_[2], &gn_[0], &gn_[1], &gn_[2]));
+  PetscCall(DMDAGetCorners(nodal_, &s_[0], &s_[1], &s_[2], &n_[0], &n_[1], &n_[2]));
+  if (dim_ == 2) e0_[2] = 0, ne[2] = 1, gs_[2] = 0, gn_[2] = 1, s_[2] = 0, n_[2] = 1;
+  for (int a = 0; a < 3; ++a) e1_[a] = e0_[a] + ne[a];
 
   ISLocalToGlobalMapping *ltog;
   PetscCall(DMCompositeGetISLocalToGlobalMappings(pack_, &ltog));
@@ -268,8 +361,7 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   PetscCall(ISLocalToGlobalMappingRestoreIndices(ltog[1], &idx));
   for (PetscInt k = 0; k < 2; ++k) PetscCall(ISLocalToGlobalMappingDestroy(&ltog[k]));
   PetscCall(PetscFree(ltog));
-  PetscCheck((PetscInt)nodalGlobal_.size() == gnx_ * gny_ * nodalDofs, comm, PETSC_ERR_PLIB,
-             "unexpected nodal local-to-global size");
+  PetscCheck((PetscInt)nodalGlobal_.size() == ghostedNodes() * nodalDofs, comm, PETSC_ERR_PLIB, "unexpected nodal local-to-global size");
   Vec g;
   PetscCall(DMCreateGlobalVector(pack_, &g));
   PetscCall(VecGetSize(g, &globalSize_));
@@ -282,25 +374,26 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
 // coordinate of their image shifted by the period, so every element sees a contiguous box.
 PetscErrorCode Mesh::refreshCoordinates() {
   PetscFunctionBeginUser;
-  const PetscInt p = element_->order();
+  const PetscInt p = order_;
   const double period = box_.x1 - box_.x0;
   auto lineAt = [p](const std::vector<double> &lines, PetscInt node) {
     const PetscInt e = std::min<PetscInt>(node / p, (PetscInt)lines.size() - 2), a = node - p * e;
     return lines[e] + (lines[e + 1] - lines[e]) * a / p;
   };
-  coords_.resize(2 * gnx_ * gny_);
+  const PetscInt count = ghostedNodes();
+  coords_.resize(dim_ * count);
   const PetscInt nx = nodesX();
-  for (PetscInt n = 0; n < gnx_ * gny_; ++n) {
-    PetscInt i, j;
-    nodeGridIndex(n, &i, &j);
+  for (PetscInt n = 0; n < count; ++n) {
+    PetscInt g[3];
+    nodeGridIndex(n, g);
     double shift = 0;
     if (periodicX_) {
-      const PetscInt wraps = (i >= 0) ? i / nx : -((-i + nx - 1) / nx);
+      const PetscInt wraps = (g[0] >= 0) ? g[0] / nx : -((-g[0] + nx - 1) / nx);
       shift = wraps * period;
-      i -= wraps * nx;
+      g[0] -= wraps * nx;
     }
-    coords_[2 * n] = lineAt(xLines_, i) + shift;
-    coords_[2 * n + 1] = lineAt(yLines_, j);
+    coords_[dim_ * n] = lineAt(lines_[0], g[0]) + shift;
+    for (int a = 1; a < dim_; ++a) coords_[dim_ * n + a] = lineAt(lines_[a], g[a]);
   }
   PetscFunctionReturn(0);
 }
@@ -310,8 +403,8 @@ PetscErrorCode Mesh::remapX(double x0, double x1) {
   PetscCheck(!deformed_ && !periodicX_, comm_, PETSC_ERR_ARG_WRONGSTATE, "remapX needs a bounded, undeformed mesh");
   PetscCheck(x1 > x0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "remapX: the walls have met (x0 %g >= x1 %g)", x0, x1);
   const double s = (x1 - x0) / (box_.x1 - box_.x0), a = box_.x0;
-  for (double &x : xLines_) x = x0 + (x - a) * s;
-  xLines_.front() = x0, xLines_.back() = x1;
+  for (double &x : lines_[0]) x = x0 + (x - a) * s;
+  lines_[0].front() = x0, lines_[0].back() = x1;
   box_.x0 = x0, box_.x1 = x1;
   PetscCall(refreshCoordinates());
   PetscFunctionReturn(0);
@@ -319,7 +412,8 @@ PetscErrorCode Mesh::remapX(double x0, double x1) {
 
 PetscErrorCode Mesh::displaceNodes(const std::function<void(const double x[2], double d[2])> &d) {
   PetscFunctionBeginUser;
-  for (PetscInt n = 0; n < gnx_ * gny_; ++n) {
+  PetscCheck(dim_ == 2, comm_, PETSC_ERR_SUP, "displaceNodes: 2-D meshes only");
+  for (PetscInt n = 0; n < ghostedNodes(); ++n) {
     double dn[2] = {0, 0};
     d(&coords_[2 * n], dn);
     coords_[2 * n] += dn[0], coords_[2 * n + 1] += dn[1];
@@ -327,6 +421,7 @@ PetscErrorCode Mesh::displaceNodes(const std::function<void(const double x[2], d
   deformed_ = true;
   PetscFunctionReturn(0);
 }
+
 
 namespace {
 
@@ -361,21 +456,24 @@ AxisCoupling couple(PetscInt i, PetscInt p, PetscInt m, PetscInt n0, PetscInt n1
 } // namespace
 
 void Mesh::preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *offdiag) const {
-  const PetscInt p = element_->order(), np = layout_.cellDofs(), dofs = layout_.nodalDofs();
+  const PetscInt p = order_, np = layout_.cellDofs(), dofs = layout_.nodalDofs();
   diag->clear();
   offdiag->clear();
-  for (PetscInt j = ys_; j < ys_ + nyOwned_; ++j)
-    for (PetscInt i = xs_; i < xs_ + nxOwned_; ++i) {
-      const AxisCoupling cx = couple(i, p, mx_, xs_, xs_ + nxOwned_, ex0_, ex1_, periodicX_);
-      const AxisCoupling cy = couple(j, p, my_, ys_, ys_ + nyOwned_, ey0_, ey1_, false);
-      const PetscInt total = cx.nodes * cy.nodes * dofs + cx.elements * cy.elements * np;
-      const PetscInt owned = cx.ownedNodes * cy.ownedNodes * dofs + cx.ownedElements * cy.ownedElements * np;
-      for (PetscInt c = 0; c < dofs; ++c) {
-        diag->push_back(owned);
-        offdiag->push_back(total - owned);
+  for (PetscInt k = s_[2]; k < s_[2] + n_[2]; ++k)
+    for (PetscInt j = s_[1]; j < s_[1] + n_[1]; ++j)
+      for (PetscInt i = s_[0]; i < s_[0] + n_[0]; ++i) {
+        const PetscInt g[3] = {i, j, k};
+        PetscInt nodesTotal = 1, nodesOwned = 1, elementsTotal = 1, elementsOwned = 1;
+        for (int a = 0; a < dim_; ++a) {
+          const AxisCoupling c = couple(g[a], p, m_[a], s_[a], s_[a] + n_[a], e0_[a], e1_[a], a == 0 && periodicX_);
+          nodesTotal *= c.nodes, nodesOwned *= c.ownedNodes, elementsTotal *= c.elements, elementsOwned *= c.ownedElements;
+        }
+        const PetscInt total = nodesTotal * dofs + elementsTotal * np, owned = nodesOwned * dofs + elementsOwned * np;
+        for (PetscInt c = 0; c < dofs; ++c) {
+          diag->push_back(owned);
+          offdiag->push_back(total - owned);
+        }
       }
-    }
-  const PetscInt nx = nodesX();
   auto ownedNodesOf = [p](PetscInt e, PetscInt n0, PetscInt n1, PetscInt total, bool periodic) {
     PetscInt owned = 0;
     for (PetscInt k = p * e; k <= p * e + p; ++k) {
@@ -384,68 +482,69 @@ void Mesh::preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *off
     }
     return owned;
   };
-  for (PetscInt ej = ey0_; ej < ey1_; ++ej)
-    for (PetscInt ei = ex0_; ei < ex1_; ++ei) {
-      const PetscInt nodes = (p + 1) * (p + 1);
-      const PetscInt owned = ownedNodesOf(ei, xs_, xs_ + nxOwned_, nx, periodicX_) *
-                             ownedNodesOf(ej, ys_, ys_ + nyOwned_, nodesY(), false);
-      for (PetscInt k = 0; k < np; ++k) {
-        diag->push_back(owned * dofs + np);
-        offdiag->push_back((nodes - owned) * dofs);
+  for (PetscInt ek = e0_[2]; ek < e1_[2]; ++ek)
+    for (PetscInt ej = e0_[1]; ej < e1_[1]; ++ej)
+      for (PetscInt ei = e0_[0]; ei < e1_[0]; ++ei) {
+        const PetscInt e[3] = {ei, ej, ek};
+        PetscInt owned = 1;
+        for (int a = 0; a < dim_; ++a) owned *= ownedNodesOf(e[a], s_[a], s_[a] + n_[a], nodes(a), a == 0 && periodicX_);
+        for (PetscInt k = 0; k < np; ++k) {
+          diag->push_back(owned * dofs + np);
+          offdiag->push_back((nodesPerElement_ - owned) * dofs);
+        }
       }
-    }
 }
 
-void Mesh::elementNodes(PetscInt ei, PetscInt ej, PetscInt nodes[]) const {
-  const PetscInt p = element_->order();
-  for (PetscInt b = 0; b <= p; ++b)
-    for (PetscInt a = 0; a <= p; ++a) nodes[a + (p + 1) * b] = (p * ei + a - gxs_) + (p * ej + b - gys_) * gnx_;
+void Mesh::elementNodes(const PetscInt e[3], PetscInt nodes[]) const {
+  const PetscInt p = order_, q = p + 1;
+  if (dim_ == 2) {
+    for (PetscInt b = 0; b <= p; ++b)
+      for (PetscInt a = 0; a <= p; ++a) nodes[a + q * b] = (p * e[0] + a - gs_[0]) + (p * e[1] + b - gs_[1]) * gn_[0];
+    return;
+  }
+  for (PetscInt c = 0; c <= p; ++c)
+    for (PetscInt b = 0; b <= p; ++b)
+      for (PetscInt a = 0; a <= p; ++a)
+        nodes[a + q * (b + q * c)] = (p * e[0] + a - gs_[0]) + gn_[0] * ((p * e[1] + b - gs_[1]) + gn_[1] * (p * e[2] + c - gs_[2]));
 }
 
 bool Mesh::elementInHalo(PetscInt ei, PetscInt ej) const {
-  const PetscInt p = element_->order();
-  return p * ei >= gxs_ && p * ei + p < gxs_ + gnx_ && p * ej >= gys_ && p * ej + p < gys_ + gny_;
+  const PetscInt p = order_;
+  return p * ei >= gs_[0] && p * ei + p < gs_[0] + gn_[0] && p * ej >= gs_[1] && p * ej + p < gs_[1] + gn_[1];
 }
 
 PetscInt Mesh::haloElementX(PetscInt ei) const {
   if (!periodicX_) return ei;
-  const PetscInt p = element_->order();
+  const PetscInt p = order_;
   for (PetscInt shift : {0, 1, -1}) {
-    const PetscInt e = ei + shift * mx_;
-    if (p * e >= gxs_ && p * e + p < gxs_ + gnx_) return e;
+    const PetscInt e = ei + shift * m_[0];
+    if (p * e >= gs_[0] && p * e + p < gs_[0] + gn_[0]) return e;
   }
   return ei;
 }
 
-bool Mesh::locate(double x[2], PetscInt *ei, PetscInt *ej, double xi[2]) const {
+bool Mesh::locate(double x[], PetscInt e[3], double xi[]) const {
   const double period = box_.x1 - box_.x0;
   if (periodicX_) {
     x[0] = box_.x0 + std::fmod(x[0] - box_.x0, period);
     if (x[0] < box_.x0) x[0] += period;
     if (x[0] >= box_.x1) x[0] = box_.x0;  // fmod round-off at the seam
   }
+  e[2] = 0;
   if (deformed_) return false;
-  if (!(x[0] >= box_.x0 && x[0] <= box_.x1 && x[1] >= box_.y0 && x[1] <= box_.y1)) return false;
+  for (int a = 0; a < dim_; ++a)
+    if (!(x[a] >= box_.lo(a) && x[a] <= box_.hi(a))) return false;
   auto find = [](const std::vector<double> &lines, double v) {
     const PetscInt m = (PetscInt)lines.size() - 1;
     PetscInt e = (PetscInt)(std::upper_bound(lines.begin(), lines.end(), v) - lines.begin()) - 1;
     return std::min<PetscInt>(std::max<PetscInt>(e, 0), m - 1);
   };
-  *ei = find(xLines_, x[0]);
-  *ej = find(yLines_, x[1]);
-  // Tensor-product elements: the bilinear map is separable, so the inverse is exact.
-  xi[0] = 2 * (x[0] - xLines_[*ei]) / (xLines_[*ei + 1] - xLines_[*ei]) - 1;
-  xi[1] = 2 * (x[1] - yLines_[*ej]) / (yLines_[*ej + 1] - yLines_[*ej]) - 1;
+  // Tensor-product elements: the multilinear map is separable, so the inverse is exact.
+  for (int a = 0; a < dim_; ++a) {
+    e[a] = find(lines_[a], x[a]);
+    xi[a] = 2 * (x[a] - lines_[a][e[a]]) / (lines_[a][e[a] + 1] - lines_[a][e[a]]) - 1;
+  }
   return true;
-}
-
-void Mesh::nodeGridIndex(PetscInt localNode, PetscInt *i, PetscInt *j) const {
-  *i = gxs_ + localNode % gnx_;
-  *j = gys_ + localNode / gnx_;
-}
-
-PetscInt Mesh::pressureGlobalIndex(PetscInt ei, PetscInt ej, PetscInt k) const {
-  return cellGlobal_[cellLocalIndex(ei, ej) * layout_.cellDofs() + k];
 }
 
 } // namespace lamina
