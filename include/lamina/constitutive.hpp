@@ -23,7 +23,8 @@
 namespace lamina {
 
 struct Material;
-struct MaterialPoint;
+template <int dim> struct MaterialPointT;
+using MaterialPoint = MaterialPointT<2>;
 struct MaterialResponse;
 
 // A field a law carries on the particles (or a scene asks for): name, reals per point.

@@ -16,9 +16,9 @@
 namespace lamina {
 
 // What the material laws see at one quadrature point (a particle, or a Gauss point carrying a
-// particle's properties).
-struct MaterialPoint {
-  double x[2];
+// particle's properties); the vectors and Voigt tensors have dim (kVoigt<dim>) components.
+template <int dim> struct MaterialPointT {
+  double x[dim];
   PetscInt material;
   const double *director = nullptr;  // unit layer normal, when the scene carries one
   // Visco-elastic: the old stress carried to this step's frame.
@@ -32,6 +32,7 @@ struct MaterialPoint {
   // Newton's Jacobian: C is the consistent tangent d s / d D at strainRate, not the secant.
   bool tangent = false;
 };
+using MaterialPoint = MaterialPointT<2>;
 
 // The modes of m's law at p over the elastic step (LawModes, constitutive.hpp), from its parts in
 // role order: the viscous part's viscosities at p's strain rate, relaxed by the memory part, and
@@ -101,6 +102,12 @@ public:
 
   // The assembly's coefficients of material m at point p (gravity acts in -y).
   void coefficient(const Material &m, const MaterialPoint &p, double gravity, Coefficient &c) const;
+  // In 3-D (gravity acts in -z, the last axis; the layer normal defaults to z): the viscous law
+  // alone, linear and layered (C of rheology::Voigt<3>). What is not built in 3-D yet (Maxwell
+  // memory, couple stresses, the power law) is refused before any assembly (refuse3d).
+  void coefficient(const Material &m, const MaterialPointT<3> &p, double gravity, CoefficientT<3> &c) const;
+  // One line naming the option of a material whose law a 3-D run cannot use yet.
+  static PetscErrorCode refuse3d(MPI_Comm comm, PetscInt id, const Material &m);
   // The spin the stress corotates with (director or continuum; continuum without a director).
   double spin(const double L[2][2], const double *director) const;
 

@@ -127,6 +127,15 @@ public:
   PetscInt ez1() const { return e1_[2]; }
   PetscInt ownedElements() const { return (e1_[0] - e0_[0]) * (e1_[1] - e0_[1]) * (e1_[2] - e0_[2]); }
 
+  // Calls visit(e) for every owned element e = (ei, ej, ek), x fastest (ek = 0 in 2-D).
+  template <class Visit> void forOwnedElements(Visit &&visit) const {
+    for (PetscInt ek = e0_[2]; ek < e1_[2]; ++ek)
+      for (PetscInt ej = e0_[1]; ej < e1_[1]; ++ej)
+        for (PetscInt ei = e0_[0]; ei < e1_[0]; ++ei) {
+          const PetscInt e[3] = {ei, ej, ek};
+          visit(e);
+        }
+  }
   // Ghosted-local node indices of element (ei, ej), in the element type's node order (x
   // fastest). With periodic x, ei may lie one period outside [0, mx) to name the copy in this
   // rank's halo.

@@ -3,6 +3,7 @@
 // or Gauss points carrying properties of the element's particles. The coefficients at a point
 // come from a callback (the scene's, through the material model), so Stokes knows no scene.
 #pragma once
+#include <array>
 #include <functional>
 #include <vector>
 
@@ -29,7 +30,8 @@ struct QuadratureOptions {
   PetscErrorCode setFromOptions(MPI_Comm comm);
 };
 
-using CoefficientFunction = std::function<void(const MaterialPoint &, Coefficient &)>;
+template <int dim> using CoefficientFunctionT = std::function<void(const MaterialPointT<dim> &, CoefficientT<dim> &)>;
+using CoefficientFunction = CoefficientFunctionT<2>;
 
 // The laminate average: c (an arithmetic average of the particles' coefficients, director
 // unnormalised) with the materials' layer-parallel shear viscosity changed by shearChange
@@ -37,18 +39,20 @@ using CoefficientFunction = std::function<void(const MaterialPoint &, Coefficien
 // normal modes keep the arithmetic mean.
 void laminate(double shearChange, Coefficient &c);
 
-class FunctionQuadrature final : public QuadratureSource {
+// Gauss points (the element's assembly rule) with coefficients from a function of the point.
+template <int dim> class FunctionQuadratureT final : public QuadratureSourceT<dim> {
 public:
   // velocityLocal (ghosted nodal, may be null): the iterate whose strain rate the points carry.
-  FunctionQuadrature(const Mesh &mesh, CoefficientFunction coefficient, const PetscScalar *velocityLocal = nullptr)
+  FunctionQuadratureT(const Mesh &mesh, CoefficientFunctionT<dim> coefficient, const PetscScalar *velocityLocal = nullptr)
       : mesh_(mesh), coefficient_(std::move(coefficient)), velocity_(velocityLocal) {}
-  void points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const override;
+  void points(const PetscInt e[3], std::vector<QuadraturePointT<dim>> &out) const override;
 
 private:
   const Mesh &mesh_;
-  CoefficientFunction coefficient_;
+  CoefficientFunctionT<dim> coefficient_;
   const PetscScalar *velocity_;
 };
+using FunctionQuadrature = FunctionQuadratureT<2>;
 
 class ParticleQuadrature final : public QuadratureSource {
 public:
@@ -56,7 +60,7 @@ public:
   ParticleQuadrature(const Particles &particles, CoefficientFunction coefficient, const QuadratureOptions &options,
                      const PetscScalar *velocityLocal = nullptr, bool positionFree = false);
   ~ParticleQuadrature() override;
-  void points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const override;
+  void points(const PetscInt e[3], std::vector<QuadraturePoint> &out) const override;
 
 private:
   const Particles &particles_;
@@ -73,17 +77,19 @@ private:
 
 // The reference-to-physical map of one element, through its nodes and shape functions (so
 // deformed meshes map correctly too); the nodes are gathered once per element.
-class ElementMap {
+template <int dim> class ElementMapT {
 public:
-  ElementMap(const Mesh &mesh, PetscInt ei, PetscInt ej);
-  void operator()(const double xi[2], double x[2]) const;
-  // The strain rate (D11, D22, 2 D12) at xi of a ghosted nodal velocity.
-  void strainRate(const double xi[2], const PetscScalar *velocityLocal, double D[3]) const;
+  ElementMapT(const Mesh &mesh, const PetscInt e[3]);
+  ElementMapT(const Mesh &mesh, PetscInt ei, PetscInt ej) : ElementMapT(mesh, std::array<PetscInt, 3>{ei, ej, 0}.data()) {}
+  void operator()(const double xi[dim], double x[dim]) const;
+  // The strain rate (Voigt: D11, D22, 2 D12 in 2-D) at xi of a ghosted nodal velocity.
+  void strainRate(const double xi[dim], const PetscScalar *velocityLocal, double D[]) const;
 
 private:
-  const ElementType &element_;
-  PetscInt dofs_, nodes_[kMaxElementNodes];
-  double X_[kMaxElementNodes][2];
+  const ElementTypeT<dim> &element_;
+  PetscInt dofs_, nodes_[kMaxNodes<dim>];
+  double X_[kMaxNodes<dim>][dim];
 };
+using ElementMap = ElementMapT<2>;
 
 } // namespace lamina

@@ -12,6 +12,7 @@
 #include "lamina/archive.hpp"
 #include "lamina/material.hpp"
 #include "lamina/material_model.hpp"
+#include "lamina/options.hpp"
 #include "lamina/output.hpp"
 #include "lamina/particles.hpp"
 #include "lamina/stokes.hpp"
@@ -97,6 +98,17 @@ struct PointInput {
   bool meanSchurViscosity = false;     // the mean of the model's and the layer-shear viscosity
 };
 
+// The same in 3-D: the layer normal, the force and the direction of gravity (-z: the last axis
+// is vertical, as y is in 2-D).
+struct PointInput3 {
+  const Material *material = nullptr;
+  bool director = false;
+  double n[3] = {0, 0, 1};
+  double force[3] = {0, 0, 0};
+  double gravity = 0;
+  double schurViscosity = 0;
+};
+
 // The set-up side: geometry, materials, boundary conditions and which fields exist.
 class Scene {
 public:
@@ -105,6 +117,13 @@ public:
   // Registers and validates the scene's options (collective; listed by -help).
   virtual PetscErrorCode setFromOptions(MPI_Comm comm) = 0;
   virtual SceneDefaults defaults() const { return SceneDefaults{}; }
+  // The run's dimension (3 when -mz > 0), told before setFromOptions. A scene that has no 3-D
+  // form refuses 3 with one line naming -mz; one that has stores it.
+  virtual PetscErrorCode setDimension(MPI_Comm comm, int dim) {
+    PetscFunctionBeginUser;
+    PetscCheck(dim == 2, comm, kInputError, "option -mz: scene %s is 2-D only (3-D scenes: mms)", name());
+    PetscFunctionReturn(0);
+  }
   virtual SceneNeeds needs() const { return SceneNeeds{}; }
   virtual const Material &material(PetscInt id) const {
     static const Material viscous;
@@ -134,6 +153,8 @@ public:
   // the same fields at every call: the scratch is reused over an assembly). One virtual call per
   // point: the seam's cost in the Assembly stage.
   virtual void pointInput(const MaterialPoint &p, Material &scratch, PointInput &in) const { in.material = &material(p.material); }
+  // The same at a point of a 3-D run.
+  virtual void pointInput(const MaterialPointT<3> &p, Material &scratch, PointInput3 &in) const { in.material = &material(p.material); }
   // Whether pointInput reads the point's position p.x. A scene whose input is its particles'
   // materials says false: the particle quadrature's element average of a linear law is then the
   // same at every Gauss point and is evaluated once per element, not once per Gauss point.
@@ -165,6 +186,20 @@ inline void sceneCoefficient(const Scene &scene, const MaterialModel &model, con
   c.f[1] += in.force[1];
   if (in.schurViscosity > 0) c.eta = in.schurViscosity;
   else if (in.meanSchurViscosity) c.eta = 0.5 * (c.eta + c.layerShearViscosity());
+}
+
+inline void sceneCoefficient(const Scene &scene, const MaterialModel &model, const MaterialPointT<3> &p, CoefficientT<3> &c, Material &scratch) {
+  PointInput3 in;
+  scene.pointInput(p, scratch, in);
+  if (in.director) {
+    MaterialPointT<3> q = p;
+    q.director = in.n;
+    model.coefficient(*in.material, q, in.gravity, c);
+  } else {
+    model.coefficient(*in.material, p, in.gravity, c);
+  }
+  for (int d = 0; d < 3; ++d) c.f[d] += in.force[d];
+  if (in.schurViscosity > 0) c.eta = in.schurViscosity;
 }
 
 using SceneFactory = std::function<std::unique_ptr<Scene>()>;

@@ -16,33 +16,37 @@
 namespace lamina {
 
 // One quadrature point of an element: reference coordinates, reference weight (the weights of
-// an element sum to 4, the area of [-1, 1]^2) and the material coefficients there.
-struct QuadraturePoint {
-  double xi[2];
+// an element sum to 2^dim, the volume of [-1, 1]^dim) and the material coefficients there.
+template <int dim> struct QuadraturePointT {
+  double xi[dim];
   double weight;
-  Coefficient c;
+  CoefficientT<dim> c;
 };
+using QuadraturePoint = QuadraturePointT<2>;
 
-// The assembly asks a source for each owned element's points (src/stokes/quadrature.cpp).
-class QuadratureSource {
+// The assembly asks a source for each owned element's points (src/stokes/quadrature.cpp);
+// e = (ei, ej, ek), ek = 0 in 2-D.
+template <int dim> class QuadratureSourceT {
 public:
-  virtual ~QuadratureSource() = default;
-  virtual void points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const = 0;
+  virtual ~QuadratureSourceT() = default;
+  virtual void points(const PetscInt e[3], std::vector<QuadraturePointT<dim>> &out) const = 0;
 };
+using QuadratureSource = QuadratureSourceT<2>;
 
-// Per wall: which velocity components are prescribed. The values come from `velocity`
-// (zero when it is empty), so a moving free-slip wall is a FreeSlip wall with a velocity.
+// Per wall (Wall: 4 in 2-D, 6 in 3-D): which velocity components are prescribed. The values come
+// from `velocity` (zero when it is empty), so a moving free-slip wall is a FreeSlip wall with a
+// velocity. Positions, velocities and tractions have the mesh's dimension of components.
 enum class WallType { FreeSlip, NoSlip, Velocity, Open };
 const char *wallTypeName(WallType t);
 
 struct BoundaryConditions {
-  std::array<WallType, 4> wall{WallType::FreeSlip, WallType::FreeSlip, WallType::FreeSlip,
-                               WallType::FreeSlip};
+  std::array<WallType, kMaxWalls> wall{WallType::FreeSlip, WallType::FreeSlip, WallType::FreeSlip,
+                                      WallType::FreeSlip, WallType::FreeSlip, WallType::FreeSlip};
   std::function<void(const double x[2], double v[2])> velocity;
-  // Traction (t_x, t_y) on the free components of a wall (natural condition), per wall.
-  std::array<std::function<void(const double x[2], double t[2])>, 4> traction;
+  // Traction (t_x, t_y[, t_z]) on the free components of a wall (natural condition), per wall.
+  std::array<std::function<void(const double x[2], double t[2])>, kMaxWalls> traction;
   // Cosserat rotation phi3 = 0 on these walls (the rotation dof only).
-  std::array<bool, 4> rotationFixed{false, false, false, false};
+  std::array<bool, kMaxWalls> rotationFixed{false, false, false, false, false, false};
 };
 
 // How the Cosserat penalty terms are integrated (paper Fig. 7): at the element centre with the
@@ -106,6 +110,7 @@ public:
   // Monolithic corotation: the assembly linearises the history about the current solution.
   void setLinearisedCorotation(bool on) { linearisedCorotation_ = on; }
   PetscErrorCode assemble(const QuadratureSource &quadrature);
+  PetscErrorCode assemble(const QuadratureSourceT<3> &quadrature);
   // Newton's Jacobian: a matrix of the assembled A's pattern and null space (the caller destroys it), and the
   // operator alone assembled into it (the quadrature's coefficients are the tangents; the
   // right-hand side, the Schur preconditioner and the spin multipliers stay those of assemble()).
@@ -133,10 +138,17 @@ public:
   PetscErrorCode prepareSolver();
   PetscErrorCode fixPressureConstant(Vec x) const;
 
-  // Velocity and pressure of the solution at reference point xi of element (ei, ej).
+  // Velocity and pressure of the solution at reference point xi of element (ei, ej), and of
+  // element e of a mesh of dimension dim.
   void evaluate(const PetscScalar *localVelocity, const PetscScalar *cellPressure, PetscInt ei,
                 PetscInt ej, const double xi[2], double x[2], double u[2], double *p,
-                double *detJ = nullptr) const;
+                double *detJ = nullptr) const {
+    const PetscInt e[3] = {ei, ej, 0};
+    evaluate<2>(localVelocity, cellPressure, e, xi, x, u, p, detJ);
+  }
+  template <int dim>
+  void evaluate(const PetscScalar *localVelocity, const PetscScalar *cellPressure, const PetscInt e[3], const double xi[dim], double x[dim],
+                double u[dim], double *p, double *detJ = nullptr) const;
   bool closed() const { return closed_; }
   // L2 errors against an exact solution (pressure compared up to its area-weighted mean when
   // the box is closed).
@@ -149,7 +161,10 @@ public:
 private:
   PetscErrorCode markDirichlet();
   PetscErrorCode createPressureNullSpace();
-  PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature);
+  template <int dim> PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSourceT<dim> &quadrature);
+  template <int dim> PetscErrorCode assembleWith(const QuadratureSourceT<dim> &quadrature);
+  template <int dim> PetscErrorCode pressureMean(const PetscScalar *pa, double sums[2]) const;
+  template <int dim> PetscErrorCode errorSums(const ExactFn &exact, const PetscScalar *ua, const PetscScalar *pa, double sums[4]) const;
   PetscErrorCode holdUnsupportedRotation(Mat A);
   PetscErrorCode detectNullPivots(PC pc);
   PetscErrorCode configureSolver();

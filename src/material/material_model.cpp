@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lamina/constitutive.hpp"
 #include "lamina/options.hpp"
+#include "lamina/voigt.hpp"
 
 namespace lamina {
 
@@ -135,6 +137,38 @@ void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, doubl
   c.n[1] = p.director ? p.director[1] : kUp[1];
   c.f[0] = 0;
   c.f[1] = -m.density * gravity;
+  c.invKappa = m.bulkViscosity > 0 ? 1.0 / m.bulkViscosity : 0.0;
+}
+
+PetscErrorCode MaterialModel::refuse3d(MPI_Comm comm, PetscInt id, const Material &m) {
+  PetscFunctionBeginUser;
+  const MaterialLaw &law = m.law;
+  const ConstitutivePart *parts[3] = {law.viscous, law.memory, law.coupleStress};
+  const bool fallback[3] = {law.linear, law.noMemory, law.noCoupleStress};
+  for (int r = 0; r < 3; ++r)
+    PetscCheck(fallback[r], comm, kInputError,
+               "option -mz: material %" PetscInt_FMT " (%s) has the %s %s law (its option %s), which is not available in 3-D yet; 3-D runs take linear viscous laws, "
+               "isotropic or layered",
+               id, m.name.c_str(), parts[r]->name(), kLawRoleNames[r], parts[r]->selectingOption());
+  PetscCheck(m.etaParallel == 0, comm, kInputError, "option -mz: material %" PetscInt_FMT " (%s) has a Kelvin-Voigt viscosity, not available in 3-D yet", id, m.name.c_str());
+  PetscFunctionReturn(0);
+}
+
+void MaterialModel::coefficient(const Material &m, const MaterialPointT<3> &p, double gravity, CoefficientT<3> &c) const {
+  using V = rheology::Voigt<3>;
+  static const double up[3] = {0, 0, 1};
+  const double *n = p.director ? p.director : up;
+  // Linear viscous only (refuse3d): the material's own viscosities, layered along n.
+  V::layeredViscous(m.eta, m.etaS, n, c.C);
+  c.eta = m.eta;
+  c.etaShear = m.etaS;
+  for (int i = 0; i < V::size; ++i) c.history[i] = c.corotation[i] = 0;
+  c.continuumSpin = true;
+  c.penalty = c.bending = c.coupleHistory = c.penaltyHistory = 0;
+  c.exactConstraint = false;
+  for (int d = 0; d < 3; ++d) c.n[d] = n[d];
+  c.f[0] = c.f[1] = 0;
+  c.f[2] = -m.density * gravity;
   c.invKappa = m.bulkViscosity > 0 ? 1.0 / m.bulkViscosity : 0.0;
 }
 

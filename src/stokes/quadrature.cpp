@@ -24,37 +24,44 @@ PetscErrorCode QuadratureOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionReturn(0);
 }
 
-ElementMap::ElementMap(const Mesh &mesh, PetscInt ei, PetscInt ej) : element_(mesh.element()), dofs_(mesh.nodalDofs()) {
-  mesh.elementGeometry(ei, ej, nodes_, X_);
+template <int dim>
+ElementMapT<dim>::ElementMapT(const Mesh &mesh, const PetscInt e[3]) : element_(mesh.elementType<dim>()), dofs_(mesh.nodalDofs()) {
+  mesh.elementGeometry<dim>(e, nodes_, X_);
 }
 
 // The one reference-to-physical map of the assembly (kernels::mapPoint): the quadrature's
 // positions and strain rates are those of the element kernels.
-void ElementMap::strainRate(const double xi[2], const PetscScalar *velocityLocal, double D[3]) const {
-  kernels::PointGeometry g;
+template <int dim> void ElementMapT<dim>::strainRate(const double xi[dim], const PetscScalar *velocityLocal, double D[]) const {
+  kernels::PointGeometryT<dim> g;
   kernels::mapPoint(element_, X_, xi, g);
   const int nen = element_.nodesPerElement();
-  double v[kMaxElementNodes][2];
+  double v[kMaxNodes<dim>][dim];
   for (int a = 0; a < nen; ++a)
-    for (int i = 0; i < 2; ++i) v[a][i] = PetscRealPart(velocityLocal[dofs_ * nodes_[a] + i]);
+    for (int i = 0; i < dim; ++i) v[a][i] = PetscRealPart(velocityLocal[dofs_ * nodes_[a] + i]);
   kernels::strainRate(g, nen, v, D);
 }
 
-void ElementMap::operator()(const double xi[2], double x[2]) const { kernels::mapPosition(element_, X_, xi, x); }
+template <int dim> void ElementMapT<dim>::operator()(const double xi[dim], double x[dim]) const { kernels::mapPosition(element_, X_, xi, x); }
 
-void FunctionQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
+template <int dim> void FunctionQuadratureT<dim>::points(const PetscInt e[3], std::vector<QuadraturePointT<dim>> &out) const {
   out.clear();
-  const ElementMap map(mesh_, ei, ej);
-  for (const ReferencePoint &r : mesh_.element().assemblyRule()) {
-    QuadraturePoint q{{r.xi[0], r.xi[1]}, r.weight, {}};
-    MaterialPoint mp{{0, 0}, 0};
+  const ElementMapT<dim> map(mesh_, e);
+  for (const ReferencePointT<dim> &r : mesh_.elementType<dim>().assemblyRule()) {
+    QuadraturePointT<dim> q{{}, r.weight, {}};
+    for (int d = 0; d < dim; ++d) q.xi[d] = r.xi[d];
+    MaterialPointT<dim> mp{{}, 0};
     map(r.xi, mp.x);
-    double D[3];
+    double D[kernels::kVoigt<dim>];
     if (velocity_) map.strainRate(r.xi, velocity_, D), mp.strainRate = D;
     coefficient_(mp, q.c);
     out.push_back(q);
   }
 }
+
+template class ElementMapT<2>;
+template class ElementMapT<3>;
+template class FunctionQuadratureT<2>;
+template class FunctionQuadratureT<3>;
 
 ParticleQuadrature::ParticleQuadrature(const Particles &particles, CoefficientFunction coefficient,
                                        const QuadratureOptions &options, const PetscScalar *velocityLocal, bool positionFree)
@@ -131,8 +138,9 @@ void laminate(double shearChange, Coefficient &c) {
   c.etaShear += shearChange;
 }
 
-void ParticleQuadrature::points(PetscInt ei, PetscInt ej, std::vector<QuadraturePoint> &out) const {
+void ParticleQuadrature::points(const PetscInt e[3], std::vector<QuadraturePoint> &out) const {
   out.clear();
+  const PetscInt ei = e[0], ej = e[1];
   const Mesh &m = particles_.mesh();
   PetscInt n;
   const PetscInt *pts = particles_.elementPoints(ei, ej, &n);

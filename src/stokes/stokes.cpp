@@ -42,29 +42,30 @@ PetscErrorCode StokesSystem::markDirichlet() {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
   const PetscInt dofs = m.nodalDofs();
-  const PetscInt nx = m.nodesX(), ny = m.nodesY();
+  const int dim = m.dim(), walls = 2 * dim;
   fixed_.assign(m.ghostedNodes() * dofs, 0);
   fixedValue_.assign(m.ghostedNodes() * dofs, 0.0);
   for (PetscInt n = 0; n < m.ghostedNodes(); ++n) {
-    PetscInt i, j;
-    m.nodeGridIndex(n, &i, &j);
-    // A periodic x has no side walls.
-    const bool side = !m.periodicX();
-    const bool on[4] = {side && i == 0, side && i == nx - 1, j == 0, j == ny - 1};
-    const int normal[4] = {0, 0, 1, 1};
-    double value[2] = {0, 0};
+    PetscInt g[3];
+    m.nodeGridIndex(n, g);
+    // Wall 2 a + s is side s of axis a; a periodic x has no side walls.
+    bool on[kMaxWalls];
+    for (int w = 0; w < walls; ++w) on[w] = !(w < 2 && m.periodicX()) && g[w / 2] == (w % 2 ? m.nodes(w / 2) - 1 : 0);
+    double value[3] = {0, 0, 0};
     if (bc_.velocity) bc_.velocity(m.nodeCoordinates(n), value);
     bool noSlip = false;
-    for (int w = 0; w < 4; ++w) {
+    for (int w = 0; w < walls; ++w) {
       if (!on[w]) continue;
       switch (bc_.wall[w]) {
-      case WallType::FreeSlip: fixed_[dofs * n + normal[w]] = 1; break;
+      case WallType::FreeSlip: fixed_[dofs * n + w / 2] = 1; break;
       case WallType::NoSlip: noSlip = true; /* fall through */
-      case WallType::Velocity: fixed_[dofs * n] = fixed_[dofs * n + 1] = 1; break;
+      case WallType::Velocity:
+        for (int c = 0; c < dim; ++c) fixed_[dofs * n + c] = 1;
+        break;
       case WallType::Open: break;
       }
     }
-    for (int c = 0; c < 2; ++c)
+    for (int c = 0; c < dim; ++c)
       if (fixed_[dofs * n + c]) fixedValue_[dofs * n + c] = noSlip ? 0.0 : value[c];
     if (m.layout().rotation)
       for (int w = 0; w < 4; ++w)
@@ -120,7 +121,7 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   // Closed box: every wall that exists (a periodic x has none at the sides) fixes the normal
   // velocity, so the pressure floats.
   closed_ = !compressible;
-  for (int w = mesh.periodicX() ? 2 : 0; w < 4; ++w) closed_ = closed_ && bc_.wall[w] != WallType::Open;
+  for (int w = mesh.periodicX() ? 2 : 0; w < 2 * mesh.dim(); ++w) closed_ = closed_ && bc_.wall[w] != WallType::Open;
   if (closed_) PetscCall(createPressureNullSpace());
   // Now rather than at the first solve: a preset that does not fit the fields stops the run
   // before any output exists.
@@ -132,12 +133,15 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
 // both velocity components prescribed on every wall also leaves the checkerboard
 // p_e = (-1)^(i+j) / area_e (exact on any tensor-product mesh: the four element contributions
 // to every interior node cancel), whose amount a Krylov solve would otherwise leave to chance.
+// In 3-D, hexahedral Q1-P0 enclosed by prescribed velocities has a whole family of such modes
+// ((-1)^(i+j) f(k) for any f, and its permutations): only the constant is removed there, and
+// the 3-D scenes keep a free-slip wall (doc/design.md, "The dimension as a parameter").
 PetscErrorCode StokesSystem::createPressureNullSpace() {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
   auto both = [](WallType t) { return t == WallType::Velocity || t == WallType::NoSlip; };
   // Periodic x: the checkerboard wraps consistently only for an even number of columns.
-  bool enclosed = both(bc_.wall[kBottom]) && both(bc_.wall[kTop]) &&
+  bool enclosed = m.dim() == 2 && both(bc_.wall[kBottom]) && both(bc_.wall[kTop]) &&
                   (m.periodicX() ? m.mx() % 2 == 0 : both(bc_.wall[kLeft]) && both(bc_.wall[kRight]));
   const bool checkerboard = enclosed && m.element().pressureDofsPerElement() == 1;
   Vec modes[2];
@@ -146,14 +150,16 @@ PetscErrorCode StokesSystem::createPressureNullSpace() {
     PetscCall(VecDuplicate(x_, &modes[k]));
     PetscCall(VecZeroEntries(modes[k]));
   }
-  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
-    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
-      const PetscInt row = m.pressureGlobalIndex(ei, ej, 0);
-      PetscCall(VecSetValue(modes[0], row, 1.0, INSERT_VALUES));
-      if (!checkerboard) continue;
-      const double area = m.elementWidth(ei) * m.elementHeight(ej);
-      PetscCall(VecSetValue(modes[1], row, ((ei + ej) % 2 ? -1.0 : 1.0) / area, INSERT_VALUES));
-    }
+  for (PetscInt ek = m.ez0(); ek < m.ez1(); ++ek)
+    for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
+      for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
+        const PetscInt e[3] = {ei, ej, ek};
+        const PetscInt row = m.pressureGlobalIndex(e, 0);
+        PetscCall(VecSetValue(modes[0], row, 1.0, INSERT_VALUES));
+        if (!checkerboard) continue;
+        const double area = m.elementWidth(ei) * m.elementHeight(ej);
+        PetscCall(VecSetValue(modes[1], row, ((ei + ej) % 2 ? -1.0 : 1.0) / area, INSERT_VALUES));
+      }
   for (PetscInt k = 0; k < nmodes; ++k) {
     PetscCall(VecAssemblyBegin(modes[k]));
     PetscCall(VecAssemblyEnd(modes[k]));
@@ -174,23 +180,24 @@ PetscErrorCode StokesSystem::createPressureNullSpace() {
 
 // The one assembly loop: element kernels (src/stokes/kernels.cpp) at the quadrature points,
 // boundary conditions by elimination, scattered into A, b and the Schur preconditioner Sp.
-PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSource &quadrature) {
+template <int dim> PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSourceT<dim> &quadrature) {
   PetscFunctionBeginUser;
   using namespace kernels;
   const Mesh &m = *mesh_;
-  const ElementType &el = m.element();
+  const ElementTypeT<dim> &el = m.elementType<dim>();
   const int nen = el.nodesPerElement(), np = el.pressureDofsPerElement();
   const PetscInt dofs = m.nodalDofs();
   const int nc = (int)m.cellDofs();  // pressure dofs, then the penalty multiplier if any
   const bool cosserat = m.layout().rotation, mixed = m.layout().multiplier;  // mixed: one-point penalty with a multiplier per element
-  ElementSystem es(nen, (int)dofs, np, nc);
+  ElementSystemT<dim> es(nen, (int)dofs, np, nc);
   const int nu = es.nu(), n = es.n();
   PetscInt spStart = 0;
   if (Sp) PetscCall(MatGetOwnershipRange(Sp, &spStart, NULL));
   const bool operatorOnly = !b;  // Newton's Jacobian: the spin multipliers stay assemble()'s
-  PetscInt nodes[kMaxElementNodes], idx[kMaxDofs];
-  double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
-  std::vector<QuadraturePoint> qps;
+  constexpr int kDofs = kMaxElementDofs<dim>;
+  PetscInt nodes[kMaxNodes<dim>], idx[kDofs];
+  double X[kMaxNodes<dim>][dim], Np[kMaxPressure<dim>];
+  std::vector<QuadraturePointT<dim>> qps;
   // Monolithic corotation: the last iterate (the solution vector) at the element's nodes.
   const PetscScalar *iterate = nullptr;
   Vec iterateNodal = nullptr;
@@ -202,40 +209,44 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
     PetscCall(DMCompositeRestoreAccess(m.pack(), x_, &u, &p));
     PetscCall(VecGetArrayRead(iterateNodal, &iterate));
   }
-  double uk[kMaxDofs];
+  double uk[kDofs];
   auto unit = [](const double v[2], double out[2]) {  // averaged directors are renormalised here
     const double len = std::hypot(v[0], v[1]);
     out[0] = len > 0 ? v[0] / len : 0, out[1] = len > 0 ? v[1] / len : 1;
   };
 
   if (!operatorOnly) spinPenalty_.assign(mixed ? m.ownedElements() : 0, 0.0), spinHistory_.assign(mixed ? m.ownedElements() : 0, 0.0);
-  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej) {
-    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
-      m.elementGeometry(ei, ej, nodes, X);
+  PetscErrorCode ierr = 0;
+  m.forOwnedElements([&](const PetscInt e[3]) {
+    if (ierr) return;
+    const PetscInt ei = e[0], ej = e[1];
+      m.template elementGeometry<dim>(e, nodes, X);
       for (int a = 0; a < nen; ++a)
         for (int c = 0; c < dofs; ++c) idx[es.vel(a, c)] = m.nodalGlobalIndex(nodes[a], c);
-      for (int k = 0; k < nc; ++k) idx[nu + k] = m.pressureGlobalIndex(ei, ej, k);
+      for (int k = 0; k < nc; ++k) idx[nu + k] = m.pressureGlobalIndex(e, k);
       es.clear();
       if (iterate)
         for (int a = 0; a < nen; ++a)
           for (int c = 0; c < dofs; ++c) uk[es.vel(a, c)] = PetscRealPart(iterate[dofs * nodes[a] + c]);
-      quadrature.points(ei, ej, qps);
-      for (const QuadraturePoint &q : qps) {
-        PointGeometry g;
+      quadrature.points(e, qps);
+      for (const QuadraturePointT<dim> &q : qps) {
+        PointGeometryT<dim> g;
         kernels::mapPoint(el, X, q.xi, g);
         el.pressureBasis(q.xi, Np);
         const double w = q.weight * g.detJ;
         addViscousPressure(g, q.c, Np, w, es);
         addForces(g, q.c, w, es);
-        if (iterate && (q.c.corotation[0] != 0 || q.c.corotation[1] != 0 || q.c.corotation[2] != 0)) {
-          double nd[2], r[kMaxDofs];
-          unit(q.c.n, nd);
-          spinRow(g, nd, q.c.continuumSpin, es, r);
-          addCorotation(g, q.c.corotation, r, uk, w, es);
+        if constexpr (dim == 2) {
+          if (iterate && (q.c.corotation[0] != 0 || q.c.corotation[1] != 0 || q.c.corotation[2] != 0)) {
+            double nd[2], r[kDofs];
+            unit(q.c.n, nd);
+            spinRow(g, nd, q.c.continuumSpin, es, r);
+            addCorotation(g, q.c.corotation, r, uk, w, es);
+          }
         }
         addPressureBlock(q.c, Np, w, es);
       }
-      if (cosserat) {
+      if constexpr (dim == 2) if (cosserat) {
         // Penalty on the relative spin (doc/theory.md §9), at each point (full) or once at the
         // centre with the element-average coefficients (one point, paper Fig. 7); the bending
         // law always with the full rule (at one point it leaves phi3 checkerboards free).
@@ -273,42 +284,50 @@ PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat Sp, const Quadrature
           average.P /= total, average.history /= total;
           penaltyPoint(centre, total, average, nd);
           if (mixed && !operatorOnly) {
-            const PetscInt e = m.cellLocalIndex(ei, ej);
-            spinPenalty_[e] = average.exact ? 0.0 : average.P, spinHistory_[e] = average.history;
+            const PetscInt cell = m.cellLocalIndex(ei, ej);
+            spinPenalty_[cell] = average.exact ? 0.0 : average.P, spinHistory_[cell] = average.history;
           }
         }
       }
-      // Traction on a wall's free components (natural condition), 2-point Gauss on the edge.
-      const bool onWall[4] = {!m.periodicX() && ei == 0, !m.periodicX() && ei == m.mx() - 1, ej == 0, ej == m.my() - 1};
+      // Traction on a wall's free components (natural condition): 2-point Gauss along each
+      // tangential axis of the face (tensor-product elements: the face's measure is the product
+      // of its element sizes).
       const double gp = 1.0 / std::sqrt(3.0);
-      for (int wl = 0; wl < 4; ++wl) {
-        if (!onWall[wl] || !bc_.traction[wl]) continue;
-        const double side = wl % 2 ? 1.0 : -1.0, len = wl < 2 ? m.elementHeight(ej) : m.elementWidth(ei);
-        for (double t : {-gp, gp}) {
-          const double xi[2] = {wl < 2 ? side : t, wl < 2 ? t : side};
-          PointGeometry g;
+      for (int wl = 0; wl < 2 * dim; ++wl) {
+        const int axis = wl / 2;
+        const bool onWall = !(axis == 0 && m.periodicX()) && e[axis] == (wl % 2 ? m.elements(axis) - 1 : 0);
+        if (!onWall || !bc_.traction[wl]) continue;
+        const double side = wl % 2 ? 1.0 : -1.0;
+        double ds = 1;  // ds = prod (size / 2) dxi over the tangential axes
+        for (int a = 0; a < dim; ++a)
+          if (a != axis) ds *= 0.5 * m.elementSize(a, e[a]);
+        for (int t = 0; t < (dim == 2 ? 2 : 4); ++t) {
+          double xi[dim];
+          for (int a = 0, k = 0; a < dim; ++a) xi[a] = a == axis ? side : ((t >> k++) & 1 ? gp : -gp);
+          PointGeometryT<dim> g;
           kernels::mapPoint(el, X, xi, g);
-          double tr[2];
+          double tr[dim];
           bc_.traction[wl](g.x, tr);
-          addTraction(g, tr, 0.5 * len, es);  // weight 1, ds = len/2 dxi
+          addTraction(g, tr, ds, es);  // weight 1
         }
       }
-      bool fixed[kMaxDofs];
-      double values[kMaxDofs];
+      bool fixed[kDofs];
+      double values[kDofs];
       for (int a = 0; a < nen; ++a)
         for (int c = 0; c < dofs; ++c) {
           const PetscInt ld = dofs * nodes[a] + c;
           fixed[es.vel(a, c)] = fixed_[ld], values[es.vel(a, c)] = fixedValue_[ld];
         }
       eliminateDirichlet(fixed, values, es);
-      PetscCall(MatSetValues(A, n, idx, n, idx, es.E, ADD_VALUES));
-      if (operatorOnly) continue;
-      PetscCall(VecSetValues(b, n, idx, es.F, ADD_VALUES));
-      PetscInt rows[kMaxCell];
-      for (int k = 0; k < nc; ++k) rows[k] = spStart + m.cellLocalIndex(ei, ej) * nc + k;
-      PetscCall(MatSetValues(Sp, nc, rows, nc, rows, es.S, ADD_VALUES));
-    }
-  }
+      ierr = MatSetValues(A, n, idx, n, idx, es.E, ADD_VALUES);
+      if (ierr || operatorOnly) return;
+      ierr = VecSetValues(b, n, idx, es.F, ADD_VALUES);
+      if (ierr) return;
+      PetscInt rows[kMaxCellDofs<dim>];
+      for (int k = 0; k < nc; ++k) rows[k] = spStart + m.cellLocalIndex(e[0], e[1], e[2]) * nc + k;
+      ierr = MatSetValues(Sp, nc, rows, nc, rows, es.S, ADD_VALUES);
+  });
+  PetscCall(ierr);
   if (iterateNodal) {
     PetscCall(VecRestoreArrayRead(iterateNodal, &iterate));
     PetscCall(DMRestoreLocalVector(m.nodal(), &iterateNodal));
@@ -367,13 +386,17 @@ PetscErrorCode StokesSystem::holdUnsupportedRotation(Mat A) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) {
+PetscErrorCode StokesSystem::assemble(const QuadratureSource &quadrature) { return assembleWith<2>(quadrature); }
+PetscErrorCode StokesSystem::assemble(const QuadratureSourceT<3> &quadrature) { return assembleWith<3>(quadrature); }
+
+template <int dim> PetscErrorCode StokesSystem::assembleWith(const QuadratureSourceT<dim> &quadrature) {
   PetscFunctionBeginUser;
+  PetscCheck(mesh_->dim() == dim, mesh_->comm(), PETSC_ERR_PLIB, "a %d-D quadrature on a %d-D mesh", dim, mesh_->dim());
   PetscCall(PetscLogEventBegin(logEvents().assemble, 0, 0, 0, 0));
   PetscCall(MatZeroEntries(A_));
   PetscCall(MatZeroEntries(Sp_));
   PetscCall(VecZeroEntries(b_));
-  PetscCall(assemblyLoop(A_, b_, Sp_, quadrature));
+  PetscCall(assemblyLoop<dim>(A_, b_, Sp_, quadrature));
   PetscCall(MatAssemblyBegin(A_, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyBegin(Sp_, MAT_FINAL_ASSEMBLY));
   PetscCall(VecAssemblyBegin(b_));
@@ -408,7 +431,7 @@ PetscErrorCode StokesSystem::assembleJacobian(const QuadratureSource &quadrature
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(logEvents().assemble, 0, 0, 0, 0));
   PetscCall(MatZeroEntries(J));
-  PetscCall(assemblyLoop(J, NULL, NULL, quadrature));
+  PetscCall(assemblyLoop<2>(J, NULL, NULL, quadrature));
   PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
   if (mesh_->layout().rotation) PetscCall(holdUnsupportedRotation(J));
@@ -727,6 +750,29 @@ PetscErrorCode StokesSystem::setUpRotationSchur() {
   PetscFunctionReturn(0);
 }
 
+// The integrals of p_h and of 1 over the owned elements.
+template <int dim> PetscErrorCode StokesSystem::pressureMean(const PetscScalar *pa, double sums[2]) const {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  const ElementTypeT<dim> &el = m.elementType<dim>();
+  const int np = el.pressureDofsPerElement(), nc = (int)m.cellDofs();
+  PetscInt nodes[kMaxNodes<dim>];
+  double X[kMaxNodes<dim>][dim], Np[kMaxPressure<dim>];
+  m.forOwnedElements([&](const PetscInt e[3]) {
+    m.template elementGeometry<dim>(e, nodes, X);
+    for (const ReferencePointT<dim> &q : el.errorRule()) {
+      kernels::PointGeometryT<dim> g;
+      kernels::mapPoint(el, X, q.xi, g);
+      el.pressureBasis(q.xi, Np);
+      double ph = 0;
+      for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[m.cellLocalIndex(e[0], e[1], e[2]) * nc + k]);
+      sums[0] += q.weight * g.detJ * ph;
+      sums[1] += q.weight * g.detJ;
+    }
+  });
+  PetscFunctionReturn(0);
+}
+
 // Shifts the pressure to zero area-weighted mean: the reported pressure is unique.
 PetscErrorCode StokesSystem::removePressureMean(Vec x) const {
   PetscFunctionBeginUser;
@@ -735,24 +781,10 @@ PetscErrorCode StokesSystem::removePressureMean(Vec x) const {
   PetscCall(DMCompositeGetAccess(m.pack(), x, &u, &p));
   PetscScalar *pa;
   PetscCall(VecGetArray(p, &pa));
-  const ElementType &el = m.element();
-  const int np = el.pressureDofsPerElement(), nc = (int)m.cellDofs();
+  const int nc = (int)m.cellDofs();
   double local[2] = {0, 0}, global[2];
-  PetscInt nodes[kMaxElementNodes];
-  double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
-  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
-    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
-      m.elementGeometry(ei, ej, nodes, X);
-      for (const ReferencePoint &q : el.errorRule()) {
-        kernels::PointGeometry g;
-        kernels::mapPoint(el, X, q.xi, g);
-        el.pressureBasis(q.xi, Np);
-        double ph = 0;
-        for (int k = 0; k < np; ++k) ph += Np[k] * PetscRealPart(pa[m.cellLocalIndex(ei, ej) * nc + k]);
-        local[0] += q.weight * g.detJ * ph;
-        local[1] += q.weight * g.detJ;
-      }
-    }
+  if (m.dim() == 2) PetscCall(pressureMean<2>(pa, local));
+  else PetscCall(pressureMean<3>(pa, local));
   PetscCall(MPIU_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, m.comm()));
   // Constant pressure: shift the coefficient of the constant basis function only.
   const double mean = global[0] / global[1];
@@ -762,28 +794,28 @@ PetscErrorCode StokesSystem::removePressureMean(Vec x) const {
   PetscFunctionReturn(0);
 }
 
-void StokesSystem::evaluate(const PetscScalar *localVelocity, const PetscScalar *cellPressure,
-                            PetscInt ei, PetscInt ej, const double xi[2], double x[2], double u[2],
-                            double *p, double *detJ) const {
+template <int dim>
+void StokesSystem::evaluate(const PetscScalar *localVelocity, const PetscScalar *cellPressure, const PetscInt e[3], const double xi[dim], double x[dim],
+                            double u[dim], double *p, double *detJ) const {
   const Mesh &m = *mesh_;
-  const ElementType &el = m.element();
-  PetscInt nodes[kMaxElementNodes];
-  double X[kMaxElementNodes][2], Np[kMaxPressureDofs];
-  m.elementGeometry(ei, ej, nodes, X);
-  kernels::PointGeometry g;
+  const ElementTypeT<dim> &el = m.elementType<dim>();
+  PetscInt nodes[kMaxNodes<dim>];
+  double X[kMaxNodes<dim>][dim], Np[kMaxPressure<dim>];
+  m.elementGeometry<dim>(e, nodes, X);
+  kernels::PointGeometryT<dim> g;
   kernels::mapPoint(el, X, xi, g);
-  x[0] = g.x[0];
-  x[1] = g.x[1];
+  for (int d = 0; d < dim; ++d) x[d] = g.x[d], u[d] = 0;
   if (detJ) *detJ = g.detJ;
-  u[0] = u[1] = 0;
   const PetscInt dofs = m.nodalDofs();
   for (int a = 0; a < el.nodesPerElement(); ++a)
-    for (int d = 0; d < 2; ++d) u[d] += g.N[a] * PetscRealPart(localVelocity[dofs * nodes[a] + d]);
+    for (int d = 0; d < dim; ++d) u[d] += g.N[a] * PetscRealPart(localVelocity[dofs * nodes[a] + d]);
   el.pressureBasis(xi, Np);
   const int np = el.pressureDofsPerElement(), nc = (int)m.cellDofs();
   *p = 0;
-  for (int k = 0; k < np; ++k) *p += Np[k] * PetscRealPart(cellPressure[m.cellLocalIndex(ei, ej) * nc + k]);
+  for (int k = 0; k < np; ++k) *p += Np[k] * PetscRealPart(cellPressure[m.cellLocalIndex(e[0], e[1], e[2]) * nc + k]);
 }
+template void StokesSystem::evaluate<2>(const PetscScalar *, const PetscScalar *, const PetscInt[3], const double[2], double[2], double[2], double *, double *) const;
+template void StokesSystem::evaluate<3>(const PetscScalar *, const PetscScalar *, const PetscInt[3], const double[3], double[3], double[3], double *, double *) const;
 
 // Runs body(ghosted local velocity, owned cell values) on the current solution.
 PetscErrorCode StokesSystem::withSolution(const std::function<PetscErrorCode(const PetscScalar *, const PetscScalar *)> &body) const {
@@ -841,6 +873,29 @@ PetscErrorCode StokesSystem::elementBalance(std::vector<double> *divergence, std
   PetscFunctionReturn(0);
 }
 
+// Over the error-rule points of the owned elements: the velocity error squared, and, with
+// d = p_h - p, the integrals of d, of d^2 and of 1.
+template <int dim>
+PetscErrorCode StokesSystem::errorSums(const ExactFn &exact, const PetscScalar *ua, const PetscScalar *pa, double sums[4]) const {
+  PetscFunctionBeginUser;
+  const Mesh &m = *mesh_;
+  m.forOwnedElements([&](const PetscInt e[3]) {
+    for (const ReferencePointT<dim> &q : m.elementType<dim>().errorRule()) {
+      double x[dim], uh[dim], ph, ue[dim], pe, detJ;
+      evaluate<dim>(ua, pa, e, q.xi, x, uh, &ph, &detJ);
+      exact(x, ue, &pe);
+      const double w = q.weight * detJ, d = ph - pe;
+      double du = 0;
+      for (int c = 0; c < dim; ++c) du += (uh[c] - ue[c]) * (uh[c] - ue[c]);
+      sums[0] += w * du;
+      sums[1] += w * d;
+      sums[2] += w * d * d;
+      sums[3] += w;
+    }
+  });
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode StokesSystem::errorNorms(const ExactFn &exact, PetscReal *uL2, PetscReal *pL2) const {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
@@ -848,27 +903,10 @@ PetscErrorCode StokesSystem::errorNorms(const ExactFn &exact, PetscReal *uL2, Pe
   PetscReal norms[2];
   PetscCall(withSolution([&](const PetscScalar *ua, const PetscScalar *pa) -> PetscErrorCode {
     PetscFunctionBeginUser;
-    // Visits every error-rule point of the owned elements with (weight, u_h, p_h, u, p).
-    auto integrate = [&](auto &&accumulate) {
-      for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
-        for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei)
-          for (const ReferencePoint &q : m.element().errorRule()) {
-            double x[2], uh[2], ph, ue[2], pe, detJ;
-            evaluate(ua, pa, ei, ej, q.xi, x, uh, &ph, &detJ);
-            exact(x, ue, &pe);
-            accumulate(q.weight * detJ, uh, ph, ue, pe);
-          }
-    };
-    // One pass: with d = p_h - p, the error with both means removed (closed box) is
-    // int d^2 - (int d)^2 / area.
+    // One pass: the error with both means removed (closed box) is int d^2 - (int d)^2 / area.
     double sums[4] = {0, 0, 0, 0}, g[4];  // u error^2, d, d^2, area
-    integrate([&](double w, const double *uh, double ph, const double *ue, double pe) {
-      const double d = ph - pe;
-      sums[0] += w * ((uh[0] - ue[0]) * (uh[0] - ue[0]) + (uh[1] - ue[1]) * (uh[1] - ue[1]));
-      sums[1] += w * d;
-      sums[2] += w * d * d;
-      sums[3] += w;
-    });
+    if (m.dim() == 2) PetscCall(errorSums<2>(exact, ua, pa, sums));
+    else PetscCall(errorSums<3>(exact, ua, pa, sums));
     PetscCall(MPIU_Allreduce(sums, g, 4, MPI_DOUBLE, MPI_SUM, m.comm()));
     const double gerr[2] = {g[0], closed_ ? std::max(g[2] - g[1] * g[1] / g[3], 0.0) : g[2]};
     norms[0] = std::sqrt(gerr[0]);
