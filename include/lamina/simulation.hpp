@@ -121,6 +121,11 @@ private:
   LawNeeds laws_;  // what the materials' laws need (collectLawNeeds)
   bool particles_ = false;  // material points exist (the scene's or the quadrature's)
   std::unique_ptr<ElementType> element_;
+  std::unique_ptr<ElementTypeT<3>> element3_;  // a 3-D run's (-mz > 0)
+  int dim_ = 2;
+  // What a 3-D run cannot do yet (particles, memory, couple stresses, nonlinear laws, restart):
+  // one line naming the option.
+  PetscErrorCode requireSupported3d() const;
   Mesh mesh_;
   MaterialModel model_;
   GridScaleMonitor gridScale_;

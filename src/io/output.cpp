@@ -251,6 +251,16 @@ OutputWriter::~OutputWriter() {
 
 PetscErrorCode OutputWriter::createOutputGrid(const Mesh &mesh) {
   PetscFunctionBeginUser;
+  if (mesh.dim() == 3) {  // the nodal grid with 3 components per node (coordinates, velocity)
+    PetscInt r[3];
+    const PetscInt *l[3];
+    PetscCall(DMDAGetInfo(mesh.nodal(), NULL, NULL, NULL, NULL, &r[0], &r[1], &r[2], NULL, NULL, NULL, NULL, NULL, NULL));
+    PetscCall(DMDAGetOwnershipRanges(mesh.nodal(), &l[0], &l[1], &l[2]));
+    PetscCall(DMDACreate3d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodes(0), mesh.nodes(1), mesh.nodes(2), r[0], r[1],
+                           r[2], 3, 0, l[0], l[1], l[2], &grid_));
+    PetscCall(DMSetUp(grid_));
+    PetscFunctionReturn(0);
+  }
   PetscInt rx, ry;
   const PetscInt *lx, *ly;
   PetscCall(DMDAGetInfo(mesh.nodal(), NULL, NULL, NULL, NULL, &rx, &ry, NULL, NULL, NULL, NULL, NULL, NULL, NULL));
@@ -349,23 +359,25 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   {
     const PetscScalar *ul;
     PetscScalar *c, *v;
-    PetscInt xs, ys, nx, ny;
-    PetscCall(DMDAGetCorners(grid_, &xs, &ys, NULL, &nx, &ny, NULL));
+    PetscInt xs, ys, zs, nx, ny, nz;
+    PetscCall(DMDAGetCorners(grid_, &xs, &ys, &zs, &nx, &ny, &nz));
+    const int dim = mesh.dim();
     PetscCall(VecGetArrayRead(uLocal, &ul));
     PetscCall(VecGetArray(coords, &c));
     PetscCall(VecGetArray(velocity, &v));
     PetscScalar *r = nullptr;
     if (rotation) PetscCall(VecGetArray(rotation, &r));
     const PetscInt dofs = mesh.nodalDofs();
-    for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
-      for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
-        const PetscInt n = mesh.localNodeIndex(i, j);
-        for (PetscInt d = 0; d < 2; ++d) {
-          c[2 * k + d] = mesh.nodeCoordinates(n)[d];
-          v[2 * k + d] = ul[dofs * n + d];
+    for (PetscInt l = zs, k = 0; l < zs + nz; ++l)
+      for (PetscInt j = ys; j < ys + ny; ++j)
+        for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
+          const PetscInt n = mesh.localNodeIndex(i, j, dim == 3 ? l : 0);
+          for (PetscInt d = 0; d < dim; ++d) {
+            c[dim * k + d] = mesh.nodeCoordinates(n)[d];
+            v[dim * k + d] = ul[dofs * n + d];
+          }
+          if (r) r[k] = ul[dofs * n + mesh.layout().rotationComponent()];
         }
-        if (r) r[k] = ul[dofs * n + mesh.layout().rotationComponent()];
-      }
     if (r) PetscCall(VecRestoreArray(rotation, &r));
     PetscCall(VecRestoreArrayRead(uLocal, &ul));
     PetscCall(VecRestoreArray(coords, &c));
@@ -426,18 +438,22 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   PetscFunctionReturn(0);
 }
 
-// A temporal collection with one uniform 2DSMesh grid per step. ParaView 5.11 reads 2DSMesh with
-// XY geometry; 2DCoRectMesh lands in the Y-Z plane (see doc/design.md).
+// A temporal collection with one uniform 2DSMesh (3-D: 3DSMesh, hexahedra) grid per step.
+// ParaView 5.11 reads 2DSMesh with XY geometry; 2DCoRectMesh lands in the Y-Z plane (see
+// doc/design.md).
 PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
   PetscFunctionBeginUser;
-  const PetscInt p = mesh.element().order();
+  const PetscInt p = mesh.order();
+  const bool three = mesh.dim() == 3;
   const long nx = p * mesh.mx() + 1, ny = mesh.nodesY(), mx = mesh.mx(), my = mesh.my();  // periodic: closing column added
   auto item = [](const std::string &dims, const std::string &file, const char *dataset) {
     return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" +
            file + ":" + dataset + "</DataItem>";
   };
-  const std::string node = std::to_string(ny) + " " + std::to_string(nx);
-  const std::string cell = std::to_string(my) + " " + std::to_string(mx);
+  const std::string depth = three ? std::to_string((long)mesh.nodes(2)) + " " : std::string(), cellDepth = three ? std::to_string((long)mesh.mz()) + " " : std::string();
+  const std::string node = depth + std::to_string(ny) + " " + std::to_string(nx);
+  const std::string cell = cellDepth + std::to_string(my) + " " + std::to_string(mx);
+  const std::string components = three ? " 3" : " 2";
   std::ostringstream os;
   os << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n"
      << " <Domain>\n  <Grid Name=\"" << scene_ << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
@@ -447,10 +463,10 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
     os << "   <Grid Name=\"step\" GridType=\"Collection\" CollectionType=\"Spatial\">\n"
        << "    <Time Value=\"" << jsonNumber(times_[s]) << "\"/>\n"
        << "   <Grid Name=\"mesh\" GridType=\"Uniform\">\n"
-       << "    <Topology TopologyType=\"2DSMesh\" Dimensions=\"" << node << "\"/>\n"
-       << "    <Geometry GeometryType=\"XY\">" << item(node + " 2", f, "/mesh/coordinates") << "</Geometry>\n"
+       << "    <Topology TopologyType=\"" << (three ? "3DSMesh" : "2DSMesh") << "\" Dimensions=\"" << node << "\"/>\n"
+       << "    <Geometry GeometryType=\"" << (three ? "XYZ" : "XY") << "\">" << item(node + components, f, "/mesh/coordinates") << "</Geometry>\n"
        << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">"
-       << item(node + " 2", f, "/fields/velocity") << "</Attribute>\n"
+       << item(node + components, f, "/fields/velocity") << "</Attribute>\n"
        << "    <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Cell\">"
        << item(cell, f, "/fields/pressure") << "</Attribute>\n"
        << (mesh.layout().rotation ? "    <Attribute Name=\"rotation\" AttributeType=\"Scalar\" Center=\"Node\">" + item(node, f, "/fields/rotation") + "</Attribute>\n" : std::string())

@@ -307,6 +307,12 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
     for (const auto &e : SceneRegistry::instance().entries())
       if (e.first != sceneName) PetscCall(e.second.second()->setFromOptions(comm));
   }
+  {  // the dimension first: a scene's options and defaults may depend on it
+    PetscInt mz = 0;
+    PetscCall(PetscOptionsGetInt(NULL, NULL, "-mz", &mz, NULL));
+    dim_ = mz > 0 ? 3 : 2;
+    PetscCall(scene_->setDimension(comm, dim_));
+  }
   PetscCall(scene_->setFromOptions(comm));
   needs_ = scene_->needs();
   PetscCall(collectLawNeeds(false));
@@ -328,8 +334,20 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
   PetscCall(stokesOptions_.setFromOptions(comm));
   PetscCall(outputOptions_.setFromOptions(comm));
   particles_ = needs_.particles || quadratureOptions_.kind == QuadratureKind::Particles;
+  if (dim_ == 3) PetscCall(requireSupported3d());
   PetscCall(PetscLogStagePop());
   setupTime_.end();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Simulation::requireSupported3d() const {
+  PetscFunctionBeginUser;
+  for (PetscInt k = 0; k < scene_->materialCount(); ++k) PetscCall(MaterialModel::refuse3d(comm_, k, scene_->material(k)));
+  PetscCheck(!particles_, comm_, kInputError, "option -mz: scene %s %s, and 3-D particles are not built yet", scene_->name(),
+             needs_.particles ? "carries particles" : "with -quadrature particles needs particles");
+  PetscCheck(!needs_.compressible, comm_, kInputError, "option -mz: scene %s has a compressible material, not available in 3-D yet", scene_->name());
+  PetscCheck(options_.restart[0] == 0 && !checkpointing(), comm_, kInputError, "options -restart/-checkpoint_every/-checkpoint_wall: 3-D checkpoints are not built yet");
+  PetscCheck(std::string(meshOptions_.element) == "q1p0", comm_, kInputError, "option -element: 3-D runs have q1p0 only");
   PetscFunctionReturn(0);
 }
 
@@ -436,6 +454,7 @@ PetscErrorCode Simulation::setUp() {
   }
   element_ = createElementType(meshOptions_.element);
   PetscCheck(element_, comm_, kInputError, "option -element: unknown element type '%s' (available: q1p0)", meshOptions_.element);
+  if (dim_ == 3) element3_ = createElementType<3>(meshOptions_.element);
   // The rotation dof exists only when the scene has couple stresses.
   const bool multiplier = laws_.cosserat && stokesOptions_.multiplier();
   // A carried or exact spin constraint lives on the one-point multiplier of the mixed form.
@@ -453,8 +472,12 @@ PetscErrorCode Simulation::setUp() {
   PetscCall(scene_->elementLinesY(comm_, meshOptions_.my, meshOptions_.box, &meshOptions_.grading.linesY));
   PetscCheck(meshOptions_.grading.linesY.empty() || meshOptions_.grading.ratioY == 1, comm_, kInputError,
              "option -grid_ratio_y: scene %s fits its y lines to its layers (its layer-elements option); use one or the other", scene_->name());
-  PetscCall(mesh_.create(comm_, *element_, meshOptions_.mx, meshOptions_.my, meshOptions_.box, layout, meshOptions_.periodicX,
-                         meshOptions_.grading));
+  if (dim_ == 3) {
+    const PetscInt m[3] = {meshOptions_.mx, meshOptions_.my, meshOptions_.mz};
+    PetscCall(mesh_.create(comm_, *element3_, m, meshOptions_.box, layout, meshOptions_.grading));
+  } else {
+    PetscCall(mesh_.create(comm_, *element_, meshOptions_.mx, meshOptions_.my, meshOptions_.box, layout, meshOptions_.periodicX, meshOptions_.grading));
+  }
   PetscCall(scene_->shapeMesh(mesh_));
   PetscCheck(!(particles_ && mesh_.deformed()), comm_, kInputError,
              "option -quadrature particles: scene %s deforms its mesh, and particles need a tensor-product mesh", scene_->name());
@@ -465,7 +488,8 @@ PetscErrorCode Simulation::setUp() {
       PetscCall(stokes_.setup(mesh_, scene_->boundaryConditions(), needs_.compressible));
       const Scene &scene = *scene_;
       const MaterialModel &model = model_;
-      PetscCall(stokes_.assemble(FunctionQuadrature(mesh_, [&scene, &model, scratch = Material{}](const MaterialPoint &p, Coefficient &c) mutable { sceneCoefficient(scene, model, p, c, scratch); })));
+      if (dim_ == 3) PetscCall(assemble());  // (no particles in 3-D)
+      else PetscCall(stokes_.assemble(FunctionQuadrature(mesh_, [&scene, &model, scratch = Material{}](const MaterialPoint &p, Coefficient &c) mutable { sceneCoefficient(scene, model, p, c, scratch); })));
       PetscCall(KSPSetUp(stokes_.ksp()));
     }
     PetscCall(PetscLogStagePop());
@@ -481,8 +505,8 @@ PetscErrorCode Simulation::setUp() {
     const bool lsc = quadratureOptions_.kind == QuadratureKind::Particles && needs_.buoyancy;
     stokes_.setSchurPreDefault(lsc ? SchurPre::Lsc : SchurPre::Mass);
     PetscCall(stokes_.setup(mesh_, scene_->boundaryConditions(), needs_.compressible));
-    double v[2], pressure;
-    if (scene_->backgroundFlow(mesh_.nodeCoordinates(0), v, &pressure)) {
+    double v[3], pressure;
+    if (dim_ == 2 && scene_->backgroundFlow(mesh_.nodeCoordinates(0), v, &pressure)) {
       Vec background;
       PetscCall(DMCreateGlobalVector(mesh_.pack(), &background));
       PetscCall(fillBackgroundFlow(mesh_, *scene_, background));
@@ -559,7 +583,14 @@ PetscErrorCode Simulation::assemble() {
   PetscFunctionBeginUser;
   assemblyTime_.begin();
   PetscCall(PetscLogStagePush(stageAssembly_));
-  PetscCall(withQuadrature(false, [this](const QuadratureSource &q) { return stokes_.assemble(q); }));
+  if (dim_ == 3) {
+    const Scene &scene = *scene_;
+    const MaterialModel &model = model_;
+    Material scratch;
+    PetscCall(stokes_.assemble(FunctionQuadratureT<3>(mesh_, [&](const MaterialPointT<3> &p, CoefficientT<3> &c) { sceneCoefficient(scene, model, p, c, scratch); })));
+  } else {
+    PetscCall(withQuadrature(false, [this](const QuadratureSource &q) { return stokes_.assemble(q); }));
+  }
   PetscCall(PetscLogStagePop());
   assemblyTime_.end();
   PetscFunctionReturn(0);
