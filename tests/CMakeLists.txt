@@ -22,6 +22,8 @@ add_test(NAME structure.floors COMMAND ${PY} ${CMAKE_CURRENT_SOURCE_DIR}/structu
 set_tests_properties(structure.floors PROPERTIES ENVIRONMENT "LAMINA_SOURCE=${PROJECT_SOURCE_DIR}")
 lamina_mpi_test(mms_convergence mms_convergence.py)
 lamina_mpi_test(mms_3d mms_3d.py)
+lamina_mpi_test(particles_3d particles_3d.py)
+lamina_mpi_test(q2p1 q2p1.py)
 lamina_mpi_test(solcx_convergence solcx_convergence.py)
 lamina_mpi_test(output_readback output_readback.py)
 lamina_mpi_test(bad_input bad_input.py)

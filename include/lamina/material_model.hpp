@@ -83,6 +83,9 @@ double blendScalar(double updated, double old, double dt, double dtElastic);
 // handed (Particles::move): the ODE is the law's.
 void directorEvolutionRate(const double L[2][2], const double m[2], double mdot[2]);
 void finishDirector(double m[2]);
+// The same in 3-D (rheology::Voigt<3>::materialNormalRate).
+void directorEvolutionRate3(const double L[3][3], const double m[3], double mdot[3]);
+void finishDirector3(double m[3]);
 
 enum class StressRate { Director, Jaumann };
 // How the corrector treats the spin of the new velocity in the carried stress: fixed point (the

@@ -157,7 +157,11 @@ public:
   }
   // True when every node of element (ei, ej) (unwrapped index) is in the ghosted local range:
   // values there can be interpolated on this rank.
-  bool elementInHalo(PetscInt ei, PetscInt ej) const;
+  bool elementInHalo(PetscInt ei, PetscInt ej) const {
+    const PetscInt e[3] = {ei, ej, 0};
+    return elementInHalo(e);
+  }
+  bool elementInHalo(const PetscInt e[3]) const;
 
   // Moves the side walls to [x0, x1], keeping each element's share of the length (the shortening
   // box remaps its mesh to the walls every step). Element ownership does not change.
@@ -195,6 +199,16 @@ public:
   }
   bool ownsElement(PetscInt ei, PetscInt ej) const {
     return ei >= e0_[0] && ei < e1_[0] && ej >= e0_[1] && ej < e1_[1];
+  }
+  bool ownsElement(const PetscInt e[3]) const {
+    for (int a = 0; a < 3; ++a)
+      if (e[a] < e0_[a] || e[a] >= e1_[a]) return false;
+    return true;
+  }
+  // Element e's flat index over the global grid, x fastest, and back.
+  PetscInt elementIndex(const PetscInt e[3]) const { return e[0] + m_[0] * (e[1] + m_[1] * e[2]); }
+  void elementOfIndex(PetscInt index, PetscInt e[3]) const {
+    e[0] = index % m_[0], e[1] = (index / m_[0]) % m_[1], e[2] = index / (m_[0] * m_[1]);
   }
   // Element corner lines: element i spans [lineX(i), lineX(i+1)].
   double lineX(PetscInt i) const { return lines_[0][i]; }

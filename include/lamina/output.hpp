@@ -78,6 +78,10 @@ private:
   // closing column (x = x1, a copy of x = x0) and a rotation dof is left out.
   DM grid_ = nullptr, scalarGrid_ = nullptr;  // scalar grid: the Cosserat rotation
   DM pressureGrid_ = nullptr;  // the pressure dofs alone, when the cells carry a multiplier too
+  // A higher-order element (Q2-P1): the pressure sampled at the centres of each element's
+  // order^dim sub-cells, the cells of the output grid (which holds every node).
+  DM subcellGrid_ = nullptr;
+  PetscErrorCode sampleSubcells(const Mesh &mesh, Vec cellDofs, Vec out) const;
   MPI_Comm comm_ = MPI_COMM_NULL;
   std::string directory_, scene_;
   std::vector<std::string> files_;  // h5 file names (relative to directory)

@@ -1,6 +1,7 @@
 // Material points: a DMSwarm (basic type) whose points carry position, material and quadrature
 // weight, located on the tensor-product mesh and migrated by Lamina itself (PETSc's own cell-DM
-// migration silently deletes points; see doc/design.md).
+// migration silently deletes points; see doc/design.md). Positions, reference coordinates and
+// directors have the mesh's dimension of components (2 or 3).
 #pragma once
 #include <petscdmswarm.h>
 
@@ -21,13 +22,15 @@ struct ParticleLayout {
 
 enum class AdvectionScheme { RK2, RK4 };
 
-// A two-component point state carried by the flow at a rate set by the velocity gradient L: the
-// layered law's director (material_model.hpp directorEvolutionRate, finishDirector). Particles
-// integrate it with the same Runge-Kutta stages as the position and then apply finish; which
-// ODE it is belongs to the law.
+// A point state of dim components carried by the flow at a rate set by the velocity gradient L:
+// the layered law's director (material_model.hpp directorEvolutionRate, finishDirector).
+// Particles integrate it with the same Runge-Kutta stages as the position and then apply finish;
+// which ODE it is belongs to the law. rate3 / finish3: its 3-D form.
 struct CarriedRate {
   void (*rate)(const double L[2][2], const double y[2], double ydot[2]) = nullptr;
   void (*finish)(double y[2]) = nullptr;
+  void (*rate3)(const double L[3][3], const double y[3], double ydot[3]) = nullptr;
+  void (*finish3)(double y[3]) = nullptr;
 };
 
 // The particle module's options: -particles_per_cell_dim, -particles_jitter, -particles_seed,
@@ -84,6 +87,8 @@ struct WeightReport {
 // element is outside this rank's halo. Tensor-product meshes only.
 bool interpolateVelocity(const Mesh &mesh, const PetscScalar *localVelocity, const double x[2], double v[2],
                          double (*L)[2] = nullptr, double *rotationGradient = nullptr);
+// The same on a 3-D mesh (no rotation dof there).
+bool interpolateVelocity(const Mesh &mesh, const PetscScalar *localVelocity, const double x[3], double v[3], double (*L)[3]);
 
 class Particles {
 public:
@@ -94,7 +99,7 @@ public:
 
   // Registers position, reference coordinates, element, material, weight and `extra` fields.
   PetscErrorCode create(const Mesh &mesh, const std::vector<ParticleField> &extra);
-  // Fills every owned element with perCellDim^2 points (regular sub-cell centres, jittered).
+  // Fills every owned element with perCellDim^dim points (regular sub-cell centres, jittered).
   PetscErrorCode populate(const ParticleLayout &layout);
   // Wraps / clamps positions, finds each point's element and owner, migrates, checks the global
   // count against the bookkeeping (error naming the step on a mismatch), sorts by element and
@@ -103,7 +108,8 @@ public:
   // Refills elements with fewer than `minimum` points (copies of the nearest point) and thins
   // those with more than `maximum` (0 disables either); then re-sorts and re-weights.
   PetscErrorCode controlPopulation(PetscInt minimum, PetscInt maximum, PetscInt step);
-  // Sets every point's material from its position (scenes assign materials by geometry).
+  // Sets every point's material from its position (scenes assign materials by geometry;
+  // positions and directors below have dim() components).
   PetscErrorCode assignMaterial(const std::function<PetscInt(const double x[2])> &materialAt);
   // Every point's material id lies in [0, count) (a checkpoint read back); collective.
   PetscErrorCode requireMaterialsBelow(PetscInt count) const;
@@ -135,12 +141,14 @@ public:
   PetscErrorCode globalCount(PetscInt *n) const;
   const ParticleCounts &counts() const { return counts_; }
   const WeightReport &weights() const { return weightReport_; }
-  // Points of owned element (ei, ej) after relocate(): indices into the swarm's local arrays.
-  const PetscInt *elementPoints(PetscInt ei, PetscInt ej, PetscInt *n) const {
-    const PetscInt e = mesh_->cellLocalIndex(ei, ej);
+  // Points of owned element (ei, ej) (or (ei, ej, ek)) after relocate(): indices into the
+  // swarm's local arrays.
+  const PetscInt *elementPoints(PetscInt ei, PetscInt ej, PetscInt *n, PetscInt ek = 0) const {
+    const PetscInt e = mesh_->cellLocalIndex(ei, ej, ek);
     *n = cellStart_[e + 1] - cellStart_[e];
     return order_.data() + cellStart_[e];
   }
+  int dim() const { return mesh_->dim(); }
   // Typed access to a registered field (wrappers of DMSwarmGetField/RestoreField).
   template <typename T> PetscErrorCode get(const char *name, T **data) const {
     return DMSwarmGetField(swarm_, name, NULL, NULL, (void **)data);
@@ -160,6 +168,7 @@ public:
   void setDirectorFrozen(bool frozen) { directorFrozen_ = frozen; }
 
 private:
+  template <int dim> PetscErrorCode moveIn(const PetscScalar *localVelocity, const AdvanceStep &move, PetscInt step, const CarriedRate &director);
   PetscErrorCode sortAndWeigh();
   PetscErrorCode computeWeights();
 

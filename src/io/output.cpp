@@ -247,6 +247,39 @@ OutputWriter::~OutputWriter() {
   DMDestroy(&grid_);
   DMDestroy(&scalarGrid_);
   DMDestroy(&pressureGrid_);
+  DMDestroy(&subcellGrid_);
+}
+
+// The element's pressure (its order^dim sub-cells' centres through the pressure basis), x fastest
+// over the rank's block of the sub-cell grid.
+PetscErrorCode OutputWriter::sampleSubcells(const Mesh &mesh, Vec cellDofs, Vec out) const {
+  PetscFunctionBeginUser;
+  const int dim = mesh.dim();
+  const PetscInt p = mesh.order(), nc = mesh.cellDofs();
+  const PetscInt block[3] = {p * (mesh.ex1() - mesh.ex0()), p * (mesh.ey1() - mesh.ey0()), dim == 3 ? p * (mesh.ez1() - mesh.ez0()) : 1};
+  const PetscScalar *c;
+  PetscScalar *o;
+  PetscCall(VecGetArrayRead(cellDofs, &c));
+  PetscCall(VecGetArray(out, &o));
+  const PetscInt e0[3] = {mesh.ex0(), mesh.ey0(), mesh.ez0()};
+  mesh.forOwnedElements([&](const PetscInt e[3]) {
+    const PetscInt cell = mesh.cellLocalIndex(e[0], e[1], e[2]), subs = dim == 2 ? p * p : p * p * p;
+    for (PetscInt s = 0; s < subs; ++s) {
+      const PetscInt sub[3] = {s % p, (s / p) % p, s / (p * p)};
+      double xi[3], Np[4];
+      for (int d = 0; d < dim; ++d) xi[d] = -1 + (2 * sub[d] + 1.0) / p;
+      if (dim == 2) mesh.elementType<2>().pressureBasis(xi, Np);
+      else mesh.elementType<3>().pressureBasis(xi, Np);
+      double value = 0;
+      for (PetscInt k = 0; k < mesh.layout().pressureDofs; ++k) value += Np[k] * PetscRealPart(c[cell * nc + k]);
+      PetscInt g[3] = {0, 0, 0};
+      for (int d = 0; d < dim; ++d) g[d] = p * (e[d] - e0[d]) + sub[d];
+      o[g[0] + block[0] * (g[1] + block[1] * g[2])] = value;
+    }
+  });
+  PetscCall(VecRestoreArrayRead(cellDofs, &c));
+  PetscCall(VecRestoreArray(out, &o));
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode OutputWriter::createOutputGrid(const Mesh &mesh) {
@@ -259,29 +292,46 @@ PetscErrorCode OutputWriter::createOutputGrid(const Mesh &mesh) {
     PetscCall(DMDACreate3d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodes(0), mesh.nodes(1), mesh.nodes(2), r[0], r[1],
                            r[2], 3, 0, l[0], l[1], l[2], &grid_));
     PetscCall(DMSetUp(grid_));
-    PetscFunctionReturn(0);
+  } else {
+    PetscInt rx, ry;
+    const PetscInt *lx, *ly;
+    PetscCall(DMDAGetInfo(mesh.nodal(), NULL, NULL, NULL, NULL, &rx, &ry, NULL, NULL, NULL, NULL, NULL, NULL, NULL));
+    PetscCall(DMDAGetOwnershipRanges(mesh.nodal(), &lx, &ly, NULL));
+    std::vector<PetscInt> ox(lx, lx + rx), oy(ly, ly + ry);
+    const PetscInt extra = mesh.periodicX() ? 1 : 0;
+    ox.back() += extra;
+    PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra, mesh.nodesY(), rx, ry, 2, 0, ox.data(), oy.data(),
+                           &grid_));
+    PetscCall(DMSetUp(grid_));
+    if (mesh.layout().multiplier) {
+      const PetscInt *cx, *cy;
+      PetscCall(DMDAGetOwnershipRanges(mesh.cells(), &cx, &cy, NULL));
+      PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.mx(), mesh.my(), rx, ry, mesh.element().pressureDofsPerElement(), 0, cx,
+                             cy, &pressureGrid_));
+      PetscCall(DMSetUp(pressureGrid_));
+    }
+    if (mesh.layout().rotation) {
+      PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra, mesh.nodesY(), rx, ry, 1, 0, ox.data(), oy.data(),
+                             &scalarGrid_));
+      PetscCall(DMSetUp(scalarGrid_));
+    }
   }
-  PetscInt rx, ry;
-  const PetscInt *lx, *ly;
-  PetscCall(DMDAGetInfo(mesh.nodal(), NULL, NULL, NULL, NULL, &rx, &ry, NULL, NULL, NULL, NULL, NULL, NULL, NULL));
-  PetscCall(DMDAGetOwnershipRanges(mesh.nodal(), &lx, &ly, NULL));
-  std::vector<PetscInt> ox(lx, lx + rx), oy(ly, ly + ry);
-  const PetscInt extra = mesh.periodicX() ? 1 : 0;
-  ox.back() += extra;
-  PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra,
-                         mesh.nodesY(), rx, ry, 2, 0, ox.data(), oy.data(), &grid_));
-  PetscCall(DMSetUp(grid_));
-  if (mesh.layout().multiplier) {
-    const PetscInt *cx, *cy;
-    PetscCall(DMDAGetOwnershipRanges(mesh.cells(), &cx, &cy, NULL));
-    PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.mx(), mesh.my(), rx, ry,
-                           mesh.element().pressureDofsPerElement(), 0, cx, cy, &pressureGrid_));
-    PetscCall(DMSetUp(pressureGrid_));
-  }
-  if (mesh.layout().rotation) {
-    PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mesh.nodesX() + extra,
-                           mesh.nodesY(), rx, ry, 1, 0, ox.data(), oy.data(), &scalarGrid_));
-    PetscCall(DMSetUp(scalarGrid_));
+  if (mesh.order() > 1) {  // the sub-cell grid: order x the cells' ownership along each axis
+    const PetscInt p = mesh.order();
+    PetscInt r[3];
+    const PetscInt *l[3] = {NULL, NULL, NULL};
+    PetscCall(DMDAGetInfo(mesh.cells(), NULL, NULL, NULL, NULL, &r[0], &r[1], &r[2], NULL, NULL, NULL, NULL, NULL, NULL));
+    PetscCall(DMDAGetOwnershipRanges(mesh.cells(), &l[0], &l[1], mesh.dim() == 3 ? &l[2] : NULL));
+    std::vector<PetscInt> o[3];
+    for (int d = 0; d < mesh.dim(); ++d)
+      for (PetscInt k = 0; k < r[d]; ++k) o[d].push_back(p * l[d][k]);
+    if (mesh.dim() == 2)
+      PetscCall(DMDACreate2d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, p * mesh.mx(), p * mesh.my(), r[0], r[1], 1, 0, o[0].data(), o[1].data(),
+                             &subcellGrid_));
+    else
+      PetscCall(DMDACreate3d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, p * mesh.mx(), p * mesh.my(), p * mesh.mz(), r[0], r[1],
+                             r[2], 1, 0, o[0].data(), o[1].data(), o[2].data(), &subcellGrid_));
+    PetscCall(DMSetUp(subcellGrid_));
   }
   PetscFunctionReturn(0);
 }
@@ -390,7 +440,13 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   PetscCall(PetscViewerHDF5PushGroup(viewer, "/fields"));
   PetscCall(viewNamed(viewer, velocity, "velocity"));
   if (rotation) PetscCall(viewNamed(viewer, rotation, "rotation"));
-  if (pressureGrid_) {  // leave the multiplier out: one P0 pressure per element
+  if (subcellGrid_) {  // a higher-order pressure, sampled on the output grid's cells
+    Vec sampled;
+    PetscCall(DMCreateGlobalVector(subcellGrid_, &sampled));
+    PetscCall(sampleSubcells(mesh, p, sampled));
+    PetscCall(viewNamed(viewer, sampled, "pressure"));
+    PetscCall(VecDestroy(&sampled));
+  } else if (pressureGrid_) {  // leave the multiplier out: one P0 pressure per element
     Vec pOnly;
     PetscCall(DMCreateGlobalVector(pressureGrid_, &pOnly));
     PetscCall(VecStrideGather(p, 0, pOnly, INSERT_VALUES));
@@ -408,11 +464,11 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   if (particles) {
     PetscCall(particles->globalCount(&nParticles));
     PetscCall(PetscViewerHDF5PushGroup(viewer, "/particles"));
-    PetscCall(viewParticleField<double>(viewer, *particles, Particles::kPosition, 2, "position"));
+    PetscCall(viewParticleField<double>(viewer, *particles, Particles::kPosition, mesh.dim(), "position"));
     PetscCall(viewParticleField<PetscInt>(viewer, *particles, Particles::kMaterial, 1, "material"));
     PetscCall(viewParticleIndex(viewer, *particles));
     if (particles->hasField(Particles::kDirector))
-      PetscCall(viewParticleField<double>(viewer, *particles, Particles::kDirector, 2, "director"));
+      PetscCall(viewParticleField<double>(viewer, *particles, Particles::kDirector, mesh.dim(), "director"));
     if (particles->hasField(Particles::kStress))
       PetscCall(viewParticleField<double>(viewer, *particles, Particles::kStress, 3, "stress"));
     PetscCall(PetscViewerHDF5PopGroup(viewer));
@@ -450,9 +506,10 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
     return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" +
            file + ":" + dataset + "</DataItem>";
   };
-  const std::string depth = three ? std::to_string((long)mesh.nodes(2)) + " " : std::string(), cellDepth = three ? std::to_string((long)mesh.mz()) + " " : std::string();
+  // The grid holds every node; a higher-order element's cells are its order^dim sub-cells.
+  const std::string depth = three ? std::to_string((long)mesh.nodes(2)) + " " : std::string(), cellDepth = three ? std::to_string((long)(p * mesh.mz())) + " " : std::string();
   const std::string node = depth + std::to_string(ny) + " " + std::to_string(nx);
-  const std::string cell = cellDepth + std::to_string(my) + " " + std::to_string(mx);
+  const std::string cell = cellDepth + std::to_string(p * my) + " " + std::to_string(p * mx);
   const std::string components = three ? " 3" : " 2";
   std::ostringstream os;
   os << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"2.0\">\n"
@@ -476,12 +533,12 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
       os << "   <Grid Name=\"particles\" GridType=\"Uniform\">\n"
          << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << np << "\" NodesPerElement=\"1\">"
          << item(np, f, "/particles/index") << "</Topology>\n"
-         << "    <Geometry GeometryType=\"XY\">" << item(np + " 2", f, "/particles/position") << "</Geometry>\n"
+         << "    <Geometry GeometryType=\"" << (three ? "XYZ" : "XY") << "\">" << item(np + components, f, "/particles/position") << "</Geometry>\n"
          << "    <Attribute Name=\"material\" AttributeType=\"Scalar\" Center=\"Node\">"
          << item(np, f, "/particles/material") << "</Attribute>\n";
       if (hasDirector_)
         os << "    <Attribute Name=\"director\" AttributeType=\"Vector\" Center=\"Node\">"
-           << item(np + " 2", f, "/particles/director") << "</Attribute>\n";
+           << item(np + components, f, "/particles/director") << "</Attribute>\n";
       if (hasStress_)  // (xx, yy, xy): three components, shown as a 3-vector
         os << "    <Attribute Name=\"stress\" AttributeType=\"Vector\" Center=\"Node\">"
            << item(np + " 3", f, "/particles/stress") << "</Attribute>\n";

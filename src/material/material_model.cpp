@@ -65,6 +65,13 @@ MaterialResponse evaluateMaterial(const Material &m, const MaterialPoint &p, con
 
 void directorEvolutionRate(const double L[2][2], const double m[2], double mdot[2]) { rheology::materialNormalRate(L, m, mdot); }
 
+void directorEvolutionRate3(const double L[3][3], const double m[3], double mdot[3]) { rheology::Voigt<3>::materialNormalRate(L, m, mdot); }
+
+void finishDirector3(double m[3]) {
+  const double len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+  for (int d = 0; d < 3; ++d) m[d] /= len;
+}
+
 void finishDirector(double m[2]) {
   // The normal of a material line, renormalised: the director of paper eq. (1).
   const double len = std::hypot(m[0], m[1]);

@@ -70,10 +70,53 @@ private:
   std::vector<ReferencePointT<dim>> gauss3_ = gaussRule<dim>(3);
 };
 
+// Triquadratic (biquadratic) velocity on the 3^dim Lagrange nodes at -1, 0, 1 per axis (x
+// fastest), and a discontinuous linear pressure 1, xi, eta (, zeta) in the reference
+// coordinates: the inf-sup stable Q2-P1disc of pTatin3d and ASPECT. The mapped P1 equals the
+// physical one on the affine elements of a tensor-product mesh; on a deformed (non-affine) mesh
+// it keeps only first order in the pressure (Arnold, Boffi & Falk 2002).
+template <int dim> class Q2P1 final : public ElementTypeT<dim> {
+public:
+  const char *name() const override { return "q2p1"; }
+  int order() const override { return 2; }
+  int pressureDofsPerElement() const override { return dim + 1; }
+  void shape(const double xi[dim], double N[], double dN[][dim]) const override {
+    double s[dim][3], ds[dim][3];
+    for (int d = 0; d < dim; ++d) {
+      const double x = xi[d];
+      s[d][0] = 0.5 * x * (x - 1), s[d][1] = 1 - x * x, s[d][2] = 0.5 * x * (x + 1);
+      ds[d][0] = x - 0.5, ds[d][1] = -2 * x, ds[d][2] = x + 0.5;
+    }
+    const int count = dim == 2 ? 9 : 27;
+    for (int k = 0; k < count; ++k) {
+      const int node[3] = {k % 3, (k / 3) % 3, k / 9};
+      double value = 1;
+      for (int d = 0; d < dim; ++d) value *= s[d][node[d]];
+      N[k] = value;
+      for (int e = 0; e < dim; ++e) {
+        double g = 1;
+        for (int d = 0; d < dim; ++d) g *= e == d ? ds[d][node[d]] : s[d][node[d]];
+        dN[k][e] = g;
+      }
+    }
+  }
+  void pressureBasis(const double xi[dim], double Np[]) const override {
+    Np[0] = 1.0;
+    for (int d = 0; d < dim; ++d) Np[d + 1] = xi[d];
+  }
+  const std::vector<ReferencePointT<dim>> &assemblyRule() const override { return gauss3_; }
+  const std::vector<ReferencePointT<dim>> &errorRule() const override { return gauss4_; }
+
+private:
+  std::vector<ReferencePointT<dim>> gauss3_ = gaussRule<dim>(3);
+  std::vector<ReferencePointT<dim>> gauss4_ = gaussRule<dim>(4);
+};
+
 } // namespace
 
 template <int dim> std::unique_ptr<ElementTypeT<dim>> createElementType(const std::string &name) {
   if (name == "q1p0") return std::make_unique<Q1P0<dim>>();
+  if (name == "q2p1") return std::make_unique<Q2P1<dim>>();
   return nullptr;
 }
 

@@ -508,9 +508,11 @@ void Mesh::elementNodes(const PetscInt e[3], PetscInt nodes[]) const {
         nodes[a + q * (b + q * c)] = (p * e[0] + a - gs_[0]) + gn_[0] * ((p * e[1] + b - gs_[1]) + gn_[1] * (p * e[2] + c - gs_[2]));
 }
 
-bool Mesh::elementInHalo(PetscInt ei, PetscInt ej) const {
+bool Mesh::elementInHalo(const PetscInt e[3]) const {
   const PetscInt p = order_;
-  return p * ei >= gs_[0] && p * ei + p < gs_[0] + gn_[0] && p * ej >= gs_[1] && p * ej + p < gs_[1] + gn_[1];
+  for (int a = 0; a < dim_; ++a)
+    if (!(p * e[a] >= gs_[a] && p * e[a] + p < gs_[a] + gn_[a])) return false;
+  return true;
 }
 
 PetscInt Mesh::haloElementX(PetscInt ei) const {

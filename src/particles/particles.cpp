@@ -22,12 +22,13 @@ PetscErrorCode Particles::create(const Mesh &mesh, const std::vector<ParticleFie
   PetscCall(DMCreate(mesh.comm(), &swarm_));
   PetscCall(DMSetType(swarm_, DMSWARM));
   PetscCall(PetscObjectSetName((PetscObject)swarm_, "particles"));
-  PetscCall(DMSetDimension(swarm_, 2));
+  const int dim = mesh.dim();
+  PetscCall(DMSetDimension(swarm_, dim));
   // Basic type: DMSwarmMigrate sends each point to the rank in its DMSwarm_rank field, any rank.
   PetscCall(DMSwarmSetType(swarm_, DMSWARM_BASIC));
   PetscCall(DMSwarmInitializeFieldRegister(swarm_));
-  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kPosition, 2, PETSC_REAL));
-  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kXi, 2, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kPosition, dim, PETSC_REAL));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kXi, dim, PETSC_REAL));
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kCell, 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kMaterial, 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(swarm_, kWeight, 1, PETSC_REAL));
@@ -182,39 +183,38 @@ PetscErrorCode Particles::globalCount(PetscInt *n) const {
   PetscFunctionReturn(0);
 }
 
-// Reference point -> physical point on the tensor-product element.
-static void toPhysical(const Mesh &m, PetscInt ei, PetscInt ej, const double xi[2], double x[2]) {
-  x[0] = m.lineX(ei) + 0.5 * (1 + xi[0]) * m.elementWidth(ei);
-  x[1] = m.lineY(ej) + 0.5 * (1 + xi[1]) * m.elementHeight(ej);
+// Reference point -> physical point on the tensor-product element e.
+static void toPhysical(const Mesh &m, const PetscInt e[3], const double xi[], double x[]) {
+  for (int d = 0; d < m.dim(); ++d) x[d] = m.line(d, e[d]) + 0.5 * (1 + xi[d]) * m.elementSize(d, e[d]);
 }
 
 PetscErrorCode Particles::populate(const ParticleLayout &layout) {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
-  const PetscInt p = layout.perCellDim, n = m.ownedElements() * p * p;
+  const int dim = m.dim();
+  const PetscInt p = layout.perCellDim, perElement = dim == 2 ? p * p : p * p * p, n = m.ownedElements() * perElement;
   PetscCall(DMSwarmSetLocalSizes(swarm_, n, 64));
   double *pos;
   PetscInt *material;
   PetscCall(get(kPosition, &pos));
   PetscCall(get(kMaterial, &material));
   PetscInt k = 0;
-  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
-    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
-      // Seeded by the global element index: the layout does not depend on the rank count.
-      std::mt19937_64 rng((std::uint64_t)layout.seed * 1000003u + (std::uint64_t)(ei + m.mx() * ej));
-      std::uniform_real_distribution<double> jitter(-1.0, 1.0);
-      for (PetscInt b = 0; b < p; ++b)
-        for (PetscInt a = 0; a < p; ++a, ++k) {
-          double xi[2] = {-1 + (2 * a + 1.0) / p, -1 + (2 * b + 1.0) / p};
-          if (layout.jitter > 0) {
-            const double dx = jitter(rng), dy = jitter(rng);
-            xi[0] += layout.jitter * dx / p;
-            xi[1] += layout.jitter * dy / p;
-          }
-          toPhysical(m, ei, ej, xi, &pos[2 * k]);
-          material[k] = 0;
-        }
+  m.forOwnedElements([&](const PetscInt e[3]) {
+    // Seeded by the global element index: the layout does not depend on the rank count.
+    std::mt19937_64 rng((std::uint64_t)layout.seed * 1000003u + (std::uint64_t)m.elementIndex(e));
+    std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+    for (PetscInt s = 0; s < perElement; ++s, ++k) {  // sub-cell (a, b[, c]), x fastest
+      const PetscInt sub[3] = {s % p, (s / p) % p, s / (p * p)};
+      double xi[3], shift[3];
+      for (int d = 0; d < dim; ++d) xi[d] = -1 + (2 * sub[d] + 1.0) / p;
+      if (layout.jitter > 0) {
+        for (int d = 0; d < dim; ++d) shift[d] = jitter(rng);
+        for (int d = 0; d < dim; ++d) xi[d] += layout.jitter * shift[d] / p;
+      }
+      toPhysical(m, e, xi, &pos[dim * k]);
+      material[k] = 0;
     }
+  });
   PetscCall(restore(kPosition, &pos));
   PetscCall(restore(kMaterial, &material));
   PetscCall(globalCount(&counts_.initial));
@@ -236,22 +236,21 @@ PetscErrorCode Particles::relocate(PetscInt step) {
   PetscCall(get(kXi, &xi));
   PetscCall(get(kCell, &cell));
   PetscCall(get(DMSwarmField_rank, &rank));
+  const int dim = m.dim();
   for (PetscInt k = 0; k < n; ++k) {
-    double *x = &pos[2 * k];
+    double *x = &pos[dim * k];
     // A closed wall cannot be crossed; a point pushed through it by the time integrator is put
     // back on the wall and counted (reported as particles_clamped).
     bool moved = false;
-    if (!m.periodicX()) {
-      if (x[0] < box.x0) x[0] = box.x0, moved = true;
-      if (x[0] > box.x1) x[0] = box.x1, moved = true;
+    for (int d = m.periodicX() ? 1 : 0; d < dim; ++d) {
+      if (x[d] < box.lo(d)) x[d] = box.lo(d), moved = true;
+      if (x[d] > box.hi(d)) x[d] = box.hi(d), moved = true;
     }
-    if (x[1] < box.y0) x[1] = box.y0, moved = true;
-    if (x[1] > box.y1) x[1] = box.y1, moved = true;
     clamped += moved;
-    PetscInt ei, ej;
-    m.locate(x, &ei, &ej, &xi[2 * k]);
-    cell[k] = ei + m.mx() * ej;
-    rank[k] = m.elementOwner(ei, ej);
+    PetscInt e[3];
+    m.locate(x, e, &xi[dim * k]);
+    cell[k] = m.elementIndex(e);
+    rank[k] = m.elementOwner(e);
     leaving += rank[k] != me;
   }
   PetscCall(restore(kPosition, &pos));
@@ -283,9 +282,10 @@ PetscErrorCode Particles::sortAndWeigh() {
   cellStart_.assign(ne + 1, 0);
   std::vector<PetscInt> local(n);
   for (PetscInt k = 0; k < n; ++k) {
-    const PetscInt ei = cell[k] % m.mx(), ej = cell[k] / m.mx();
-    PetscCheck(m.ownsElement(ei, ej), m.comm(), PETSC_ERR_PLIB, "a particle arrived on a rank that does not own its element");
-    local[k] = m.cellLocalIndex(ei, ej);
+    PetscInt e[3];
+    m.elementOfIndex(cell[k], e);
+    PetscCheck(m.ownsElement(e), m.comm(), PETSC_ERR_PLIB, "a particle arrived on a rank that does not own its element");
+    local[k] = m.cellLocalIndex(e[0], e[1], e[2]);
     ++cellStart_[local[k] + 1];
   }
   PetscCall(restore(kCell, &cell));
@@ -298,13 +298,62 @@ PetscErrorCode Particles::sortAndWeigh() {
 }
 
 // Moment-correcting weights (after the idea of Ellipsis/Underworld): the weights closest to
-// equal (least squares) that integrate 1, xi and eta exactly on the reference square; they sum
-// to the element area and integrate linear functions exactly on rectangular elements. With fewer
-// than 3 points, collinear points or a negative weight the element falls back to equal weights
-// (area exact), counted in WeightReport::fallbacks. Derivation: doc/theory.md.
+// equal (least squares) that integrate 1 and each reference coordinate exactly on the reference
+// element; they sum to the element's volume and integrate linear functions exactly on
+// tensor-product elements. With fewer than dim + 1 points, points on one plane or a negative
+// weight the element falls back to equal weights (volume exact), counted in
+// WeightReport::fallbacks. Derivation: doc/theory.md.
+namespace {
+// The 3 x 3 system by Cramer's rule (2-D; as it always was, so 2-D weights keep their bits);
+// false when singular.
+bool solveMoments(const double M[3][3], const double rhs[3], double det, double lambda[3]) {
+  for (int c = 0; c < 3; ++c) {
+    double Mc[3][3];
+    std::memcpy(Mc, M, sizeof Mc);
+    for (int i = 0; i < 3; ++i) Mc[i][c] = rhs[i];
+    lambda[c] = (Mc[0][0] * (Mc[1][1] * Mc[2][2] - Mc[1][2] * Mc[2][1]) - Mc[0][1] * (Mc[1][0] * Mc[2][2] - Mc[1][2] * Mc[2][0]) +
+                 Mc[0][2] * (Mc[1][0] * Mc[2][1] - Mc[1][1] * Mc[2][0])) /
+                det;
+  }
+  return true;
+}
+double det3(const double M[3][3]) {
+  return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+         M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+}
+// The 4 x 4 system (3-D) by Gaussian elimination with partial pivoting; its determinant in *det.
+void solveMoments(double M[4][4], double rhs[4], double *det, double lambda[4]) {
+  *det = 1;
+  for (int c = 0; c < 4; ++c) {
+    int pivot = c;
+    for (int r = c + 1; r < 4; ++r)
+      if (std::fabs(M[r][c]) > std::fabs(M[pivot][c])) pivot = r;
+    if (pivot != c) {
+      for (int j = 0; j < 4; ++j) std::swap(M[c][j], M[pivot][j]);
+      std::swap(rhs[c], rhs[pivot]);
+      *det = -*det;
+    }
+    *det *= M[c][c];
+    if (M[c][c] == 0) return;
+    for (int r = c + 1; r < 4; ++r) {
+      const double f = M[r][c] / M[c][c];
+      for (int j = c; j < 4; ++j) M[r][j] -= f * M[c][j];
+      rhs[r] -= f * rhs[c];
+    }
+  }
+  for (int c = 3; c >= 0; --c) {
+    double v = rhs[c];
+    for (int j = c + 1; j < 4; ++j) v -= M[c][j] * lambda[j];
+    lambda[c] = v / M[c][c];
+  }
+}
+} // namespace
+
 PetscErrorCode Particles::computeWeights() {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
+  const int dim = m.dim(), nc = dim + 1;
+  const double reference = dim == 2 ? 4.0 : 8.0;  // the reference element's volume
   PetscCall(PetscLogEventBegin(logEvents().weights, 0, 0, 0, 0));
   double *xi, *w, *pos;
   PetscCall(get(kXi, &xi));
@@ -312,57 +361,60 @@ PetscErrorCode Particles::computeWeights() {
   PetscCall(get(kPosition, &pos));
   WeightReport r;
   r.minPerElement = PETSC_MAX_INT;
-  for (PetscInt ej = m.ey0(); ej < m.ey1(); ++ej)
-    for (PetscInt ei = m.ex0(); ei < m.ex1(); ++ei) {
-      PetscInt n;
-      const PetscInt *pts = elementPoints(ei, ej, &n);
-      r.minPerElement = std::min(r.minPerElement, n);
-      r.maxPerElement = std::max(r.maxPerElement, n);
-      if (n == 0) continue;
-      const double area = m.elementWidth(ei) * m.elementHeight(ej), w0 = 4.0 / n;
-      // M = A A^T with A = [1; xi; eta]; rhs = b - A w0 with b = (4, 0, 0).
-      double M[3][3] = {{0}}, rhs[3] = {4, 0, 0};
-      for (PetscInt q = 0; q < n; ++q) {
-        const double a[3] = {1, xi[2 * pts[q]], xi[2 * pts[q] + 1]};
-        for (int i = 0; i < 3; ++i) {
-          rhs[i] -= a[i] * w0;
-          for (int j = 0; j < 3; ++j) M[i][j] += a[i] * a[j];
-        }
+  m.forOwnedElements([&](const PetscInt e[3]) {
+    PetscInt n;
+    const PetscInt *pts = elementPoints(e[0], e[1], &n, e[2]);
+    r.minPerElement = std::min(r.minPerElement, n);
+    r.maxPerElement = std::max(r.maxPerElement, n);
+    if (n == 0) return;
+    double area = 1;  // the element's volume
+    for (int d = 0; d < dim; ++d) area *= m.elementSize(d, e[d]);
+    const double w0 = reference / n;
+    // M = A A^T with A = [1; xi; eta(; zeta)]; rhs = b - A w0 with b = (reference, 0, ...).
+    double M[4][4] = {{0}}, rhs[4] = {reference, 0, 0, 0};
+    for (PetscInt q = 0; q < n; ++q) {
+      double a[4] = {1, 0, 0, 0};
+      for (int d = 0; d < dim; ++d) a[d + 1] = xi[dim * pts[q] + d];
+      for (int i = 0; i < nc; ++i) {
+        rhs[i] -= a[i] * w0;
+        for (int j = 0; j < nc; ++j) M[i][j] += a[i] * a[j];
       }
-      const double det = M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
-                         M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
-                         M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
-      bool ok = n >= 3 && std::fabs(det) > 1e-12 * n * n * n;
-      double lambda[3] = {0, 0, 0};
-      if (ok) {  // Cramer's rule on the symmetric 3 x 3 system
-        for (int c = 0; c < 3; ++c) {
-          double Mc[3][3];
-          std::memcpy(Mc, M, sizeof M);
-          for (int i = 0; i < 3; ++i) Mc[i][c] = rhs[i];
-          lambda[c] = (Mc[0][0] * (Mc[1][1] * Mc[2][2] - Mc[1][2] * Mc[2][1]) -
-                       Mc[0][1] * (Mc[1][0] * Mc[2][2] - Mc[1][2] * Mc[2][0]) +
-                       Mc[0][2] * (Mc[1][0] * Mc[2][1] - Mc[1][1] * Mc[2][0])) / det;
-        }
-        for (PetscInt q = 0; q < n && ok; ++q)
-          ok = w0 + lambda[0] + lambda[1] * xi[2 * pts[q]] + lambda[2] * xi[2 * pts[q] + 1] > 0;
-      }
-      if (!ok) {
-        lambda[0] = lambda[1] = lambda[2] = 0;
-        ++r.fallbacks;
-      }
-      double sum = 0, mx = 0, my = 0;
-      for (PetscInt q = 0; q < n; ++q) {
-        const PetscInt k = pts[q];
-        w[k] = (w0 + lambda[0] + lambda[1] * xi[2 * k] + lambda[2] * xi[2 * k + 1]) * area / 4;
-        sum += w[k];
-        mx += w[k] * pos[2 * k];
-        my += w[k] * pos[2 * k + 1];
-      }
-      const double cx = m.lineX(ei) + 0.5 * m.elementWidth(ei), cy = m.lineY(ej) + 0.5 * m.elementHeight(ej);
-      const double h = std::max(m.elementWidth(ei), m.elementHeight(ej));
-      r.areaError = std::max(r.areaError, std::fabs(sum - area) / area);
-      if (ok) r.momentError = std::max(r.momentError, std::max(std::fabs(mx - area * cx), std::fabs(my - area * cy)) / (area * h));
     }
+    double lambda[4] = {0, 0, 0, 0};
+    bool ok;
+    if (dim == 2) {
+      const double M3[3][3] = {{M[0][0], M[0][1], M[0][2]}, {M[1][0], M[1][1], M[1][2]}, {M[2][0], M[2][1], M[2][2]}};
+      const double det = det3(M3);
+      ok = n >= 3 && std::fabs(det) > 1e-12 * n * n * n;
+      if (ok) solveMoments(M3, rhs, det, lambda);
+    } else {
+      double det;
+      solveMoments(M, rhs, &det, lambda);
+      ok = n >= 4 && std::fabs(det) > 1e-12 * n * n * n * n;
+    }
+    auto weight = [&](PetscInt k) {  // w0 + lambda . a(xi_k)
+      double v = w0 + lambda[0];
+      for (int d = 0; d < dim; ++d) v += lambda[d + 1] * xi[dim * k + d];
+      return v;
+    };
+    for (PetscInt q = 0; q < n && ok; ++q) ok = weight(pts[q]) > 0;
+    if (!ok) {
+      for (double &l : lambda) l = 0;
+      ++r.fallbacks;
+    }
+    double sum = 0, moment[3] = {0, 0, 0};
+    for (PetscInt q = 0; q < n; ++q) {
+      const PetscInt k = pts[q];
+      w[k] = weight(k) * area / reference;
+      sum += w[k];
+      for (int d = 0; d < dim; ++d) moment[d] += w[k] * pos[dim * k + d];
+    }
+    double h = 0, error = 0;
+    for (int d = 0; d < dim; ++d) h = std::max(h, m.elementSize(d, e[d]));
+    for (int d = 0; d < dim; ++d) error = std::max(error, std::fabs(moment[d] - area * (m.line(d, e[d]) + 0.5 * m.elementSize(d, e[d]))));
+    r.areaError = std::max(r.areaError, std::fabs(sum - area) / area);
+    if (ok) r.momentError = std::max(r.momentError, error / (area * h));
+  });
   PetscCall(restore(kXi, &xi));
   PetscCall(restore(kWeight, &w));
   PetscCall(restore(kPosition, &pos));
@@ -380,43 +432,54 @@ bool Particles::interpolate(const PetscScalar *localVelocity, const double x[2],
   return interpolateVelocity(*mesh_, localVelocity, x, v, L, rotationGradient);
 }
 
-bool interpolateVelocity(const Mesh &m, const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2], double *rotationGradient) {
+namespace {
+// The velocity (and L, grad phi3) at x through the element's shape functions and the one map.
+template <int dim>
+bool interpolateAt(const Mesh &m, const PetscScalar *localVelocity, const double x[dim], double v[dim], double (*L)[dim], double *rotationGradient) {
   const Box &box = m.box();
-  double p[2] = {x[0], x[1]}, xi[2];
-  if (!m.periodicX()) p[0] = std::min(std::max(p[0], box.x0), box.x1);
-  p[1] = std::min(std::max(p[1], box.y0), box.y1);
-  PetscInt ei, ej;
-  m.locate(p, &ei, &ej, xi);
-  ei = m.haloElementX(ei);
-  if (!m.elementInHalo(ei, ej)) return false;
-  PetscInt nodes[kMaxElementNodes];
-  double X[kMaxElementNodes][2], vel[kMaxElementNodes][2];
-  m.elementGeometry(ei, ej, nodes, X);
-  const int nen = m.element().nodesPerElement();
+  double p[dim], xi[dim];
+  for (int d = 0; d < dim; ++d) p[d] = (d == 0 && m.periodicX()) ? x[d] : std::min(std::max(x[d], box.lo(d)), box.hi(d));
+  PetscInt e[3];
+  m.locate(p, e, xi);
+  e[0] = m.haloElementX(e[0]);
+  if (!m.elementInHalo(e)) return false;
+  const ElementTypeT<dim> &el = m.elementType<dim>();
+  PetscInt nodes[kMaxNodes<dim>];
+  double X[kMaxNodes<dim>][dim], vel[kMaxNodes<dim>][dim];
+  m.elementGeometry<dim>(e, nodes, X);
+  const int nen = el.nodesPerElement();
   const PetscInt dofs = m.nodalDofs();
   for (int a = 0; a < nen; ++a)
-    for (int d = 0; d < 2; ++d) vel[a][d] = PetscRealPart(localVelocity[dofs * nodes[a] + d]);
+    for (int d = 0; d < dim; ++d) vel[a][d] = PetscRealPart(localVelocity[dofs * nodes[a] + d]);
+  for (int d = 0; d < dim; ++d) v[d] = 0;
   if (!L && !rotationGradient) {  // the shape functions alone
-    double N[kMaxElementNodes], dN[kMaxElementNodes][2];
-    m.element().shape(xi, N, dN);
-    v[0] = v[1] = 0;
+    double N[kMaxNodes<dim>], dN[kMaxNodes<dim>][dim];
+    el.shape(xi, N, dN);
     for (int a = 0; a < nen; ++a)
-      for (int d = 0; d < 2; ++d) v[d] += N[a] * vel[a][d];
+      for (int d = 0; d < dim; ++d) v[d] += N[a] * vel[a][d];
     return true;
   }
   // The gradients through the one element map (kernels::mapPoint), as the assembly's.
-  kernels::PointGeometry g;
-  kernels::mapPoint(m.element(), X, xi, g);
-  v[0] = v[1] = 0;
+  kernels::PointGeometryT<dim> g;
+  kernels::mapPoint(el, X, xi, g);
   for (int a = 0; a < nen; ++a)
-    for (int d = 0; d < 2; ++d) v[d] += g.N[a] * vel[a][d];
+    for (int d = 0; d < dim; ++d) v[d] += g.N[a] * vel[a][d];
   if (L) kernels::velocityGradient(g, nen, vel, L);
   if (rotationGradient) {  // grad phi3, the rotation dof (couple stresses)
-    double phi[kMaxElementNodes];
+    double phi[kMaxNodes<dim>];
     for (int a = 0; a < nen; ++a) phi[a] = PetscRealPart(localVelocity[dofs * nodes[a] + m.layout().rotationComponent()]);
     kernels::scalarGradient(g, nen, phi, rotationGradient);
   }
   return true;
+}
+} // namespace
+
+bool interpolateVelocity(const Mesh &m, const PetscScalar *localVelocity, const double x[2], double v[2], double (*L)[2], double *rotationGradient) {
+  return interpolateAt<2>(m, localVelocity, x, v, L, rotationGradient);
+}
+
+bool interpolateVelocity(const Mesh &m, const PetscScalar *localVelocity, const double x[3], double v[3], double (*L)[3]) {
+  return interpolateAt<3>(m, localVelocity, x, v, L, nullptr);
 }
 
 // One explicit Runge-Kutta step of positions and (optionally) material normals through a frozen
@@ -426,11 +489,35 @@ RungeKutta rungeKutta(AdvectionScheme scheme) {
   return scheme == AdvectionScheme::RK2 ? RungeKutta{2, a2, b2} : RungeKutta{4, a4, b4};
 }
 
+namespace {
+// The director's rate and finish in dimension dim (CarriedRate holds both forms).
+template <int dim> struct Carried;
+template <> struct Carried<2> {
+  static bool has(const CarriedRate &c) { return c.rate; }
+  static void rate(const CarriedRate &c, const double L[2][2], const double y[2], double ydot[2]) { c.rate(L, y, ydot); }
+  static void finish(const CarriedRate &c, double y[2]) {
+    if (c.finish) c.finish(y);
+  }
+};
+template <> struct Carried<3> {
+  static bool has(const CarriedRate &c) { return c.rate3; }
+  static void rate(const CarriedRate &c, const double L[3][3], const double y[3], double ydot[3]) { c.rate3(L, y, ydot); }
+  static void finish(const CarriedRate &c, double y[3]) {
+    if (c.finish3) c.finish3(y);
+  }
+};
+} // namespace
+
 PetscErrorCode Particles::move(const PetscScalar *localVelocity, const AdvanceStep &move, PetscInt step, const CarriedRate &carried) {
+  return dim() == 2 ? moveIn<2>(localVelocity, move, step, carried) : moveIn<3>(localVelocity, move, step, carried);
+}
+
+template <int dim> PetscErrorCode Particles::moveIn(const PetscScalar *localVelocity, const AdvanceStep &move, PetscInt step, const CarriedRate &carried) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(logEvents().advect, 0, 0, 0, 0));
+  using C = Carried<dim>;
   const PetscInt n = localCount();
-  const bool director = hasField(kDirector) && !directorFrozen_ && carried.rate, split = move.stage != AdvanceStage::Whole;
+  const bool director = hasField(kDirector) && !directorFrozen_ && C::has(carried), split = move.stage != AdvanceStage::Whole;
   double *pos, *dir = nullptr, *startPos = nullptr, *startDir = nullptr;
   PetscCall(get(kPosition, &pos));
   if (director) PetscCall(get(kDirector, &dir));
@@ -441,47 +528,54 @@ PetscErrorCode Particles::move(const PetscScalar *localVelocity, const AdvanceSt
   }
   const double dt = move.dt;
   const RungeKutta rk = rungeKutta(move.scheme);
+  auto at = [&](const double y[dim], double v[dim], double (*L)[dim]) {
+    if constexpr (dim == 2) return interpolate(localVelocity, y, v, L);
+    else return interpolateVelocity(*mesh_, localVelocity, y, v, L);
+  };
   PetscInt failed = 0;
   for (PetscInt k = 0; k < n && !failed; ++k) {
-    double *x = &pos[2 * k], *m = director ? &dir[2 * k] : nullptr;
+    double *x = &pos[dim * k], *m = director ? &dir[dim * k] : nullptr;
     if (move.stage == AdvanceStage::Corrector) {  // from the start, with the midpoint's velocity
-      double L[2][2], v[2], mdot[2];
-      if (!interpolate(localVelocity, x, v, director ? L : nullptr)) {
+      double L[dim][dim], v[dim], mdot[dim];
+      if (!at(x, v, director ? L : nullptr)) {
         failed = 1;
         break;
       }
-      x[0] = startPos[2 * k] + dt * v[0], x[1] = startPos[2 * k + 1] + dt * v[1];
+      for (int d = 0; d < dim; ++d) x[d] = startPos[dim * k + d] + dt * v[d];
       if (director) {
-        carried.rate(L, m, mdot);
-        m[0] = startDir[2 * k] + dt * mdot[0], m[1] = startDir[2 * k + 1] + dt * mdot[1];
+        C::rate(carried, L, m, mdot);
+        for (int d = 0; d < dim; ++d) m[d] = startDir[dim * k + d] + dt * mdot[d];
       }
     } else {
       if (move.stage == AdvanceStage::Predictor) {
-        startPos[2 * k] = x[0], startPos[2 * k + 1] = x[1];
-        if (director) startDir[2 * k] = m[0], startDir[2 * k + 1] = m[1];
+        for (int d = 0; d < dim; ++d) startPos[dim * k + d] = x[d];
+        if (director)
+          for (int d = 0; d < dim; ++d) startDir[dim * k + d] = m[d];
       }
-      double kx[2] = {0, 0}, km[2] = {0, 0}, dx[2] = {0, 0}, dm[2] = {0, 0};
+      double kx[dim] = {}, km[dim] = {}, dx[dim] = {}, dm[dim] = {};
       for (int s = 0; s < rk.stages && !failed; ++s) {
         // Stage point from the previous stage's slope (a[s] = 0 for the first stage).
-        const double y[2] = {x[0] + rk.a[s] * dt * kx[0], x[1] + rk.a[s] * dt * kx[1]};
-        double L[2][2], v[2];
-        if (!interpolate(localVelocity, y, v, director ? L : nullptr)) {
+        double y[dim], L[dim][dim], v[dim];
+        for (int d = 0; d < dim; ++d) y[d] = x[d] + rk.a[s] * dt * kx[d];
+        if (!at(y, v, director ? L : nullptr)) {
           failed = 1;
           break;
         }
-        kx[0] = v[0], kx[1] = v[1];
-        dx[0] += rk.b[s] * dt * kx[0], dx[1] += rk.b[s] * dt * kx[1];
+        for (int d = 0; d < dim; ++d) kx[d] = v[d];
+        for (int d = 0; d < dim; ++d) dx[d] += rk.b[s] * dt * kx[d];
         if (director) {
-          const double ym[2] = {m[0] + rk.a[s] * dt * km[0], m[1] + rk.a[s] * dt * km[1]};
-          carried.rate(L, ym, km);
-          dm[0] += rk.b[s] * dt * km[0], dm[1] += rk.b[s] * dt * km[1];
+          double ym[dim];
+          for (int d = 0; d < dim; ++d) ym[d] = m[d] + rk.a[s] * dt * km[d];
+          C::rate(carried, L, ym, km);
+          for (int d = 0; d < dim; ++d) dm[d] += rk.b[s] * dt * km[d];
         }
       }
       if (failed) break;
-      x[0] += dx[0], x[1] += dx[1];
-      if (director) m[0] += dm[0], m[1] += dm[1];
+      for (int d = 0; d < dim; ++d) x[d] += dx[d];
+      if (director)
+        for (int d = 0; d < dim; ++d) m[d] += dm[d];
     }
-    if (director && carried.finish) carried.finish(m);
+    if (director) C::finish(carried, m);
   }
   PetscCall(restore(kPosition, &pos));
   if (director) PetscCall(restore(kDirector, &dir));
@@ -501,7 +595,7 @@ PetscErrorCode Particles::assignMaterial(const std::function<PetscInt(const doub
   PetscInt *material;
   PetscCall(get(kPosition, &pos));
   PetscCall(get(kMaterial, &material));
-  for (PetscInt k = 0; k < localCount(); ++k) material[k] = materialAt(&pos[2 * k]);
+  for (PetscInt k = 0; k < localCount(); ++k) material[k] = materialAt(&pos[dim() * k]);
   PetscCall(restore(kPosition, &pos));
   PetscCall(restore(kMaterial, &material));
   PetscFunctionReturn(0);
@@ -512,7 +606,7 @@ PetscErrorCode Particles::assignDirector(const std::function<void(const double x
   double *pos, *n;
   PetscCall(get(kPosition, &pos));
   PetscCall(get(kDirector, &n));
-  for (PetscInt k = 0; k < localCount(); ++k) directorAt(&pos[2 * k], &n[2 * k]);
+  for (PetscInt k = 0; k < localCount(); ++k) directorAt(&pos[dim() * k], &n[dim() * k]);
   PetscCall(restore(kPosition, &pos));
   PetscCall(restore(kDirector, &n));
   PetscFunctionReturn(0);
@@ -524,7 +618,7 @@ PetscErrorCode Particles::removeWhere(const std::function<bool(const double x[2]
   PetscCall(get(kPosition, &pos));
   std::vector<PetscInt> victims;
   for (PetscInt k = localCount() - 1; k >= 0; --k)
-    if (drop(&pos[2 * k])) victims.push_back(k);  // descending: see controlPopulation
+    if (drop(&pos[dim() * k])) victims.push_back(k);  // descending: see controlPopulation
   PetscCall(restore(kPosition, &pos));
   for (PetscInt k : victims) PetscCall(DMSwarmRemovePointAtIndex(swarm_, k));
   PetscInt n = (PetscInt)victims.size(), total;
@@ -538,70 +632,83 @@ PetscErrorCode Particles::controlPopulation(PetscInt minimum, PetscInt maximum, 
   PetscFunctionBeginUser;
   if (minimum <= 0 && maximum <= 0) PetscFunctionReturn(0);
   const Mesh &m = *mesh_;
+  const int dim = m.dim();
   PetscCall(PetscLogEventBegin(logEvents().population, 0, 0, 0, 0));
   struct NewPoint {
     PetscInt source;
-    double x[2];
+    double x[3];
   };
   std::vector<NewPoint> added;
   std::vector<PetscInt> removed;
   double *pos;
   PetscCall(get(kPosition, &pos));
   auto dist2 = [&](PetscInt k, const double *x) {
-    return (pos[2 * k] - x[0]) * (pos[2 * k] - x[0]) + (pos[2 * k + 1] - x[1]) * (pos[2 * k + 1] - x[1]);
+    double d2 = 0;
+    for (int d = 0; d < dim; ++d) d2 += (pos[dim * k + d] - x[d]) * (pos[dim * k + d] - x[d]);
+    return d2;
   };
+  // Sub-cells per axis of a refill: the fewest q with q^dim >= minimum.
+  PetscInt q = 1;
+  while ((dim == 2 ? q * q : q * q * q) < minimum) ++q;
+  const PetscInt cells = dim == 2 ? q * q : q * q * q;
   PetscInt orphan = -1;
-  for (PetscInt ej = m.ey0(); ej < m.ey1() && orphan < 0; ++ej)
-    for (PetscInt ei = m.ex0(); ei < m.ex1() && orphan < 0; ++ei) {
-      PetscInt n;
-      const PetscInt *pts = elementPoints(ei, ej, &n);
-      if (minimum > 0 && n < minimum) {
-        // New points at the centres of the emptiest sub-cells of a q x q grid.
-        const PetscInt q = (PetscInt)std::ceil(std::sqrt((double)minimum));
-        std::vector<std::pair<PetscInt, PetscInt>> occupancy;  // (points in sub-cell, sub-cell)
-        for (PetscInt s = 0; s < q * q; ++s) occupancy.push_back({0, s});
-        for (PetscInt t = 0; t < n; ++t) {
-          const PetscInt k = pts[t];
-          const double fx = (pos[2 * k] - m.lineX(ei)) / m.elementWidth(ei), fy = (pos[2 * k + 1] - m.lineY(ej)) / m.elementHeight(ej);
-          const PetscInt sx = std::min<PetscInt>(q - 1, (PetscInt)(fx * q)), sy = std::min<PetscInt>(q - 1, (PetscInt)(fy * q));
-          ++occupancy[sx + q * sy].first;
+  m.forOwnedElements([&](const PetscInt e[3]) {
+    if (orphan >= 0) return;
+    PetscInt n;
+    const PetscInt *pts = elementPoints(e[0], e[1], &n, e[2]);
+    if (minimum > 0 && n < minimum) {
+      // New points at the centres of the emptiest sub-cells of a q^dim grid.
+      std::vector<std::pair<PetscInt, PetscInt>> occupancy;  // (points in sub-cell, sub-cell)
+      for (PetscInt s = 0; s < cells; ++s) occupancy.push_back({0, s});
+      for (PetscInt t = 0; t < n; ++t) {
+        const PetscInt k = pts[t];
+        PetscInt sub = 0;
+        for (int d = dim - 1; d >= 0; --d) {
+          const double f = (pos[dim * k + d] - m.line(d, e[d])) / m.elementSize(d, e[d]);
+          sub = q * sub + std::min<PetscInt>(q - 1, (PetscInt)(f * q));
         }
-        std::stable_sort(occupancy.begin(), occupancy.end());
-        for (PetscInt t = 0; t < minimum - n; ++t) {
-          const PetscInt s = occupancy[t % (q * q)].second;
-          NewPoint np{-1, {m.lineX(ei) + (s % q + 0.5) / q * m.elementWidth(ei), m.lineY(ej) + (s / q + 0.5) / q * m.elementHeight(ej)}};
-          // Copy the nearest point of this element, else of the owned neighbours.
-          double best = PETSC_MAX_REAL;
+        ++occupancy[sub].first;
+      }
+      std::stable_sort(occupancy.begin(), occupancy.end());
+      for (PetscInt t = 0; t < minimum - n; ++t) {
+        const PetscInt s = occupancy[t % cells].second, sub[3] = {s % q, (s / q) % q, s / (q * q)};
+        NewPoint np{-1, {0, 0, 0}};
+        for (int d = 0; d < dim; ++d) np.x[d] = m.line(d, e[d]) + (sub[d] + 0.5) / q * m.elementSize(d, e[d]);
+        // Copy the nearest point of this element, else of the owned neighbours.
+        double best = PETSC_MAX_REAL;
+        const PetscInt reach = dim == 3 ? 1 : 0;
+        for (PetscInt dk = -reach; dk <= reach; ++dk)
           for (PetscInt dj = -1; dj <= 1; ++dj)
             for (PetscInt di = -1; di <= 1; ++di) {
-              if (n > 0 && (di || dj)) continue;
-              if (!m.ownsElement(ei + di, ej + dj)) continue;
+              if (n > 0 && (di || dj || dk)) continue;
+              const PetscInt nb[3] = {e[0] + di, e[1] + dj, e[2] + dk};
+              if (!m.ownsElement(nb)) continue;
               PetscInt nn;
-              const PetscInt *nb = elementPoints(ei + di, ej + dj, &nn);
+              const PetscInt *near = elementPoints(nb[0], nb[1], &nn, nb[2]);
               for (PetscInt u = 0; u < nn; ++u)
-                if (dist2(nb[u], np.x) < best) best = dist2(nb[u], np.x), np.source = nb[u];
+                if (dist2(near[u], np.x) < best) best = dist2(near[u], np.x), np.source = near[u];
             }
-          if (np.source < 0) {
-            orphan = ei + m.mx() * ej;
-            break;
-          }
-          added.push_back(np);
+        if (np.source < 0) {
+          orphan = m.elementIndex(e);
+          break;
         }
-      }
-      if (maximum > 0 && n > maximum) {
-        // Thin the most crowded: repeatedly drop the point closest to another one.
-        std::vector<PetscInt> keep(pts, pts + n);
-        while ((PetscInt)keep.size() > maximum) {
-          size_t worst = 0;
-          double worstD = PETSC_MAX_REAL;
-          for (size_t a = 0; a < keep.size(); ++a)
-            for (size_t b = 0; b < keep.size(); ++b)
-              if (a != b && dist2(keep[a], &pos[2 * keep[b]]) < worstD) worstD = dist2(keep[a], &pos[2 * keep[b]]), worst = a;
-          removed.push_back(keep[worst]);
-          keep.erase(keep.begin() + worst);
-        }
+        added.push_back(np);
       }
     }
+    if (maximum > 0 && n > maximum) {
+      // Thin the most crowded: repeatedly drop the point closest to another one.
+      std::vector<PetscInt> keep(pts, pts + n);
+      while ((PetscInt)keep.size() > maximum) {
+        size_t worst = 0;
+        double worstD = PETSC_MAX_REAL;
+        for (size_t a = 0; a < keep.size(); ++a)
+          for (size_t b = 0; b < keep.size(); ++b)
+            if (a != b && dist2(keep[a], &pos[dim * keep[b]]) < worstD) worstD = dist2(keep[a], &pos[dim * keep[b]]), worst = a;
+        removed.push_back(keep[worst]);
+        keep.erase(keep.begin() + worst);
+      }
+    }
+  });
   PetscCall(restore(kPosition, &pos));
   PetscInt orphanAny;
   PetscCall(MPIU_Allreduce(&orphan, &orphanAny, 1, MPIU_INT, MPI_MAX, m.comm()));
@@ -612,7 +719,8 @@ PetscErrorCode Particles::controlPopulation(PetscInt minimum, PetscInt maximum, 
   PetscCall(DMSwarmAddNPoints(swarm_, (PetscInt)added.size()));
   for (size_t a = 0; a < added.size(); ++a) PetscCall(DMSwarmCopyPoint(swarm_, added[a].source, first + (PetscInt)a));
   PetscCall(get(kPosition, &pos));
-  for (size_t a = 0; a < added.size(); ++a) pos[2 * (first + a)] = added[a].x[0], pos[2 * (first + a) + 1] = added[a].x[1];
+  for (size_t a = 0; a < added.size(); ++a)
+    for (int d = 0; d < dim; ++d) pos[dim * (first + a) + d] = added[a].x[d];
   PetscCall(restore(kPosition, &pos));
   // Highest index first: DMSwarmRemovePointAtIndex moves the last point into the hole.
   std::sort(removed.rbegin(), removed.rend());

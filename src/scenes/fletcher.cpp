@@ -83,9 +83,10 @@ public:
     const double D = halfDepth();
     const std::vector<double> lines = layerFittedLines(-D, D, -0.5, 0.5, my, nL);
     const double A = amplitude_, kx = k();
+    const PetscInt p = mesh.order();  // node rows per element row (Q2: the mid-side row between lines)
     PetscCall(mesh.displaceNodes([&](const double x[2], double d[2]) {
-      const PetscInt j = (PetscInt)std::lround((x[1] + D) / (2 * D) * my);
-      const double y = lines[j], w = std::fabs(y) <= 0.5 ? 1.0 : (D - std::fabs(y)) / (D - 0.5);
+      const PetscInt row = (PetscInt)std::lround((x[1] + D) / (2 * D) * p * my), j = row / p, a = row - p * j;  // a > 0: a mid-side row
+      const double y = a == 0 ? lines[j] : lines[j] + (lines[j + 1] - lines[j]) * a / p, w = std::fabs(y) <= 0.5 ? 1.0 : (D - std::fabs(y)) / (D - 0.5);
       d[0] = 0;
       d[1] = y - x[1] + A * std::cos(kx * x[0]) * w;
     }));
@@ -117,7 +118,7 @@ public:
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     const Mesh &m = state.mesh;
-    const PetscInt nx = m.nodesX(), nL = layerElements(m.my()), jb = (m.my() - nL) / 2, rows[2] = {jb, jb + nL};
+    const PetscInt nx = m.nodesX(), nL = layerElements(m.my()), jb = (m.my() - nL) / 2, rows[2] = {m.order() * jb, m.order() * (jb + nL)};
     // Per interface row: x and v_y - y (background removed) at every node, gathered by a sum.
     std::vector<double> local(4 * nx, 0.0), global(4 * nx);
     PetscInt xs, nxo, ys, nyo;

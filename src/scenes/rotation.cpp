@@ -5,6 +5,10 @@
 // position_error: the largest distance of a particle from its exact position at the final time;
 // director_error: the largest angle between a particle's director (initially vertical, a
 // material normal: paper eq. 1) and its exact turn.
+// In 3-D (-mz > 0) the rigid rotation turns a ball of particles about the cube's diagonal
+// (1, 1, 1)/sqrt(3) through the centre, so that on a 2 x 2 x 2 process grid they cross rank
+// faces, edges and the corner at the centre; the director starts along z and turns with the
+// body (exact: R(angle) e_z, Rodrigues).
 #include <cmath>
 #include <cstring>
 
@@ -18,6 +22,10 @@ class RotationScene final : public Scene, public SceneObserver {
 public:
   SceneObserver &observer() override { return *this; }
   const char *name() const override { return "rotation"; }
+  PetscErrorCode setDimension(MPI_Comm, int dim) override {
+    dim_ = dim;
+    return 0;
+  }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     const char *flows[] = {"rigid", "shear"};
@@ -31,6 +39,7 @@ public:
     PetscCall(LaminaOptionsReal("-revolutions", "Run time in revolutions (rigid) or box-width wraps of the top particles (shear)", NULL, revolutions_, &revolutions_, NULL));
     PetscOptionsEnd();
     shear_ = flow == 1;
+    PetscCheck(!(shear_ && dim_ == 3), comm, kInputError, "option -rotation_flow shear: 2-D only (it needs a periodic x)");
     PetscCall(requireFinite(comm, "-rotation_omega", omega_));
     PetscCall(requireFinite(comm, "-rotation_spin_up", spinUp_));
     PetscCheck(omega_ != 0, comm, kInputError, "option -rotation_omega must be non-zero");
@@ -55,35 +64,50 @@ public:
     SceneNeeds n;
     n.particles = true;
     n.stokes = false;
-    n.particleFields = {{"origin", 2, PETSC_REAL}, {Particles::kDirector, 2, PETSC_REAL}};
+    n.particleFields = {{"origin", dim_, PETSC_REAL}, {Particles::kDirector, dim_, PETSC_REAL}};
     return n;
   }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     PetscFunctionBeginUser;
     if (!shear_) {
       const double r2 = radius_ * radius_;
-      PetscCall(particles.removeWhere([r2](const double x[2]) {
-        return (x[0] - 0.5) * (x[0] - 0.5) + (x[1] - 0.5) * (x[1] - 0.5) > r2;
+      const int dim = dim_;
+      PetscCall(particles.removeWhere([r2, dim](const double x[]) {
+        double d2 = (x[0] - 0.5) * (x[0] - 0.5) + (x[1] - 0.5) * (x[1] - 0.5);
+        if (dim == 3) d2 += (x[2] - 0.5) * (x[2] - 0.5);
+        return d2 > r2;
       }, 0));
     }
     double *pos, *origin;
     PetscCall(particles.get(Particles::kPosition, &pos));
     PetscCall(particles.get("origin", &origin));
-    std::memcpy(origin, pos, sizeof(double) * 2 * particles.localCount());
+    std::memcpy(origin, pos, sizeof(double) * dim_ * particles.localCount());
     PetscCall(particles.restore(Particles::kPosition, &pos));
     PetscCall(particles.restore("origin", &origin));
-    PetscCall(particles.assignDirector([](const double *, double n[2]) { n[0] = 0, n[1] = 1; }));
+    if (dim_ == 3) PetscCall(particles.assignDirector([](const double *, double n[]) { n[0] = 0, n[1] = 0, n[2] = 1; }));
+    else PetscCall(particles.assignDirector([](const double *, double n[2]) { n[0] = 0, n[1] = 1; }));
     PetscFunctionReturn(0);
   }
   void prescribedVelocity(const double x[2], PetscReal t, double v[2]) const override {
     if (shear_) {
       v[0] = rate_ * (x[1] - 0.5);
       v[1] = 0;
+    } else if (dim_ == 3) {  // omega a x (x - c)
+      const double w = omega_ * (1 + spinUp_ * t) / std::sqrt(3.0), r[3] = {x[0] - 0.5, x[1] - 0.5, x[2] - 0.5};
+      v[0] = w * (r[2] - r[1]);
+      v[1] = w * (r[0] - r[2]);
+      v[2] = w * (r[1] - r[0]);
     } else {
       const double w = omega_ * (1 + spinUp_ * t);
       v[0] = -w * (x[1] - 0.5);
       v[1] = w * (x[0] - 0.5);
     }
+  }
+  // The rotation by angle t about the diagonal axis a (Rodrigues): v cos t + (a x v) sin t + a (a.v)(1 - cos t).
+  static void rotate3(const double v[3], double t, double out[3]) {
+    const double a = 1 / std::sqrt(3.0), c = std::cos(t), s = std::sin(t), dot = a * (v[0] + v[1] + v[2]);
+    const double cross[3] = {a * (v[2] - v[1]), a * (v[0] - v[2]), a * (v[1] - v[0])};
+    for (int d = 0; d < 3; ++d) out[d] = v[d] * c + cross[d] * s + a * dot * (1 - c);
   }
   // The rigid rotation's angle at time t (the shear turns no material normal of a horizontal line).
   double angle(double t) const { return shear_ ? 0.0 : omega_ * (t + 0.5 * spinUp_ * t * t); }
@@ -99,6 +123,7 @@ public:
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
+    if (dim_ == 3) PetscFunctionReturn(diagnostics3(state, out));
     const Particles &particles = *state.particles;
     double *pos, *origin, *n;
     PetscCall(particles.get(Particles::kPosition, &pos));
@@ -126,7 +151,38 @@ public:
     PetscFunctionReturn(0);
   }
 
+  PetscErrorCode diagnostics3(const SceneState &state, JsonObject &out) const {
+    PetscFunctionBeginUser;
+    const Particles &particles = *state.particles;
+    double *pos, *origin, *n;
+    PetscCall(particles.get(Particles::kPosition, &pos));
+    PetscCall(particles.get("origin", &origin));
+    PetscCall(particles.get(Particles::kDirector, &n));
+    const double up[3] = {0, 0, 1};
+    double exactN[3], err[2] = {0, 0};
+    rotate3(up, angle(state.time), exactN);
+    for (PetscInt k = 0; k < particles.localCount(); ++k) {
+      const double r0[3] = {origin[3 * k] - 0.5, origin[3 * k + 1] - 0.5, origin[3 * k + 2] - 0.5}, *m = &n[3 * k];
+      double r[3];
+      rotate3(r0, angle(state.time), r);
+      err[0] = std::fmax(err[0], std::sqrt(std::pow(pos[3 * k] - 0.5 - r[0], 2) + std::pow(pos[3 * k + 1] - 0.5 - r[1], 2) + std::pow(pos[3 * k + 2] - 0.5 - r[2], 2)));
+      const double cross[3] = {m[1] * exactN[2] - m[2] * exactN[1], m[2] * exactN[0] - m[0] * exactN[2], m[0] * exactN[1] - m[1] * exactN[0]};
+      const double sine = std::sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]), cosine = m[0] * exactN[0] + m[1] * exactN[1] + m[2] * exactN[2];
+      err[1] = std::fmax(err[1], std::fabs(std::atan2(sine, cosine)));
+    }
+    PetscCall(particles.restore(Particles::kPosition, &pos));
+    PetscCall(particles.restore("origin", &origin));
+    PetscCall(particles.restore(Particles::kDirector, &n));
+    double gerr[2];
+    PetscCall(MPIU_Allreduce(err, gerr, 2, MPI_DOUBLE, MPI_MAX, state.mesh.comm()));
+    out.set("position_error", gerr[0]);
+    out.set("position_error_per_element", gerr[0] / state.mesh.elementWidth(0));
+    out.set("director_error", gerr[1]);
+    PetscFunctionReturn(0);
+  }
+
 private:
+  int dim_ = 2;
   bool shear_ = false;
   PetscReal omega_ = 2 * M_PI, spinUp_ = 0, radius_ = 0.45, rate_ = 1.0, revolutions_ = 1.0;
 };

@@ -41,16 +41,16 @@ PetscErrorCode fillState(const Mesh &mesh, const std::function<void(const double
   PetscCall(VecZeroEntries(p));
   PetscScalar *a;
   PetscCall(VecGetArray(u, &a));
-  PetscInt xs, nx, ys, ny;
-  mesh.ownedNodes(&xs, &nx, &ys, &ny);
+  PetscInt s[3], n[3];
+  for (int d = 0; d < 3; ++d) mesh.ownedNodes(d, &s[d], &n[d]);
   const PetscInt dofs = mesh.nodalDofs();
-  for (PetscInt j = ys, k = 0; j < ys + ny; ++j)
-    for (PetscInt i = xs; i < xs + nx; ++i, ++k) {
-      double v[2];
-      velocity(mesh.nodeCoordinates(mesh.localNodeIndex(i, j)), v);
-      a[dofs * k] = v[0];
-      a[dofs * k + 1] = v[1];
-    }
+  for (PetscInt l = s[2], k = 0; l < s[2] + n[2]; ++l)
+    for (PetscInt j = s[1]; j < s[1] + n[1]; ++j)
+      for (PetscInt i = s[0]; i < s[0] + n[0]; ++i, ++k) {
+        double v[3] = {0, 0, 0};
+        velocity(mesh.nodeCoordinates(mesh.localNodeIndex(i, j, l)), v);
+        for (int d = 0; d < mesh.dim(); ++d) a[dofs * k + d] = v[d];
+      }
   PetscCall(VecRestoreArray(u, &a));
   if (pressure) {
     PetscScalar *pa;
@@ -98,10 +98,12 @@ PetscErrorCode courantStep(const Mesh &mesh, const PetscScalar *localVelocity, P
   double local[2] = {0, PETSC_MAX_REAL}, global[2];
   for (PetscInt n = 0; n < mesh.ghostedNodes(); ++n) {
     const PetscScalar *v = &localVelocity[mesh.nodalDofs() * n];
-    local[0] = std::max(local[0], (double)std::hypot(PetscRealPart(v[0]), PetscRealPart(v[1])));
+    const double speed = mesh.dim() == 2 ? std::hypot(PetscRealPart(v[0]), PetscRealPart(v[1]))
+                                         : std::sqrt(PetscRealPart(v[0]) * PetscRealPart(v[0]) + PetscRealPart(v[1]) * PetscRealPart(v[1]) + PetscRealPart(v[2]) * PetscRealPart(v[2]));
+    local[0] = std::max(local[0], speed);
   }
-  for (PetscInt i = 0; i < mesh.mx(); ++i) local[1] = std::min(local[1], mesh.elementWidth(i));
-  for (PetscInt j = 0; j < mesh.my(); ++j) local[1] = std::min(local[1], mesh.elementHeight(j));
+  for (int d = 0; d < mesh.dim(); ++d)
+    for (PetscInt i = 0; i < mesh.elements(d); ++i) local[1] = std::min(local[1], mesh.elementSize(d, i));
   global[1] = local[1];
   PetscCall(MPIU_Allreduce(&local[0], &global[0], 1, MPI_DOUBLE, MPI_MAX, mesh.comm()));
   *dt = global[0] > 0 ? courant * global[1] / global[0] : PETSC_MAX_REAL;
@@ -307,9 +309,12 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
     for (const auto &e : SceneRegistry::instance().entries())
       if (e.first != sceneName) PetscCall(e.second.second()->setFromOptions(comm));
   }
-  {  // the dimension first: a scene's options and defaults may depend on it
+  {  // the dimension first: a scene's options and defaults may depend on it (the mesh options
+     // read -mz again and check it)
     PetscInt mz = 0;
-    PetscCall(PetscOptionsGetInt(NULL, NULL, "-mz", &mz, NULL));
+    PetscOptionsBegin(comm, NULL, "Lamina run dimension", NULL);
+    PetscCall(LaminaOptionsInt("-mz", "Elements in z (0: a 2-D run)", NULL, mz, &mz, NULL));
+    PetscOptionsEnd();
     dim_ = mz > 0 ? 3 : 2;
     PetscCall(scene_->setDimension(comm, dim_));
   }
@@ -343,11 +348,11 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
 PetscErrorCode Simulation::requireSupported3d() const {
   PetscFunctionBeginUser;
   for (PetscInt k = 0; k < scene_->materialCount(); ++k) PetscCall(MaterialModel::refuse3d(comm_, k, scene_->material(k)));
-  PetscCheck(!particles_, comm_, kInputError, "option -mz: scene %s %s, and 3-D particles are not built yet", scene_->name(),
+  PetscCheck(!(particles_ && needs_.stokes), comm_, kInputError,
+             "option -mz: scene %s %s, and the 3-D Stokes assembly takes no particles yet (3-D particles move in prescribed flows only)", scene_->name(),
              needs_.particles ? "carries particles" : "with -quadrature particles needs particles");
   PetscCheck(!needs_.compressible, comm_, kInputError, "option -mz: scene %s has a compressible material, not available in 3-D yet", scene_->name());
   PetscCheck(options_.restart[0] == 0 && !checkpointing(), comm_, kInputError, "options -restart/-checkpoint_every/-checkpoint_wall: 3-D checkpoints are not built yet");
-  PetscCheck(std::string(meshOptions_.element) == "q1p0", comm_, kInputError, "option -element: 3-D runs have q1p0 only");
   PetscFunctionReturn(0);
 }
 
@@ -388,9 +393,9 @@ double availableMemory() {
 // rotation dof; the particles' fields) and rounded up; -memory_check false skips it.
 PetscErrorCode Simulation::requireFeasibleSize(const FieldLayout &layout) const {
   PetscFunctionBeginUser;
-  const double order = element_->order(), mx = meshOptions_.mx, my = meshOptions_.my, cells = mx * my;
-  const double unknowns = (mx * order + 1) * (my * order + 1) * layout.nodalDofs() + cells * layout.cellDofs();
-  const double p = particleOptions_.layout.perCellDim, perCell = particles_ ? std::max(p * p, (double)particleOptions_.minimum) : 0;
+  const double order = element_->order(), mx = meshOptions_.mx, my = meshOptions_.my, mz = dim_ == 3 ? meshOptions_.mz : 1, cells = mx * my * mz;
+  const double unknowns = (mx * order + 1) * (my * order + 1) * (dim_ == 3 ? mz * order + 1 : 1) * layout.nodalDofs() + cells * layout.cellDofs();
+  const double p = particleOptions_.layout.perCellDim, perCell = particles_ ? std::max(dim_ == 3 ? p * p * p : p * p, (double)particleOptions_.minimum) : 0;
   const double particles = cells * perCell, limit = (double)PETSC_MAX_INT;
   PetscCheck(unknowns < limit, comm_, kInputError,
              "options -mx/-my: %.3g unknowns exceed this PETSc's %d-bit indices (at most %.3g); use fewer elements, or PETSc built --with-64-bit-indices",
@@ -404,7 +409,9 @@ PetscErrorCode Simulation::requireFeasibleSize(const FieldLayout &layout) const 
   PetscCallMPI(MPI_Comm_size(comm_, &size));
   PetscCallMPI(MPI_Comm_size(node, &onNode));
   PetscCallMPI(MPI_Comm_rank(node, &nodeRank));
-  const double dofScale = std::pow(layout.nodalDofs() / 2.0, 2), perRank = 60e6 + (6e3 * dofScale * cells + 200.0 * particles) / size;
+  // (3-D: fitted to no run yet; a hexahedron couples 27 nodes, about 3.4 times a quadrilateral's
+  // entries per dof, which dofScale's square of the dof ratio, 2.25, under-counts)
+  const double dofScale = std::pow(layout.nodalDofs() / 2.0, 2) * (dim_ == 3 ? 1.5 : 1.0), perRank = 60e6 + (6e3 * dofScale * cells + 200.0 * particles) / size;
   memoryEstimate_ = perRank;
   PetscBool check = PETSC_TRUE;
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-memory_check", &check, NULL));
@@ -453,7 +460,11 @@ PetscErrorCode Simulation::setUp() {
     PetscCall(PetscFree(all));
   }
   element_ = createElementType(meshOptions_.element);
-  PetscCheck(element_, comm_, kInputError, "option -element: unknown element type '%s' (available: q1p0)", meshOptions_.element);
+  PetscCheck(element_, comm_, kInputError, "option -element: unknown element type '%s' (available: q1p0, q2p1)", meshOptions_.element);
+  // Q2-P1 carries no rotation field yet: the couple-stress layer needs its assumed-spin tying
+  // (doc/design.md, "Q2-P1").
+  PetscCheck(element_->order() == 1 || !laws_.cosserat, comm_, kInputError,
+             "option -element %s: couple-stress materials need q1p0 (the second-order element has no rotation field yet)", meshOptions_.element);
   if (dim_ == 3) element3_ = createElementType<3>(meshOptions_.element);
   // The rotation dof exists only when the scene has couple stresses.
   const bool multiplier = laws_.cosserat && stokesOptions_.multiplier();
@@ -465,6 +476,7 @@ PetscErrorCode Simulation::setUp() {
   PetscCheck(!(laws_.spinHistory || laws_.exactSpinConstraint) || multiplier, comm_, kInputError,
              "option -cosserat_penalty_form penalty: the %s spin constraint needs the mixed form (its multiplier); or -mat_<k>_spin_constraint viscous", constraintKind);
   FieldLayout layout;
+  layout.dim = dim_;
   layout.rotation = laws_.cosserat;
   layout.multiplier = multiplier;
   layout.pressureDofs = element_->pressureDofsPerElement();
@@ -524,9 +536,9 @@ PetscErrorCode Simulation::setUp() {
     std::vector<ParticleField> fields = needs_.particleFields;
     fields.insert(fields.end(), laws_.fields.begin(), laws_.fields.end());
     if (options_.timeOrder == 2) {  // the step's start, for the midpoint rule's corrector
-      fields.push_back({Particles::kStartPosition, 2, PETSC_REAL});
+      fields.push_back({Particles::kStartPosition, dim_, PETSC_REAL});
       for (const ParticleField &f : needs_.particleFields)
-        if (f.name == Particles::kDirector) fields.push_back({Particles::kStartDirector, 2, PETSC_REAL});
+        if (f.name == Particles::kDirector) fields.push_back({Particles::kStartDirector, dim_, PETSC_REAL});
     }
     PetscCall(swarm_.create(mesh_, fields));
     swarm_.setDirectorFrozen(particleOptions_.directorFixed);
@@ -965,7 +977,7 @@ PetscErrorCode Simulation::move(const AdvanceStep &move, const Box &from) {
   const PetscScalar *vl;
   PetscCall(VecGetArrayRead(velocityLocal_, &vl));
   PetscCall(scene_->observer().advance(sceneState(vl), move));
-  if (particles_) PetscCall(swarm_.move(vl, move, t_.step + 1, CarriedRate{directorEvolutionRate, finishDirector}));
+  if (particles_) PetscCall(swarm_.move(vl, move, t_.step + 1, CarriedRate{directorEvolutionRate, finishDirector, directorEvolutionRate3, finishDirector3}));
   PetscCall(VecRestoreArrayRead(velocityLocal_, &vl));
   if (options_.run.closingVelocity > 0) {  // the mesh follows the walls (same element shares)
     const double half = 0.5 * options_.run.closingVelocity * move.dt;

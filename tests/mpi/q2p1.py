@@ -1,0 +1,100 @@
+"""The second-order element (issue 26, item 4): -element q2p1, biquadratic (triquadratic) velocity
+with a discontinuous linear pressure.
+- 2-D manufactured solution (mms, 8^2 ... 64^2): velocity L2 slope >= 2.8, pressure L2 >= 1.8, on 1
+  and 2 ranks, which agree to the solver tolerance; 3-D (4^3, 6^3, 8^3, 2 ranks) the same slopes;
+- solcx (a viscosity jump of 1e6 on an element edge; 16^2, 32^2, 64^2): the same slopes, errors
+  below Q1-P0's at twice the resolution (the same velocity nodes), and fewer iterations;
+- the sinker at contrast 1e2, 1e4, 1e6 (32^2, against Q1-P0 at 64^2): its vrms within 1% of
+  Q1-P0's, at most 60 iterations where Q1-P0 takes over 100;
+- fletcher (an interface-conforming deformed mesh) at least as close to the thick-plate formula
+  as Q1-P0 on the same mesh; a particle scene (rayleigh_taylor) runs;
+- the output grid holds every node and the pressure sampled at the centres of each element's
+  2^dim sub-cells (its cells), which ParaView opens;
+- bad input: an unknown element, q2p1 with couple stresses: one line naming -element."""
+import os
+import shutil
+import subprocess
+import tempfile
+
+import h5py
+import json
+
+from lamina_test import ENV, SOURCE, check, command, finish, run, slope
+
+Q2 = ["-element", "q2p1"]
+
+
+def errors(scene, meshes, ranks=1, extra=(), dim=2):
+    out = []
+    for m in meshes:
+        z = ["-mz", m] if dim == 3 else []
+        out.append(run(["-scene", scene, "-mx", m, "-my", m] + z + list(extra), ranks=ranks))
+    return out
+
+
+meshes = (8, 16, 32, 64)
+for ranks in (1, 2):
+    r = errors("mms", meshes, ranks, Q2 + ["-stokes_ksp_rtol", 1e-12])
+    u, p = [x["diagnostics"]["u_L2"] for x in r], [x["diagnostics"]["p_L2"] for x in r]
+    su, sp = slope([1 / m for m in meshes], u), slope([1 / m for m in meshes], p)
+    print(f"mms 2-D, {ranks} rank(s): u_L2 " + ", ".join(f"{e:.3e}" for e in u) + f" ({su:.2f}), p_L2 " + ", ".join(f"{e:.3e}" for e in p) +
+          f" ({sp:.2f}), iterations {[x['stokes_iterations'][0] for x in r]}")
+    check(su >= 2.8 and sp >= 1.8, f"mms 2-D, {ranks} rank(s): slopes u {su:.2f} >= 2.8, p {sp:.2f} >= 1.8")
+    if ranks == 1:
+        one = r
+    else:
+        worst = max(abs(a["diagnostics"][k] - b["diagnostics"][k]) / a["diagnostics"][k] for a, b in zip(one, r) for k in ("u_L2", "p_L2"))
+        check(worst < 1e-6, f"mms 2-D: 1 and 2 ranks agree (largest relative difference {worst:.1e})")
+
+m3 = (4, 6, 8)
+r = errors("mms", m3, 2, Q2 + ["-stokes_ksp_rtol", 1e-10], dim=3)
+u, p = [x["diagnostics"]["u_L2"] for x in r], [x["diagnostics"]["p_L2"] for x in r]
+su, sp = slope([1 / m for m in m3], u), slope([1 / m for m in m3], p)
+print(f"mms 3-D: u_L2 " + ", ".join(f"{e:.3e}" for e in u) + f" ({su:.2f}), p_L2 " + ", ".join(f"{e:.3e}" for e in p) + f" ({sp:.2f})")
+check(su >= 2.8 and sp >= 1.8, f"mms 3-D: slopes u {su:.2f} >= 2.8, p {sp:.2f} >= 1.8")
+
+sc = (16, 32, 64)
+q2 = errors("solcx", sc, 2, Q2)
+q1 = errors("solcx", [2 * m for m in sc], 2)
+u, p = [x["diagnostics"]["u_L2"] for x in q2], [x["diagnostics"]["p_L2"] for x in q2]
+su, sp = slope([1 / m for m in sc], u), slope([1 / m for m in sc], p)
+for a, b, m in zip(q2, q1, sc):
+    print(f"solcx q2p1 {m}^2: u_L2 {a['diagnostics']['u_L2']:.3e}, p_L2 {a['diagnostics']['p_L2']:.3e}, {a['stokes_iterations'][0]} its; "
+          f"q1p0 {2 * m}^2: u_L2 {b['diagnostics']['u_L2']:.3e}, p_L2 {b['diagnostics']['p_L2']:.3e}, {b['stokes_iterations'][0]} its")
+    check(a["diagnostics"]["u_L2"] < b["diagnostics"]["u_L2"] and a["diagnostics"]["p_L2"] < b["diagnostics"]["p_L2"] and
+          a["stokes_iterations"][0] < b["stokes_iterations"][0], f"solcx {m}^2: q2p1 more accurate and fewer iterations than q1p0 at {2 * m}^2")
+check(su >= 2.8 and sp >= 1.8, f"solcx: slopes u {su:.2f} >= 2.8, p {sp:.2f} >= 1.8")
+
+for contrast in (1e2, 1e4, 1e6):
+    a = run(["-scene", "sinker", "-mx", 32, "-my", 32, "-sinker_eta1", contrast] + Q2, ranks=2)
+    b = run(["-scene", "sinker", "-mx", 64, "-my", 64, "-sinker_eta1", contrast], ranks=2)
+    va, vb = a["diagnostics"]["vrms"], b["diagnostics"]["vrms"]
+    print(f"sinker {contrast:g}: q2p1 32^2 vrms {va:.6e}, {a['stokes_iterations'][0]} its; q1p0 64^2 vrms {vb:.6e}, {b['stokes_iterations'][0]} its")
+    check(abs(va - vb) < 0.01 * vb and a["stokes_iterations"][0] <= 60 and b["stokes_iterations"][0] > 100,
+          f"sinker {contrast:g}: vrms as q1p0's, {a['stokes_iterations'][0]} iterations (q1p0 {b['stokes_iterations'][0]})")
+
+f2, f1 = run(["-scene", "fletcher"] + Q2, ranks=2), run(["-scene", "fletcher"], ranks=2)
+e2, e1 = abs(f2["diagnostics"]["q_relative_error"]), abs(f1["diagnostics"]["q_relative_error"])
+check(e2 <= e1 and e2 < 1e-3, f"fletcher: q2p1 {e2:.1e} of the thick-plate rate, q1p0 {e1:.1e}")
+rt = run(["-scene", "rayleigh_taylor", "-mx", 16, "-my", 16, "-max_steps", 3] + Q2, ranks=2)
+check(rt["particles_lost"] == 0 and rt["status"] == "complete", "rayleigh_taylor with q2p1 runs, no particle lost")
+
+with tempfile.TemporaryDirectory() as tmp:
+    out = os.path.join(tmp, "out")
+    subprocess.run(command(["-scene", "mms", "-mx", 8, "-my", 4, "-output_dir", out] + Q2, 2), env=ENV, check=True, capture_output=True)
+    with h5py.File(os.path.join(out, "mms_00000.h5")) as h5:
+        X, P = h5["/mesh/coordinates"][...], h5["/fields/pressure"][...]
+    check(X.shape == (9, 17, 2) and P.shape == (8, 16), f"output: nodes {X.shape[:2]}, pressure {P.shape} (the 2 x 2 sub-cells)")
+    if shutil.which("pvbatch"):
+        proc = subprocess.run(["pvbatch", os.path.join(SOURCE, "scripts", "paraview_check.py"), os.path.join(out, "mms.xdmf")], capture_output=True, text=True,
+                              timeout=300)
+        lines = [l for l in proc.stdout.splitlines() if l.startswith("PARAVIEW_REPORT ")]
+        block = json.loads(lines[0][len("PARAVIEW_REPORT "):])["blocks"][0] if lines else {}
+        rng = block.get("cell_arrays", {}).get("pressure", {}).get("range", [0, 0])
+        check(block.get("cells") == 128 and abs(rng[0] - P.min()) < 1e-12 and abs(rng[1] - P.max()) < 1e-12, f"ParaView: {block.get('cells')} cells, pressure {rng}")
+
+for args in (["-scene", "mms", "-element", "q3p2"], ["-scene", "cosserat_shear", "-element", "q2p1"]):
+    proc = subprocess.run(command(args + ["-output_every", 0], 1), env=ENV, capture_output=True, text=True)
+    lines = [l for l in (proc.stdout + proc.stderr).splitlines() if l.startswith("lamina: error")]
+    check(proc.returncode != 0 and len(lines) == 1 and "-element" in lines[0], f"{' '.join(args)}: refused ({lines[:1]})")
+finish()
