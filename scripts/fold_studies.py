@@ -23,6 +23,12 @@
   scripts/fold_studies.py laminate    # case 2 (q = 10 pi: eta 100, eta_s 10 in a matrix of 1), the
                                       # first solve, uniform and fitted meshes, -gauss_property
                                       # average and laminate, 64 x 32 .. 512 x 256
+  scripts/fold_studies.py element     # case 1 (q = 10 pi) first solve, MUMPS, 2 ranks: q1p0 at
+                                      # 64 x 32 .. 512 x 256 against q2p1 at half that (the same
+                                      # velocity nodes), uniform and layer-fitted meshes, Gauss
+                                      # points with the element average or the nearest particle;
+                                      # limits, error bars, and the cheaper element at 1% error by
+                                      # time and memory (issue 26)
 
 Runs go to output/paper (paper_runs.py naming: <case>_<mx>x<my>[_tag].json); plots to doc/img."""
 import json
@@ -142,6 +148,69 @@ def first_solves(label, base, meshes, extra):
     return r
 
 
+def element_runs(label, base, meshes, extra):
+    """first_solves' runs with each run's wall time and peak memory per rank kept."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    from convergence import extrapolate
+    lamina = os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    direct = ["-options_file", os.path.join(ROOT, "input", "solvers", "mumps.opts"), "-stokes_ksp_rtol", "1e-10", "-max_steps", "0", "-output_every", "0"]
+    os.makedirs(OUT, exist_ok=True)
+    rows = []
+    for mx, my in meshes:
+        summary = os.path.join(OUT, f"first_{label}_{mx}x{my}.json")
+        cmd = ["mpiexec", "-n", "2", lamina] + base + direct + ["-mx", str(mx), "-my", str(my), "-summary", summary] + extra(my)
+        subprocess.run(cmd, env=env, check=True, capture_output=True)
+        s = json.load(open(summary))
+        rows.append({"mesh": f"{mx}x{my}", "value": s["diagnostics"]["growth_rate"][0], "wall": s["wall_seconds"]["total"],
+                     "memory_mb": s["memory_bytes"]["peak_per_rank"] / 1e6, "dofs": s["dofs"]})
+        print(f"{label} {mx} x {my}: growth rate {rows[-1]['value']:.5f}, {rows[-1]['wall']:.1f} s, {rows[-1]['memory_mb']:.0f} MB per rank", flush=True)
+    r = extrapolate([x["value"] for x in rows], 2.0)
+    r["runs"] = rows
+    orders = ", ".join("-" if o is None else f"{o:.2f}" for o in r["orders"])
+    lim = "none" if r["limit"] is None else f"{r['limit']:.4f} +- {r['error_bar']:.4f}"
+    print(f"{label}: orders {orders}; limit {lim} ({r['reason']})", flush=True)
+    return r
+
+
+def element():
+    # Issue 26: error against cost for both elements on paper case 1 (layer eta 10, eta_s 1 in a
+    # matrix of 1, q = 10 pi), the first solve's growth rate. Q2-P1 at half Q1-P0's elements has
+    # the same velocity nodes.
+    base = ["-options_file", os.path.join(ROOT, "input", "paper", "case1_q10.opts")]
+    q1 = [(64, 32), (128, 64), (256, 128), (512, 256)]
+    q2 = [(mx // 2, my // 2) for mx, my in q1]
+    # Both Gauss-point properties for both elements (the same options on both sides): the
+    # element average, and the nearest particle's (the material resolved below the element).
+    results = {}
+    for mesh, fit in [("uniform", lambda my: []), ("fitted", lambda my: ["-fold_layer_elements", str(my // 2)])]:
+        for prop in ("average", "nearest"):
+            g = ["-gauss_property", prop]
+            results[f"q1p0_{mesh}_{prop}"] = element_runs(f"case1_q10_{mesh}_q1p0_{prop}", base, q1, lambda my, fit=fit, g=g: fit(my) + g)
+            results[f"q2p1_{mesh}_{prop}"] = element_runs(f"case1_q10_{mesh}_q2p1_{prop}", base, q2, lambda my, fit=fit, g=g: fit(my) + g + ["-element", "q2p1"])
+    # The reference: the mean of the credible limits weighted by 1 / bar^2. Credible: asymptotic,
+    # and no observed order above 3 (neither element converges the growth rate faster than its
+    # velocity; higher orders are a pre-asymptotic coincidence whose error bar is too small).
+    # Then each sequence's cheapest run within 1% of it.
+    credible = {k: r for k, r in results.items() if r["limit"] is not None and r["asymptotic"] and all(o is not None and o <= 3 for o in r["orders"])}
+    ref = None
+    if credible:
+        w = {k: 1 / r["error_bar"] ** 2 for k, r in credible.items()}
+        mean = sum(w[k] * r["limit"] for k, r in credible.items()) / sum(w.values())
+        ref = {"limit": mean, "error_bar": sum(w.values()) ** -0.5, "from": sorted(credible),
+               "worst_spread": max(abs(r["limit"] - mean) / r["error_bar"] for r in credible.values())}
+        results["reference"] = ref
+    if ref:
+        print(f"reference limit {ref['limit']:.4f} +- {ref['error_bar']:.4f} from {', '.join(ref['from'])} (largest spread {ref['worst_spread']:.2f} error bars)")
+        for label, r in results.items():
+            if label == "reference":
+                continue
+            within = [x for x in r["runs"] if abs(x["value"] - ref["limit"]) <= 0.01 * abs(ref["limit"])]
+            best = min(within, key=lambda x: x["wall"]) if within else None
+            print(f"{label}: " + (f"1% at {best['mesh']}, {best['wall']:.1f} s, {best['memory_mb']:.0f} MB per rank" if best else "no run within 1%"))
+    json.dump(results, open(os.path.join(OUT, "case1_element_study.json"), "w"), indent=1)
+
+
 def penalty_limit():
     # Issue 26, item 3: the paper's P_bar = 1000 answer and the constrained (couple-stress) limit,
     # both converged on layer-fitted meshes (the one-point mixed form, the default).
@@ -200,4 +269,4 @@ def fitted():
 
 
 if __name__ == "__main__":
-    {"penalty_limit": penalty_limit, "laminate": laminate, "fitted": fitted, "mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law, "power_law_floor": power_law_floor}[sys.argv[1]]()
+    {"element": element, "penalty_limit": penalty_limit, "laminate": laminate, "fitted": fitted, "mesh": mesh, "sensitivity": sensitivity, "director": director, "power_law": power_law, "power_law_floor": power_law_floor}[sys.argv[1]]()
