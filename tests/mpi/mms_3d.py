@@ -9,6 +9,7 @@
 - the HDF5 + XDMF output holds the hexahedral grid (nodes (nz, ny, nx, 3), pressure (mz, my, mx)),
   its nodal velocity is the exact one to the discretisation error, and ParaView (pvbatch, when
   present) opens it as a structured grid of mx my mz cells with a 3-component velocity;
+- the 3-D sinker sinks along -z, and its vrms agrees between q1p0 and q2p1 at the same nodes;
 - bad input: -mz < 0, a 2-D-only scene, particles, a checkpoint: one line naming the option."""
 import json
 import math
@@ -74,6 +75,19 @@ with tempfile.TemporaryDirectory() as tmp:
         check(np.allclose(pr, [P.min(), P.max()], rtol=1e-12), "ParaView: the cell pressure range matches HDF5")
     else:
         print("pvbatch not found: the ParaView check skipped")
+
+# The 3-D sinker (gravity along -z, the last axis): the block sinks straight down (the velocity
+# at the centre node along -z, the other components at round-off), and the two elements agree
+# on vrms at the same velocity nodes (q1p0 16^3, q2p1 8^3, contrast 100) within 3%.
+with tempfile.TemporaryDirectory() as tmp:
+    out = os.path.join(tmp, "sinker")
+    subprocess.run(command(["-scene", "sinker", "-mx", 8, "-my", 8, "-mz", 8, "-element", "q2p1", "-output_dir", out], 2), env=ENV, check=True, capture_output=True)
+    with h5py.File(os.path.join(out, "sinker_00000.h5")) as h5:
+        centre = h5["/fields/velocity"][8, 8, 8]
+    check(centre[2] < 0 and max(abs(centre[0]), abs(centre[1])) < 1e-8 * abs(centre[2]), f"3-D sinker: centre velocity {centre} points along -z")
+a1 = run(["-scene", "sinker", "-mx", 16, "-my", 16, "-mz", 16], ranks=2)["diagnostics"]["vrms"]
+a2 = run(["-scene", "sinker", "-mx", 8, "-my", 8, "-mz", 8, "-element", "q2p1"], ranks=2)["diagnostics"]["vrms"]
+check(abs(a1 - a2) < 0.03 * a2, f"3-D sinker vrms: q1p0 16^3 {a1:.5e}, q2p1 8^3 {a2:.5e}")
 
 # Bad input: one line naming the option, non-zero exit.
 for args, option in (([ "-scene", "mms", "-mz", -1], "-mz"), (["-scene", "fold", "-mz", 4], "-mz"),
