@@ -124,37 +124,19 @@ def power_law_floor():
 
 
 def first_solves(label, base, meshes, extra):
-    """The first-solve growth rate on each mesh (MUMPS, 2 ranks), with scripts/convergence.py's
-    orders, limit and error bar."""
+    """The first-solve growth rate on each mesh (the couple-stress direct solver, 2 ranks), with
+    scripts/convergence.py's orders, limit and error bar."""
+    return element_runs(label, base, meshes, extra, solver="cosserat_direct.opts")
+
+
+def element_runs(label, base, meshes, extra, solver="mumps.opts"):
+    """The first-solve growth rate on each mesh (a direct solve, 2 ranks) with each run's wall
+    time and peak memory per rank, and scripts/convergence.py's orders, limit and error bar."""
     sys.path.insert(0, os.path.join(ROOT, "scripts"))
     from convergence import extrapolate
     lamina = os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    direct = ["-options_file", os.path.join(ROOT, "input", "solvers", "cosserat_direct.opts"), "-stokes_ksp_rtol", "1e-10", "-max_steps", "0",
-              "-output_every", "0"]
-    os.makedirs(OUT, exist_ok=True)
-    values = []
-    for mx, my in meshes:
-        summary = os.path.join(OUT, f"first_{label}_{mx}x{my}.json")
-        cmd = ["mpiexec", "-n", "2", lamina] + base + direct + ["-mx", str(mx), "-my", str(my), "-summary", summary] + extra(my)
-        subprocess.run(cmd, env=env, check=True, capture_output=True)
-        s = json.load(open(summary))
-        values.append(s["diagnostics"]["growth_rate"][0])
-        print(f"{label} {mx} x {my}: growth rate {values[-1]:.5f}, {s['wall_seconds']['total']:.1f} s", flush=True)
-    r = extrapolate(values, 2.0)
-    orders = ", ".join("-" if o is None else f"{o:.2f}" for o in r["orders"])
-    lim = "none" if r["limit"] is None else f"{r['limit']:.4f} +- {r['error_bar']:.4f}"
-    print(f"{label}: orders {orders}; limit {lim} ({r['reason']})", flush=True)
-    return r
-
-
-def element_runs(label, base, meshes, extra):
-    """first_solves' runs with each run's wall time and peak memory per rank kept."""
-    sys.path.insert(0, os.path.join(ROOT, "scripts"))
-    from convergence import extrapolate
-    lamina = os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    direct = ["-options_file", os.path.join(ROOT, "input", "solvers", "mumps.opts"), "-stokes_ksp_rtol", "1e-10", "-max_steps", "0", "-output_every", "0"]
+    direct = ["-options_file", os.path.join(ROOT, "input", "solvers", solver), "-stokes_ksp_rtol", "1e-10", "-max_steps", "0", "-output_every", "0"]
     os.makedirs(OUT, exist_ok=True)
     rows = []
     for mx, my in meshes:

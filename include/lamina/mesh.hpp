@@ -262,6 +262,8 @@ public:
   void preallocation(std::vector<PetscInt> *diag, std::vector<PetscInt> *offdiag) const;
 
 private:
+  // What both creates take from their arguments: the element's numbers, the box, the layout.
+  template <int Dim> void adopt(MPI_Comm comm, const ElementTypeT<Dim> &element, const Box &box, FieldLayout layout);
   PetscErrorCode createDMs(const PetscInt m[3], const std::vector<double> lines[3]);
   PetscErrorCode refreshCoordinates();
 

@@ -239,17 +239,21 @@ std::vector<double> layerFittedLines(double y0, double y1, double a, double b, P
   return lines;
 }
 
+template <int Dim> void Mesh::adopt(MPI_Comm comm, const ElementTypeT<Dim> &element, const Box &box, FieldLayout layout) {
+  comm_ = comm;
+  dim_ = Dim;
+  order_ = element.order(), nodesPerElement_ = element.nodesPerElement(), pressureDofs_ = element.pressureDofsPerElement();
+  box_ = box;
+  layout.dim = Dim;
+  layout.pressureDofs = element.pressureDofsPerElement();
+  layout_ = layout;
+}
+
 PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt mx, PetscInt my,
                             const Box &box, FieldLayout layout, bool periodicX, const Grading &grading) {
   PetscFunctionBeginUser;
-  comm_ = comm;
-  dim_ = 2;
   element_ = &element;
-  order_ = element.order(), nodesPerElement_ = element.nodesPerElement(), pressureDofs_ = element.pressureDofsPerElement();
-  box_ = box;
-  layout.dim = 2;
-  layout.pressureDofs = element.pressureDofsPerElement();
-  layout_ = layout;
+  adopt(comm, element, box, layout);
   periodicX_ = periodicX;
   PetscCheck(!periodicX || mx >= 3, comm, kInputError, "option -mx must be >= 3 with -periodic_x, got %" PetscInt_FMT, mx);
   std::vector<double> lines[3];
@@ -264,15 +268,9 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
 
 PetscErrorCode Mesh::create(MPI_Comm comm, const ElementTypeT<3> &element, const PetscInt m[3], const Box &box, FieldLayout layout, const Grading &grading) {
   PetscFunctionBeginUser;
-  comm_ = comm;
-  dim_ = 3;
-  element3_ = &element;
-  order_ = element.order(), nodesPerElement_ = element.nodesPerElement(), pressureDofs_ = element.pressureDofsPerElement();
-  box_ = box;
   PetscCheck(!layout.rotation, comm, PETSC_ERR_SUP, "a 3-D mesh carries no rotation dof (couple stresses are 2-D)");
-  layout.dim = 3;
-  layout.pressureDofs = element.pressureDofsPerElement();
-  layout_ = layout;
+  element3_ = &element;
+  adopt(comm, element, box, layout);
   periodicX_ = false;
   std::vector<double> lines[3] = {gradedLines(box.x0, box.x1, m[0], grading.ratioX), gradedLines(box.y0, box.y1, m[1], grading.ratioY),
                                   gradedLines(box.z0, box.z1, m[2], grading.ratioZ)};

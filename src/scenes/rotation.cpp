@@ -123,23 +123,14 @@ public:
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
-    if (dim_ == 3) PetscFunctionReturn(diagnostics3(state, out));
     const Particles &particles = *state.particles;
     double *pos, *origin, *n;
     PetscCall(particles.get(Particles::kPosition, &pos));
     PetscCall(particles.get("origin", &origin));
     PetscCall(particles.get(Particles::kDirector, &n));
-    const Box &b = state.mesh.box();
-    const double period = b.x1 - b.x0, exactN[2] = {-std::sin(angle(state.time)), std::cos(angle(state.time))};
-    double err[2] = {0, 0};
-    for (PetscInt k = 0; k < particles.localCount(); ++k) {
-      double x[2];
-      exactPosition(&origin[2 * k], state.time, x);
-      double dx = pos[2 * k] - x[0];
-      if (state.mesh.periodicX()) dx -= period * std::round(dx / period);  // nearest image
-      err[0] = std::fmax(err[0], std::hypot(dx, pos[2 * k + 1] - x[1]));
-      err[1] = std::fmax(err[1], std::fabs(std::atan2(n[2 * k] * exactN[1] - n[2 * k + 1] * exactN[0], n[2 * k] * exactN[0] + n[2 * k + 1] * exactN[1])));
-    }
+    double err[2] = {0, 0};  // the largest position error and director angle
+    if (dim_ == 3) errors3(particles.localCount(), pos, origin, n, state.time, err);
+    else errors2(state.mesh, particles.localCount(), pos, origin, n, state.time, err);
     PetscCall(particles.restore(Particles::kPosition, &pos));
     PetscCall(particles.restore("origin", &origin));
     PetscCall(particles.restore(Particles::kDirector, &n));
@@ -150,35 +141,31 @@ public:
     out.set("director_error", gerr[1]);
     PetscFunctionReturn(0);
   }
-
-  PetscErrorCode diagnostics3(const SceneState &state, JsonObject &out) const {
-    PetscFunctionBeginUser;
-    const Particles &particles = *state.particles;
-    double *pos, *origin, *n;
-    PetscCall(particles.get(Particles::kPosition, &pos));
-    PetscCall(particles.get("origin", &origin));
-    PetscCall(particles.get(Particles::kDirector, &n));
+  void errors2(const Mesh &mesh, PetscInt count, const double *pos, const double *origin, const double *n, double t, double err[2]) const {
+    const Box &b = mesh.box();
+    const double period = b.x1 - b.x0, exactN[2] = {-std::sin(angle(t)), std::cos(angle(t))};
+    for (PetscInt k = 0; k < count; ++k) {
+      double x[2];
+      exactPosition(&origin[2 * k], t, x);
+      double dx = pos[2 * k] - x[0];
+      if (mesh.periodicX()) dx -= period * std::round(dx / period);  // nearest image
+      err[0] = std::fmax(err[0], std::hypot(dx, pos[2 * k + 1] - x[1]));
+      err[1] = std::fmax(err[1], std::fabs(std::atan2(n[2 * k] * exactN[1] - n[2 * k + 1] * exactN[0], n[2 * k] * exactN[0] + n[2 * k + 1] * exactN[1])));
+    }
+  }
+  void errors3(PetscInt count, const double *pos, const double *origin, const double *n, double t, double err[2]) const {
     const double up[3] = {0, 0, 1};
-    double exactN[3], err[2] = {0, 0};
-    rotate3(up, angle(state.time), exactN);
-    for (PetscInt k = 0; k < particles.localCount(); ++k) {
+    double exactN[3];
+    rotate3(up, angle(t), exactN);
+    for (PetscInt k = 0; k < count; ++k) {
       const double r0[3] = {origin[3 * k] - 0.5, origin[3 * k + 1] - 0.5, origin[3 * k + 2] - 0.5}, *m = &n[3 * k];
       double r[3];
-      rotate3(r0, angle(state.time), r);
+      rotate3(r0, angle(t), r);
       err[0] = std::fmax(err[0], std::sqrt(std::pow(pos[3 * k] - 0.5 - r[0], 2) + std::pow(pos[3 * k + 1] - 0.5 - r[1], 2) + std::pow(pos[3 * k + 2] - 0.5 - r[2], 2)));
       const double cross[3] = {m[1] * exactN[2] - m[2] * exactN[1], m[2] * exactN[0] - m[0] * exactN[2], m[0] * exactN[1] - m[1] * exactN[0]};
       const double sine = std::sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]), cosine = m[0] * exactN[0] + m[1] * exactN[1] + m[2] * exactN[2];
       err[1] = std::fmax(err[1], std::fabs(std::atan2(sine, cosine)));
     }
-    PetscCall(particles.restore(Particles::kPosition, &pos));
-    PetscCall(particles.restore("origin", &origin));
-    PetscCall(particles.restore(Particles::kDirector, &n));
-    double gerr[2];
-    PetscCall(MPIU_Allreduce(err, gerr, 2, MPI_DOUBLE, MPI_MAX, state.mesh.comm()));
-    out.set("position_error", gerr[0]);
-    out.set("position_error_per_element", gerr[0] / state.mesh.elementWidth(0));
-    out.set("director_error", gerr[1]);
-    PetscFunctionReturn(0);
   }
 
 private:
