@@ -409,9 +409,16 @@ PetscErrorCode Simulation::requireFeasibleSize(const FieldLayout &layout) const 
   PetscCallMPI(MPI_Comm_size(comm_, &size));
   PetscCallMPI(MPI_Comm_size(node, &onNode));
   PetscCallMPI(MPI_Comm_rank(node, &nodeRank));
-  // (3-D: fitted to no run yet; a hexahedron couples 27 nodes, about 3.4 times a quadrilateral's
-  // entries per dof, which dofScale's square of the dof ratio, 2.25, under-counts)
-  const double dofScale = std::pow(layout.nodalDofs() / 2.0, 2) * (dim_ == 3 ? 1.5 : 1.0), perRank = 60e6 + (6e3 * dofScale * cells + 200.0 * particles) / size;
+  // Bytes per element: 2-D Q1-P0 as fitted above. Other elements by the matrix entries an
+  // element brings (its p^dim nodes' rows, each coupling (2p+1)^dim nodes and 2^dim cells, and
+  // its cell rows) times bytes per entry fitted to peak sizes and rounded up by about 1.5:
+  // 3-D Q1-P0 55 B/entry measured (mms 32^3), Q2-P1 36 (2-D 64^2) and 23 (3-D 16^3) (the
+  // denser rows carry less per entry); doc/performance.md, "Memory estimate".
+  const double dofs = layout.nodalDofs(), nc = layout.cellDofs(), corners = dim_ == 3 ? 8 : 4;
+  const double nodeRows = std::pow(order, dim_) * dofs, stencil = std::pow(2 * order + 1, dim_), elementNodes = std::pow(order + 1, dim_);
+  const double entries = nodeRows * (stencil * dofs + corners * nc) + nc * (elementNodes * dofs + nc);
+  const double perElement = dim_ == 2 && order == 1 ? 6e3 * std::pow(dofs / 2.0, 2) : entries * (order == 1 ? 80.0 : dim_ == 2 ? 55.0 : 35.0);
+  const double perRank = 60e6 + (perElement * cells + 200.0 * particles) / size;
   memoryEstimate_ = perRank;
   PetscBool check = PETSC_TRUE;
   PetscCall(PetscOptionsGetBool(NULL, NULL, "-memory_check", &check, NULL));
