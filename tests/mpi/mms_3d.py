@@ -47,6 +47,12 @@ for m in (8, 16):
         du, dp = abs(ref["u_L2"] - other["u_L2"]) / ref["u_L2"], abs(ref["p_L2"] - other["p_L2"]) / ref["p_L2"]
         check(du < 1e-6 and dp < 1e-6, f"{m}^3: 1 and {ranks} ranks agree (u {du:.1e}, p {dp:.1e})")
 
+# The memory estimate counts a hexahedron's matrix entries (doc/performance.md).
+for extra in ([], ["-element", "q2p1", "-mx", 12, "-my", 12, "-mz", 12]):
+    mem = run(BASE + ["-mx", 24, "-my", 24, "-mz", 24] + extra, ranks=2)["memory_bytes"]
+    check(mem["peak_per_rank"] < mem["estimate_per_rank"] < 2.5 * mem["peak_per_rank"],
+          f"3-D {' '.join(map(str, extra)) or 'q1p0 24^3'}: memory estimate {mem['estimate_per_rank'] / 1e6:.0f} MB per rank, peak {mem['peak_per_rank'] / 1e6:.0f} MB")
+
 # The output: the hexahedral grid, read back, and opened by ParaView.
 with tempfile.TemporaryDirectory() as tmp:
     out = os.path.join(tmp, "out")

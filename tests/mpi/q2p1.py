@@ -46,6 +46,10 @@ for ranks in (1, 2):
         worst = max(abs(a["diagnostics"][k] - b["diagnostics"][k]) / a["diagnostics"][k] for a, b in zip(one, r) for k in ("u_L2", "p_L2"))
         check(worst < 1e-6, f"mms 2-D: 1 and 2 ranks agree (largest relative difference {worst:.1e})")
 
+m = one[-1]["memory_bytes"]  # the estimate per element counts Q2-P1's denser rows (doc/performance.md)
+check(m["peak_per_rank"] < m["estimate_per_rank"] < 2.5 * m["peak_per_rank"],
+      f"mms 64^2: memory estimate {m['estimate_per_rank'] / 1e6:.0f} MB per rank, peak {m['peak_per_rank'] / 1e6:.0f} MB")
+
 m3 = (4, 6, 8)
 r = errors("mms", m3, 2, Q2 + ["-stokes_ksp_rtol", 1e-10], dim=3)
 u, p = [x["diagnostics"]["u_L2"] for x in r], [x["diagnostics"]["p_L2"] for x in r]
