@@ -11,7 +11,7 @@ namespace lamina {
 PetscErrorCode MeshOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(comm, NULL, "Mesh options", NULL);
-  PetscCall(LaminaOptionsString("-element", "Element type (q1p0)", NULL, element, element, sizeof element, NULL));
+  PetscCall(LaminaOptionsString("-element", "Element type: q1p0 or q2p1 (biquadratic velocity, discontinuous linear pressure)", NULL, element, element, sizeof element, NULL));
   PetscCall(LaminaOptionsInt("-mx", "Elements in x", NULL, mx, &mx, NULL));
   PetscCall(LaminaOptionsInt("-my", "Elements in y", NULL, my, &my, NULL));
   PetscCall(LaminaOptionsInt("-mz", "Elements in z (0: a 2-D mesh)", NULL, mz, &mz, NULL));
