@@ -97,6 +97,7 @@ public:
 
   const ElementType &element() const { return *element_; }
   PetscInt order() const { return order_; }
+  PetscInt nodesPerElement() const { return nodesPerElement_; }  // in any dimension
   MPI_Comm comm() const { return comm_; }
   PetscInt mx() const { return m_[0]; }
   PetscInt my() const { return m_[1]; }
@@ -167,9 +168,10 @@ public:
   // box remaps its mesh to the walls every step). Element ownership does not change.
   PetscErrorCode remapX(double x0, double x1);
   // Displaces every node by d(x) evaluated at its current position (a conforming interface
-  // perturbation). The same function runs on every rank, so ghost copies agree. The mesh is then
-  // no longer tensor-product: locate() refuses and particles cannot be used on it.
-  PetscErrorCode displaceNodes(const std::function<void(const double x[2], double d[2])> &d);
+  // perturbation; x and d have dim() components, d starts at zero). The same function runs on
+  // every rank, so ghost copies agree. The mesh is then no longer tensor-product: locate()
+  // refuses and particles cannot be used on it.
+  PetscErrorCode displaceNodes(const std::function<void(const double x[], double d[])> &d);
   bool deformed() const { return deformed_; }
 
   // Point location on the tensor-product grid (binary search, any spacing). Returns false for a

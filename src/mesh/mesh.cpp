@@ -408,13 +408,12 @@ PetscErrorCode Mesh::remapX(double x0, double x1) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Mesh::displaceNodes(const std::function<void(const double x[2], double d[2])> &d) {
+PetscErrorCode Mesh::displaceNodes(const std::function<void(const double x[], double d[])> &d) {
   PetscFunctionBeginUser;
-  PetscCheck(dim_ == 2, comm_, PETSC_ERR_SUP, "displaceNodes: 2-D meshes only");
   for (PetscInt n = 0; n < ghostedNodes(); ++n) {
-    double dn[2] = {0, 0};
-    d(&coords_[2 * n], dn);
-    coords_[2 * n] += dn[0], coords_[2 * n + 1] += dn[1];
+    double dn[3] = {0, 0, 0};
+    d(&coords_[dim_ * n], dn);
+    for (int a = 0; a < dim_; ++a) coords_[dim_ * n + a] += dn[a];
   }
   deformed_ = true;
   PetscFunctionReturn(0);

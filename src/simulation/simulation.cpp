@@ -55,17 +55,16 @@ PetscErrorCode fillState(const Mesh &mesh, const std::function<void(const double
   if (pressure) {
     PetscScalar *pa;
     PetscCall(VecGetArray(p, &pa));
-    const int nodes = mesh.element().nodesPerElement();
+    const int nodes = (int)mesh.nodesPerElement(), dim = mesh.dim();
     const PetscInt nc = mesh.cellDofs();
-    PetscInt ids[kMaxElementNodes];
-    double X[kMaxElementNodes][2];
-    for (PetscInt ej = mesh.ey0(); ej < mesh.ey1(); ++ej)
-      for (PetscInt ei = mesh.ex0(); ei < mesh.ex1(); ++ei) {
-        mesh.elementGeometry(ei, ej, ids, X);
-        double c[2] = {0, 0};
-        for (int n = 0; n < nodes; ++n) c[0] += X[n][0] / nodes, c[1] += X[n][1] / nodes;
-        pa[mesh.cellLocalIndex(ei, ej) * nc] = pressure(c);
-      }
+    PetscInt ids[kMaxNodes<3>];
+    mesh.forOwnedElements([&](const PetscInt e[3]) {
+      mesh.elementNodes(e, ids);
+      double c[3] = {0, 0, 0};
+      for (int n = 0; n < nodes; ++n)
+        for (int d = 0; d < dim; ++d) c[d] += mesh.nodeCoordinates(ids[n])[d] / nodes;
+      pa[mesh.cellLocalIndex(e[0], e[1], e[2]) * nc] = pressure(c);
+    });
     PetscCall(VecRestoreArray(p, &pa));
   }
   PetscCall(DMCompositeRestoreAccess(mesh.pack(), state, &u, &p));
@@ -531,7 +530,7 @@ PetscErrorCode Simulation::setUp() {
     stokes_.setSchurPreDefault(lsc ? SchurPre::Lsc : SchurPre::Mass);
     PetscCall(stokes_.setup(mesh_, scene_->boundaryConditions(), needs_.compressible));
     double v[3], pressure;
-    if (dim_ == 2 && scene_->backgroundFlow(mesh_.nodeCoordinates(0), v, &pressure)) {
+    if (scene_->backgroundFlow(mesh_.nodeCoordinates(0), v, &pressure)) {
       Vec background;
       PetscCall(DMCreateGlobalVector(mesh_.pack(), &background));
       PetscCall(fillBackgroundFlow(mesh_, *scene_, background));

@@ -3,20 +3,7 @@ import os
 import shutil
 import subprocess
 
-from lamina_test import command, ENV, check, finish
-
-
-def lamina_lines(stderr):
-    """stderr without Open MPI's own banner (a block between dashed lines on a non-zero exit)."""
-    kept, in_banner = [], False
-    for line in stderr.splitlines():
-        if line.startswith("-----"):
-            in_banner = not in_banner
-            continue
-        if not in_banner and line.strip():
-            kept.append(line)
-    return kept
-
+from lamina_test import command, ENV, check, finish, lamina_lines
 
 cases = [
     (["-scene", "solcx", "-mx", "0"], "-mx"),

@@ -44,6 +44,18 @@ def run_timed(args, ranks=2, timeout=90):
     return rc, text, time.time() - start
 
 
+def lamina_lines(stderr):
+    """stderr without Open MPI's own banner (a block between dashed lines on a non-zero exit)."""
+    kept, in_banner = [], False
+    for line in stderr.splitlines():
+        if line.startswith("-----"):
+            in_banner = not in_banner
+            continue
+        if not in_banner and line.strip():
+            kept.append(line)
+    return kept
+
+
 def tree(directory):
     """Every file under directory with its hash (what a refused run must leave alone)."""
     files = {}
