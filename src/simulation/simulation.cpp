@@ -350,7 +350,6 @@ PetscErrorCode Simulation::requireSupported3d() const {
   PetscCheck(!particles_ || quadratureOptions_.property != GaussProperty::Laminate, comm_, kInputError,
              "option -gauss_property laminate: the laminate average is 2-D only (its layer-shear projector); use average or nearest with -mz");
   PetscCheck(!needs_.compressible, comm_, kInputError, "option -mz: scene %s has a compressible material, not available in 3-D yet", scene_->name());
-  PetscCheck(options_.restart[0] == 0 && !checkpointing(), comm_, kInputError, "options -restart/-checkpoint_every/-checkpoint_wall: 3-D checkpoints are not built yet");
   PetscFunctionReturn(0);
 }
 

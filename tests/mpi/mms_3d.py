@@ -10,7 +10,7 @@
   its nodal velocity is the exact one to the discretisation error, and ParaView (pvbatch, when
   present) opens it as a structured grid of mx my mz cells with a 3-component velocity;
 - the 3-D sinker sinks along -z, and its vrms agrees between q1p0 and q2p1 at the same nodes;
-- bad input: -mz < 0, a 2-D-only scene, the 2-D-only laminate average, a checkpoint: one line naming
+- bad input: -mz < 0, a 2-D-only scene, the 2-D-only laminate average: one line naming
   the option."""
 import json
 import math
@@ -98,8 +98,7 @@ check(abs(a1 - a2) < 0.03 * a2, f"3-D sinker vrms: q1p0 16^3 {a1:.5e}, q2p1 8^3 
 
 # Bad input: one line naming the option, non-zero exit.
 for args, option in (([ "-scene", "mms", "-mz", -1], "-mz"), (["-scene", "fold", "-mz", 4], "-mz"),
-                     (["-scene", "mms", "-mz", 4, "-quadrature", "particles", "-gauss_property", "laminate"], "-gauss_property"),
-                     (["-scene", "mms", "-mz", 4, "-checkpoint_every", 1], "-checkpoint_every")):
+                     (["-scene", "mms", "-mz", 4, "-quadrature", "particles", "-gauss_property", "laminate"], "-gauss_property")):
     proc = subprocess.run(command(args + ["-output_every", 0], 1), env=ENV, capture_output=True, text=True)
     lines = [l for l in (proc.stdout + proc.stderr).splitlines() if l.startswith("lamina: error")]
     check(proc.returncode != 0 and len(lines) == 1 and option in lines[0],
