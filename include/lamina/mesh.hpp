@@ -27,7 +27,9 @@ struct Box {
 // times the first along that axis (1 = uniform).
 struct Grading {
   double ratioX = 1, ratioY = 1, ratioZ = 1;
-  std::vector<double> linesY;  // explicit y lines (my + 1, increasing), e.g. fitted to layers; empty: ratioY
+  // Explicit lines of the vertical axis (y in 2-D, z in 3-D; count + 1, increasing), e.g.
+  // fitted to layers; empty: that axis's ratio.
+  std::vector<double> linesVertical;
 };
 
 // Element lines 0..m of [y0, y1] with the layer [a, b] meshed by `inside` equal elements and

@@ -138,10 +138,10 @@ public:
   virtual double layerThickness(PetscInt material, const Box &box) const { return 0; }
   // Assigns materials (and scene fields) to freshly created particles; may delete some.
   virtual PetscErrorCode initialiseParticles(Particles &particles) const { return 0; }
-  // Element lines in y fitted to the scene's layers (my + 1 of them, from box.y0 to box.y1;
-  // empty: the mesh's own, -grid_ratio_y). Bad input (a layer count that does not fit -my) is
-  // one line naming the option.
-  virtual PetscErrorCode elementLinesY(MPI_Comm comm, PetscInt my, const Box &box, std::vector<double> *lines) const { return 0; }
+  // Element lines of the vertical axis (y in 2-D, z in 3-D) fitted to the scene's layers (count
+  // + 1 of them, from lo to hi; empty: the mesh's own, -grid_ratio_y or -grid_ratio_z). Bad input
+  // (a layer count that does not fit the element count) is one line naming the option.
+  virtual PetscErrorCode elementLinesVertical(MPI_Comm comm, PetscInt count, double lo, double hi, std::vector<double> *lines) const { return 0; }
   // Moves the freshly created mesh's nodes (conforming interface perturbations; scenes without
   // particles only, the mesh is then no longer tensor-product).
   virtual PetscErrorCode shapeMesh(Mesh &mesh) const { return 0; }

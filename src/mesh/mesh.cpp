@@ -258,7 +258,7 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementType &element, PetscInt 
   PetscCheck(!periodicX || mx >= 3, comm, kInputError, "option -mx must be >= 3 with -periodic_x, got %" PetscInt_FMT, mx);
   std::vector<double> lines[3];
   lines[0] = gradedLines(box.x0, box.x1, mx, grading.ratioX);
-  lines[1] = grading.linesY.empty() ? gradedLines(box.y0, box.y1, my, grading.ratioY) : grading.linesY;
+  lines[1] = grading.linesVertical.empty() ? gradedLines(box.y0, box.y1, my, grading.ratioY) : grading.linesVertical;
   const bool increasing = std::adjacent_find(lines[1].begin(), lines[1].end(), [](double p, double q) { return q <= p; }) == lines[1].end();
   PetscCheck((PetscInt)lines[1].size() == my + 1 && lines[1].front() == box.y0 && lines[1].back() == box.y1 && increasing, comm, PETSC_ERR_PLIB, "mesh: %zu y lines for -my %" PetscInt_FMT " (need my + 1, strictly increasing, from y0 to y1)", lines[1].size(), my);
   const PetscInt m[3] = {mx, my, 1};
@@ -273,7 +273,10 @@ PetscErrorCode Mesh::create(MPI_Comm comm, const ElementTypeT<3> &element, const
   adopt(comm, element, box, layout);
   periodicX_ = false;
   std::vector<double> lines[3] = {gradedLines(box.x0, box.x1, m[0], grading.ratioX), gradedLines(box.y0, box.y1, m[1], grading.ratioY),
-                                  gradedLines(box.z0, box.z1, m[2], grading.ratioZ)};
+                                  grading.linesVertical.empty() ? gradedLines(box.z0, box.z1, m[2], grading.ratioZ) : grading.linesVertical};
+  const bool increasing = std::adjacent_find(lines[2].begin(), lines[2].end(), [](double p, double q) { return q <= p; }) == lines[2].end();
+  PetscCheck((PetscInt)lines[2].size() == m[2] + 1 && lines[2].front() == box.z0 && lines[2].back() == box.z1 && increasing, comm, PETSC_ERR_PLIB,
+             "mesh: %zu z lines for -mz %" PetscInt_FMT " (need mz + 1, strictly increasing, from z0 to z1)", lines[2].size(), m[2]);
   PetscCall(createDMs(m, lines));
   PetscFunctionReturn(0);
 }

@@ -5,6 +5,9 @@
 // (material 0, bulk viscosity) that absorbs the lost area. The interfaces and/or the internal
 // layering carry the perturbation delta y = A cos(q x); tracer lines follow the layer's two
 // interfaces and its mid-line. Choices the paper leaves open are in doc/paper-comparison.md.
+// In 3-D (-mz > 0) the box is [0, L] x [0, -fold_width] x [0, height], z vertical, the y walls
+// fixed (plane strain); the perturbation is A cos(q x) cos(q_y y) (-fold_q_y, 0: cylindrical)
+// and tracer surfaces replace the lines, with a cosine spectrum in x and y.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,12 +26,17 @@ class FoldScene final : public Scene, public SceneObserver {
 public:
   SceneObserver &observer() override { return *this; }
   const char *name() const override { return "fold"; }
+  PetscErrorCode setDimension(MPI_Comm, int dim) override {
+    dim_ = dim;
+    return 0;
+  }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     const char *perturbNames[] = {"interfaces", "director", "both"}, *velocityNames[] = {"total", "wall"};
     PetscInt perturb = perturb_, deVelocity = 0;
     PetscReal De = 0;
     char csv[PETSC_MAX_PATH_LEN] = "";
+    PetscBool widthSet = PETSC_FALSE, qYSet = PETSC_FALSE, pointsYSet = PETSC_FALSE, modesYSet = PETSC_FALSE;
     PetscOptionsBegin(comm, "fold_", "Folding experiment options (paper Fig. 1)", NULL);
     PetscCall(LaminaOptionsReal("-V", "Total closing velocity of the side walls (half on each side)", NULL, V_, &V_, NULL));
     PetscCall(LaminaOptionsReal("-length", "Initial box length L", NULL, length_, &length_, NULL));
@@ -36,6 +44,10 @@ public:
     PetscCall(LaminaOptionsReal("-h", "Thickness of the anisotropic layer (material 2)", NULL, h_, &h_, NULL));
     PetscCall(LaminaOptionsReal("-matrix_thickness", "Incompressible matrix (material 1) on each side of the layer", NULL, matrix_, &matrix_, NULL));
     PetscCall(LaminaOptionsReal("-q", "Perturbation wavenumber in units of pi", NULL, qOverPi_, &qOverPi_, NULL));
+    PetscCall(LaminaOptionsReal("-width", "3-D: box width along y (the fold axis of a cylindrical fold)", NULL, width_, &width_, &widthSet));
+    PetscCall(LaminaOptionsReal("-q_y", "3-D: perturbation wavenumber along y in units of pi (0: cylindrical)", NULL, qYOverPi_, &qYOverPi_, &qYSet));
+    PetscCall(LaminaOptionsInt("-tracer_points_y", "3-D: points of each tracer surface along y", NULL, tracerPointsY_, &tracerPointsY_, &pointsYSet));
+    PetscCall(LaminaOptionsInt("-modes_y", "3-D: cosine modes along y of the mid-surface spectrum (besides mode 0)", NULL, modesY_, &modesY_, &modesYSet));
     PetscCall(LaminaOptionsReal("-amplitude", "Perturbation amplitude in units of h", NULL, amplitude_, &amplitude_, NULL));
     PetscCall(LaminaOptionsEList("-perturb", "What carries the perturbation", NULL, perturbNames, 3, perturbNames[perturb], &perturb, NULL));
     PetscCall(LaminaOptionsReal("-De", "Deborah number eta V / (mu L) of the layer: sets -mat_2_mu (0: keep it)", NULL, De, &De, NULL));
@@ -61,6 +73,11 @@ public:
     PetscCall(requireAtLeast(comm, "-fold_layer_elements", layerElements_, 0));
     PetscCall(requireAtLeast(comm, "-fold_tracer_points", tracerPoints_, 3));
     PetscCall(requireAtLeast(comm, "-fold_modes", modes_, 1));
+    PetscCheck(dim_ == 3 || !(widthSet || qYSet || pointsYSet || modesYSet), comm, kInputError, "options -fold_width/-fold_q_y/-fold_tracer_points_y/-fold_modes_y: 3-D only (give -mz)");
+    PetscCall(requirePositive(comm, "-fold_width", width_));
+    PetscCheck(std::isfinite(qYOverPi_) && qYOverPi_ >= 0 && qYOverPi_ * width_ <= 1e6, comm, kInputError, "option -fold_q_y must lie in [0, 1e6 / width], got %g", (double)qYOverPi_);
+    PetscCall(requireAtLeast(comm, "-fold_tracer_points_y", tracerPointsY_, 2));
+    PetscCall(requireAtLeast(comm, "-fold_modes_y", modesY_, 0));
     csv_ = csv;  // empty: fold_series.csv beside the HDF5 output, when there is output
     // Defaults: case 1 of the paper (eta/eta_M = 10, eta/eta_s = 10, viscous).
     Material outer, matrix, layer;
@@ -86,7 +103,7 @@ public:
   }
   SceneDefaults defaults() const override {
     SceneDefaults d;
-    d.box = Box{0, length_, 0, height_};
+    d.box = dim_ == 3 ? Box{0, length_, 0, width_, 0, height_} : Box{0, length_, 0, height_};
     d.maxSteps = 100000;
     d.closingVelocity = V_;
     d.maxShortening = 0.4;
@@ -101,7 +118,7 @@ public:
     n.compressible = materials_.compressible();
     n.layered = materials_.layered();
     n.buoyancy = materials_.buoyant();
-    n.particleFields = {{Particles::kDirector, 2, PETSC_REAL}};
+    n.particleFields = {{Particles::kDirector, dim_, PETSC_REAL}};
     return n;
   }
   // Each point's own material (sceneCoefficient). Couple stresses where the material has them
@@ -112,15 +129,17 @@ public:
   // The default's table entry without its second virtual call (material()): the fold's
   // assembly evaluates about 64 particle points per element.
   void pointInput(const MaterialPoint &p, Material &, PointInput &in) const override { in.material = &materials_[p.material]; }
+  void pointInput(const MaterialPointT<3> &p, Material &, PointInput3 &in) const override { in.material = &materials_[p.material]; }
   // -fold_layer_elements: the layer's flat interfaces (the mean of a seeded cosine) on element
   // lines, the shear boundary layers beside them at the layer's spacing (issue 26).
-  PetscErrorCode elementLinesY(MPI_Comm comm, PetscInt my, const Box &box, std::vector<double> *lines) const override {
+  PetscErrorCode elementLinesVertical(MPI_Comm comm, PetscInt count, double lo, double hi, std::vector<double> *lines) const override {
     PetscFunctionBeginUser;
     if (layerElements_ == 0) PetscFunctionReturn(0);
-    PetscCheck(my - layerElements_ >= 2 && (my - layerElements_) % 2 == 0, comm, kInputError,
-               "options -my/-fold_layer_elements: -my minus the layer's elements must be even and positive (got %" PetscInt_FMT ", %" PetscInt_FMT ")", my,
+    const char *axis = dim_ == 3 ? "-mz" : "-my";
+    PetscCheck(count - layerElements_ >= 2 && (count - layerElements_) % 2 == 0, comm, kInputError,
+               "options %s/-fold_layer_elements: %s minus the layer's elements must be even and positive (got %" PetscInt_FMT ", %" PetscInt_FMT ")", axis, axis, count,
                layerElements_);
-    *lines = layerFittedLines(box.y0, box.y1, centre() - 0.5 * h_, centre() + 0.5 * h_, my, layerElements_);
+    *lines = layerFittedLines(lo, hi, centre() - 0.5 * h_, centre() + 0.5 * h_, count, layerElements_);
     PetscFunctionReturn(0);
   }
   bool pointInputReadsPosition() const override { return false; }
@@ -130,30 +149,50 @@ public:
   double centre() const { return 0.5 * height_; }
   double q() const { return qOverPi_ * M_PI; }
   double seedAmplitude() const { return amplitude_ * h_; }
-  double interfaceShift(double x) const { return perturb_ == kDirector ? 0.0 : seedAmplitude() * std::cos(q() * x); }
+  double qY() const { return qYOverPi_ * M_PI; }
+  // The seed's shape: cos(q x) [cos(q_y y)].
+  double seedShape(const double x[]) const { return std::cos(q() * x[0]) * (dim_ == 3 ? std::cos(qY() * x[1]) : 1.0); }
+  double interfaceShift(const double x[]) const { return perturb_ == kDirector ? 0.0 : seedAmplitude() * seedShape(x); }
 
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     PetscFunctionBeginUser;
     const double yc = centre(), half = 0.5 * h_, m = matrix_;
-    PetscCall(particles.assignMaterial([&](const double x[2]) {
-      const double d = std::fabs(x[1] - yc - interfaceShift(x[0]));
+    const int v = dim_ - 1;  // the vertical axis
+    PetscCall(particles.assignMaterial([&](const double x[]) {
+      const double d = std::fabs(x[v] - yc - interfaceShift(x));
       return PetscInt(d < half ? 2 : d < half + m ? 1 : 0);
     }));
-    // The internal layering: normals of y = y0 + A cos(q x) when the director is perturbed.
-    const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude(), wavenumber = q();
-    PetscCall(particles.assignDirector([A, wavenumber](const double x[2], double n[2]) { perturbedLayerNormal(x[0], A, wavenumber, n); }));
-    auto line = [this, yc](double offset) { return [this, yc, offset](double x) { return yc + offset + interfaceShift(x); }; };
-    tracers_.add("bottom", 0, length_, tracerPoints_, line(-half));
-    tracers_.add("mid", 0, length_, tracerPoints_, line(0));
-    tracers_.add("top", 0, length_, tracerPoints_, line(half));
+    // The internal layering: normals of y = y0 + A cos(q x) when the director is perturbed (3-D:
+    // of z = z0 + A cos(q x) cos(q_y y), n ∝ (-dz/dx, -dz/dy, 1)).
+    const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude(), wavenumber = q(), wavenumberY = qY();
+    if (dim_ == 2) PetscCall(particles.assignDirector([A, wavenumber](const double x[2], double n[2]) { perturbedLayerNormal(x[0], A, wavenumber, n); }));
+    else
+      PetscCall(particles.assignDirector([A, wavenumber, wavenumberY](const double x[], double n[]) {
+        const double g[3] = {A * wavenumber * std::sin(wavenumber * x[0]) * std::cos(wavenumberY * x[1]), A * wavenumberY * std::cos(wavenumber * x[0]) * std::sin(wavenumberY * x[1]), 1.0};
+        const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + 1.0);
+        for (int d = 0; d < 3; ++d) n[d] = g[d] / len;
+      }));
+    const char *names[3] = {"bottom", "mid", "top"};
+    for (int l = 0; l < 3; ++l) {
+      const double offset = (l - 1) * half;
+      if (dim_ == 2) tracers_.add(names[l], 0, length_, tracerPoints_, [this, yc, offset](double x) {
+        const double p[2] = {x, 0};
+        return yc + offset + interfaceShift(p);
+      });
+      else
+        tracers_.addSurface(names[l], 0, length_, tracerPoints_, 0, width_, tracerPointsY_, [this, yc, offset](double x, double y) {
+          const double p[2] = {x, y};
+          return yc + offset + interfaceShift(p);
+        });
+    }
     PetscFunctionReturn(0);
   }
   BoundaryConditions boundaryConditions() const override {
     BoundaryConditions bc;  // free slip everywhere; the side walls move in at V/2 each
     const double V = V_, xc = 0.5 * length_;
-    bc.velocity = [V, xc](const double x[2], double v[2]) {
+    bc.velocity = [V, xc, dim = dim_](const double x[], double v[]) {
       v[0] = x[0] < xc ? 0.5 * V : -0.5 * V;
-      v[1] = 0;
+      for (int d = 1; d < dim; ++d) v[d] = 0;
     };
     // The fold is mirror-symmetric about each free-slip side wall and the rotation is odd under
     // the mirror: phi3 = 0 there. This also fixes the constant phi3 of each matrix row, where
@@ -166,7 +205,7 @@ public:
     // The walls after this move: a corrector starts at the midpoint's walls, half a step in.
     const Box &b = state.mesh.box();
     const double half = 0.5 * V_ * (move.stage == AdvanceStage::Corrector ? 0.5 * move.dt : move.dt);
-    PetscCall(tracers_.advect(state.mesh, state.velocityLocal, move, Box{b.x0 + half, b.x1 - half, b.y0, b.y1}));
+    PetscCall(tracers_.advect(state.mesh, state.velocityLocal, move, Box{b.x0 + half, b.x1 - half, b.y0, b.y1, b.z0, b.z1}));
     PetscFunctionReturn(0);
   }
   PetscErrorCode observe(const SceneState &state) override {
@@ -179,6 +218,20 @@ public:
     loadRatio_.push_back(state.loadRatio);
     for (size_t l = 0; l < 3; ++l) amplitude_series_[l].push_back(lineAmplitude(tracers_.lines()[l]));
     const TracerLine &mid = tracers_.lines()[1];
+    if (dim_ == 3) {
+      // The same on the mid-surface: its spectrum in x and y, and the seeded mode's rate.
+      spectrum_.push_back(cosineSpectrum2(mid, b, (int)modes_, (int)modesY_));
+      const int m = seededMode(), n = seededModeY();
+      std::vector<double> pts, v;
+      for (size_t i = 0; i < mid.x.size(); ++i) pts.insert(pts.end(), {mid.x[i], mid.y[i], mid.z[i]});
+      PetscCall(tracers_.velocity(state.mesh, state.velocityLocal, pts, &v));
+      TracerLine rate{"vz", mid.x, mid.y, {}, mid.nx};
+      for (size_t i = 0; i < mid.x.size(); ++i) rate.z.push_back(v[3 * i + 2]);
+      const double va = cosineSpectrum2(rate, b, m, n)[n * m + m - 1], am = spectrum_.back()[n * modes_ + m - 1];
+      growth_.push_back(std::fabs(am) > 0 ? va / (am * V_ / L) : 0.0);
+      seedResponse_.push_back(seedAmplitude() > 0 ? va / (seedAmplitude() * V_ / L) : 0.0);
+      PetscFunctionReturn(0);
+    }
     std::vector<double> a = cosineSpectrum(mid, b.x0, b.x1, (int)modes_);
     spectrum_.push_back(a);
     const int seeded = seededMode();
@@ -187,7 +240,7 @@ public:
     std::vector<double> pts, v;
     for (size_t i = 0; i < mid.x.size(); ++i) pts.push_back(mid.x[i]), pts.push_back(mid.y[i]);
     PetscCall(tracers_.velocity(state.mesh, state.velocityLocal, pts, &v));
-    TracerLine rate{"vy", mid.x, {}};
+    TracerLine rate{"vy", mid.x, {}, {}, 0};
     for (size_t i = 0; i < mid.x.size(); ++i) rate.y.push_back(v[2 * i + 1]);
     const std::vector<double> va = cosineSpectrum(rate, b.x0, b.x1, seeded);
     const double am = a[seeded - 1];
@@ -198,26 +251,36 @@ public:
     PetscFunctionReturn(0);
   }
   int seededMode() const { return std::max(1, std::min((int)modes_, (int)std::lround(qOverPi_ * length_))); }
+  int seededModeY() const { return std::max(0, std::min((int)modesY_, (int)std::lround(qYOverPi_ * width_))); }
+  // The name of spectrum entry k: mode_m in 2-D, mode_m_n in 3-D (m along x, n along y).
+  std::string modeName(size_t k) const {
+    return dim_ == 2 ? "mode_" + std::to_string(k + 1) : "mode_" + std::to_string(k % modes_ + 1) + "_" + std::to_string(k / modes_);
+  }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
     PetscFunctionBeginUser;
     const char *names[3] = {"bottom", "mid", "top"};
     JsonObject amplitude, spectrum;
     for (int l = 0; l < 3; ++l) amplitude.set(names[l], amplitude_series_[l]);
-    std::vector<double> dominant;
-    for (const auto &a : spectrum_) dominant.push_back(dominantMode(a));
+    std::vector<double> dominant, dominantY;  // 3-D: m along x and n along y
+    for (const auto &a : spectrum_) {
+      const int k = dominantMode(a) - 1;
+      dominant.push_back(dim_ == 2 ? k + 1 : k % modes_ + 1);
+      dominantY.push_back(k / modes_);
+    }
     // Dominant wavenumbers: the five largest modes of the final mid-line, their whole series.
-    std::vector<int> order(modes_);
-    for (int m = 0; m < modes_; ++m) order[m] = m;
+    const int count = (int)modes_ * (dim_ == 3 ? (int)modesY_ + 1 : 1);
+    std::vector<int> order(count);
+    for (int m = 0; m < count; ++m) order[m] = m;
     std::vector<double> top;  // none when the first solve failed (a "failed" summary)
     if (!spectrum_.empty()) {
       const auto &last = spectrum_.back();
       std::sort(order.begin(), order.end(), [&](int i, int j) { return std::fabs(last[i]) > std::fabs(last[j]); });
-      for (int r = 0; r < std::min(5, (int)modes_); ++r) top.push_back(order[r] + 1);
+      for (int r = 0; r < std::min(5, count); ++r) top.push_back(order[r] + 1);
     }
     for (double m : top) {
       std::vector<double> series;
       for (const auto &a : spectrum_) series.push_back(a[(int)m - 1]);
-      spectrum.set("mode_" + std::to_string((int)m), series);
+      spectrum.set(modeName((size_t)m - 1), series);
     }
     out.set("shortening", shortening_);
     out.set("time", times_);
@@ -225,6 +288,10 @@ public:
     out.set("seed_amplitude", seedAmplitude());
     out.set("seeded_mode", (long)seededMode());
     out.set("dominant_mode", dominant);
+    if (dim_ == 3) {
+      out.set("dominant_mode_y", dominantY);
+      out.set("seeded_mode_y", (long)seededModeY());
+    }
     out.set("dominant_modes_final", top);
     out.set("spectrum", spectrum);
     out.set("growth_rate", growth_);
@@ -259,7 +326,7 @@ private:
   // roughness and load_ratio: the grid-scale and elastic-load monitors' (include/lamina/grid_scale.hpp).
   std::string csvText() const {
     std::string text = "step,time,shortening,amplitude_bottom,amplitude_mid,amplitude_top,growth_rate,dominant_mode,roughness,load_ratio";
-    for (int m = 1; m <= modes_; ++m) text += ",a" + std::to_string(m);
+    for (size_t k = 0; k < (spectrum_.empty() ? (size_t)modes_ : spectrum_[0].size()); ++k) text += ",a" + modeName(k).substr(5);
     text += "\n";
     char buf[64];
     for (size_t s = 0; s < times_.size(); ++s) {
@@ -275,7 +342,10 @@ private:
     return text;
   }
 
+  int dim_ = 2;
   PetscReal V_ = 10, length_ = 2, height_ = 1.2, h_ = 0.12, matrix_ = 0.18, qOverPi_ = 2, amplitude_ = 0.05;
+  PetscReal width_ = 0.5, qYOverPi_ = 0;  // 3-D
+  PetscInt tracerPointsY_ = 9, modesY_ = 4;
   PetscReal penalty_ = 1000;
   PetscInt layerElements_ = 0;
   Perturb perturb_ = kBoth;

@@ -349,7 +349,6 @@ PetscErrorCode Simulation::requireSupported3d() const {
   for (PetscInt k = 0; k < scene_->materialCount(); ++k) PetscCall(MaterialModel::refuse3d(comm_, k, scene_->material(k)));
   PetscCheck(!particles_ || quadratureOptions_.property != GaussProperty::Laminate, comm_, kInputError,
              "option -gauss_property laminate: the laminate average is 2-D only (its layer-shear projector); use average or nearest with -mz");
-  PetscCheck(!needs_.compressible, comm_, kInputError, "option -mz: scene %s has a compressible material, not available in 3-D yet", scene_->name());
   PetscFunctionReturn(0);
 }
 
@@ -492,9 +491,14 @@ PetscErrorCode Simulation::setUp() {
   layout.multiplier = multiplier;
   layout.pressureDofs = element_->pressureDofsPerElement();
   if (!help_) PetscCall(requireFeasibleSize(layout));
-  PetscCall(scene_->elementLinesY(comm_, meshOptions_.my, meshOptions_.box, &meshOptions_.grading.linesY));
-  PetscCheck(meshOptions_.grading.linesY.empty() || meshOptions_.grading.ratioY == 1, comm_, kInputError,
-             "option -grid_ratio_y: scene %s fits its y lines to its layers (its layer-elements option); use one or the other", scene_->name());
+  {  // the vertical axis: y in 2-D, z in 3-D
+    const Box &b = meshOptions_.box;
+    const bool flat = dim_ == 2;
+    PetscCall(scene_->elementLinesVertical(comm_, flat ? meshOptions_.my : meshOptions_.mz, flat ? b.y0 : b.z0, flat ? b.y1 : b.z1, &meshOptions_.grading.linesVertical));
+    PetscCheck(meshOptions_.grading.linesVertical.empty() || (flat ? meshOptions_.grading.ratioY : meshOptions_.grading.ratioZ) == 1, comm_, kInputError,
+               "option %s: scene %s fits its vertical lines to its layers (its layer-elements option); use one or the other", flat ? "-grid_ratio_y" : "-grid_ratio_z",
+               scene_->name());
+  }
   if (dim_ == 3) {
     const PetscInt m[3] = {meshOptions_.mx, meshOptions_.my, meshOptions_.mz};
     PetscCall(mesh_.create(comm_, *element3_, m, meshOptions_.box, layout, meshOptions_.grading));
@@ -560,7 +564,9 @@ PetscErrorCode Simulation::setUp() {
     }
   }
   if (laws_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
-  gridScale_.setUp(particles_ && needs_.layered);
+  // The grid-scale monitor's second differences are 2-D (a 3-D run reports roughness 0: not
+  // measured; doc/design.md).
+  gridScale_.setUp(particles_ && needs_.layered && dim_ == 2);
   elasticLoad_.setUp(particles_ && needs_.layered && laws_.elastic, model_.stressRate() == StressRate::Jaumann);
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
   if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));

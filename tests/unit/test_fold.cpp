@@ -21,7 +21,7 @@ TEST(Fletcher, TabulatedValues) {
 TEST(Tracers, CosineSpectrumOfSeededModes) {
   // y = 0.3 + 0.01 cos(4 pi x / L) - 0.002 cos(20 pi x / L) on [1, 3] (L = 2), points unevenly
   // spaced and out of order: a_4 = 0.01 and a_20 = -0.002 within the trapezoid error.
-  TracerLine line{"t", {}, {}};
+  TracerLine line{"t", {}, {}, {}, 0};
   const double x0 = 1, x1 = 3, L = 2;
   for (int i = 2000; i >= 0; --i) {
     const double s = i / 2000.0, x = x0 + L * (s - 0.05 * std::sin(2 * M_PI * s) / (2 * M_PI));
@@ -36,6 +36,6 @@ TEST(Tracers, CosineSpectrumOfSeededModes) {
 }
 
 TEST(Tracers, AmplitudeIsHalfPeakToPeak) {
-  TracerLine line{"t", {0, 0.25, 0.5, 0.75, 1}, {0.31, 0.3, 0.29, 0.3, 0.31}};
+  TracerLine line{"t", {0, 0.25, 0.5, 0.75, 1}, {0.31, 0.3, 0.29, 0.3, 0.31}, {}, 5};
   EXPECT_NEAR(lineAmplitude(line), 0.01, 1e-15);
 }
