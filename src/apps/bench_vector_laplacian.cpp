@@ -1,51 +1,81 @@
 // Benchmark reference: one BoomerAMG-preconditioned CG solve (rtol 1e-8) of a Q1 vector Laplacian
-// (2 dofs per node, Dirichlet walls) on the same grid as a Lamina run. The cost floor a Stokes
-// solve on that grid is compared with (scripts/bench/solcx_vs_ex43.py). Not part of lamina.
+// (dim dofs per node, Dirichlet walls) on the same grid as a Lamina run, 2-D or 3-D (-mz > 0).
+// The cost floor a Stokes solve on that grid is compared with (scripts/bench/solcx_vs_ex43.py,
+// scripts/bench/fold_3d.py). Not part of lamina.
 #include <petscdmda.h>
 #include <petscksp.h>
 
 #include <vector>
 
-static const char help[] = "Vector Laplacian + BoomerAMG reference solve. Options: -mx -my.\n";
+static const char help[] = "Vector Laplacian + BoomerAMG reference solve. Options: -mx -my [-mz] (elements), -lx -ly [-lz] (box lengths).\n";
 
 int main(int argc, char **argv) {
   PetscCall(PetscInitialize(&argc, &argv, NULL, help));
-  PetscInt mx = 256, my = 256;
-  PetscCall(PetscOptionsGetInt(NULL, NULL, "-mx", &mx, NULL));
-  PetscCall(PetscOptionsGetInt(NULL, NULL, "-my", &my, NULL));
+  PetscInt m[3] = {256, 256, 0};
+  PetscReal len[3] = {1, 1, 1};
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-mx", &m[0], NULL));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-my", &m[1], NULL));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-mz", &m[2], NULL));
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-lx", &len[0], NULL));
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-ly", &len[1], NULL));
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-lz", &len[2], NULL));
+  const int dim = m[2] > 0 ? 3 : 2, nen = 1 << dim;
+  if (dim == 2) m[2] = 0;
   DM da;
-  PetscCall(DMDACreate2d(PETSC_COMM_WORLD, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, mx + 1, my + 1,
-                         PETSC_DECIDE, PETSC_DECIDE, 2, 1, NULL, NULL, &da));
+  if (dim == 2)
+    PetscCall(DMDACreate2d(PETSC_COMM_WORLD, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, m[0] + 1, m[1] + 1, PETSC_DECIDE, PETSC_DECIDE, 2, 1, NULL, NULL, &da));
+  else
+    PetscCall(DMDACreate3d(PETSC_COMM_WORLD, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, m[0] + 1, m[1] + 1, m[2] + 1, PETSC_DECIDE,
+                           PETSC_DECIDE, PETSC_DECIDE, 3, 1, NULL, NULL, NULL, &da));
   PetscCall(DMSetUp(da));
   Mat A;
   PetscCall(DMCreateMatrix(da, &A));
-  // Element Laplacian of a square Q1 element (independent of h in 2D), nodes (0,0),(1,0),(0,1),(1,1).
-  const PetscScalar Kq[4][4] = {{4, -1, -1, -2}, {-1, 4, -2, -1}, {-1, -2, 4, -1}, {-2, -1, -1, 4}};
-  PetscInt xs, ys, nx, ny;
-  PetscCall(DMDAGetCorners(da, &xs, &ys, NULL, &nx, &ny, NULL));
-  for (PetscInt j = PetscMax(ys - 1, 0); j < PetscMin(ys + ny, my); ++j)
-    for (PetscInt i = PetscMax(xs - 1, 0); i < PetscMin(xs + nx, mx); ++i) {
-      if (i + 1 < xs || j + 1 < ys) continue;
-      // Each rank adds the elements whose upper-right node it owns.
-      if (!(i + 1 >= xs && i + 1 < xs + nx && j + 1 >= ys && j + 1 < ys + ny)) continue;
-      MatStencil st[8];
-      PetscScalar K[8][8] = {};
-      for (PetscInt a = 0; a < 4; ++a)
-        for (PetscInt c = 0; c < 2; ++c) {
-          st[2 * a + c].i = i + a % 2;
-          st[2 * a + c].j = j + a / 2;
-          st[2 * a + c].c = c;
-          for (PetscInt b = 0; b < 4; ++b) K[2 * a + c][2 * b + c] = Kq[a][b] / 6.0;
-        }
-      PetscCall(MatSetValuesStencil(A, 8, st, 8, st, &K[0][0], ADD_VALUES));
+  // Element Laplacian of a Q1 box element with sides h: the sum over axes of K_a (x) M_b (x) M_c,
+  // 1-D K = [1 -1; -1 1] / h and M = h [2 1; 1 2] / 6 (nodes x fastest).
+  double h[3], K1[3][2][2], M1[3][2][2];
+  for (int a = 0; a < dim; ++a) {
+    h[a] = len[a] / m[a];
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) K1[a][i][j] = (i == j ? 1 : -1) / h[a], M1[a][i][j] = h[a] * (i == j ? 2 : 1) / 6;
+  }
+  double Ke[8][8];
+  for (int p = 0; p < nen; ++p)
+    for (int q = 0; q < nen; ++q) {
+      Ke[p][q] = 0;
+      for (int a = 0; a < dim; ++a) {
+        double t = 1;
+        for (int b = 0; b < dim; ++b) t *= (a == b ? K1 : M1)[b][(p >> b) & 1][(q >> b) & 1];
+        Ke[p][q] += t;
+      }
     }
+  PetscInt s[3] = {0, 0, 0}, n[3] = {1, 1, 1};
+  PetscCall(DMDAGetCorners(da, &s[0], &s[1], &s[2], &n[0], &n[1], &n[2]));
+  // Each rank adds the elements whose last node it owns.
+  for (PetscInt k = PetscMax(s[2] - 1, 0); k < (dim == 3 ? PetscMin(s[2] + n[2], m[2]) : 1); ++k)
+    for (PetscInt j = PetscMax(s[1] - 1, 0); j < PetscMin(s[1] + n[1], m[1]); ++j)
+      for (PetscInt i = PetscMax(s[0] - 1, 0); i < PetscMin(s[0] + n[0], m[0]); ++i) {
+        const PetscInt last[3] = {i + 1, j + 1, k + 1};
+        bool owner = true;
+        for (int a = 0; a < dim; ++a) owner = owner && last[a] >= s[a] && last[a] < s[a] + n[a];
+        if (!owner) continue;
+        const int nd = dim * nen;
+        MatStencil st[24];
+        PetscScalar K[24 * 24] = {};  // nd x nd, row-major
+        for (int a = 0; a < nen; ++a)
+          for (int c = 0; c < dim; ++c) {
+            st[dim * a + c] = MatStencil{dim == 3 ? k + ((a >> 2) & 1) : 0, j + ((a >> 1) & 1), i + (a & 1), c};
+            for (int b = 0; b < nen; ++b) K[(dim * a + c) * nd + dim * b + c] = Ke[a][b];
+          }
+        PetscCall(MatSetValuesStencil(A, nd, st, nd, st, K, ADD_VALUES));
+      }
   PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
   std::vector<MatStencil> wall;
-  for (PetscInt j = ys; j < ys + ny; ++j)
-    for (PetscInt i = xs; i < xs + nx; ++i)
-      if (i == 0 || j == 0 || i == mx || j == my)
-        for (PetscInt c = 0; c < 2; ++c) wall.push_back({0, j, i, c});
+  for (PetscInt k = s[2]; k < s[2] + n[2]; ++k)
+    for (PetscInt j = s[1]; j < s[1] + n[1]; ++j)
+      for (PetscInt i = s[0]; i < s[0] + n[0]; ++i)
+        if (i == 0 || j == 0 || i == m[0] || j == m[1] || (dim == 3 && (k == 0 || k == m[2])))
+          for (PetscInt c = 0; c < dim; ++c) wall.push_back({k, j, i, c});
   Vec x, b;
   PetscCall(DMCreateGlobalVector(da, &x));
   PetscCall(VecDuplicate(x, &b));
@@ -68,7 +98,8 @@ int main(int argc, char **argv) {
   PetscCall(KSPSolve(ksp, b, x));
   PetscInt its;
   PetscCall(KSPGetIterationNumber(ksp, &its));
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "vector Laplacian %" PetscInt_FMT "^2: iterations %" PetscInt_FMT "\n", mx, its));
+  if (dim == 2) PetscCall(PetscPrintf(PETSC_COMM_WORLD, "vector Laplacian %" PetscInt_FMT "^2: iterations %" PetscInt_FMT "\n", m[0], its));
+  else PetscCall(PetscPrintf(PETSC_COMM_WORLD, "vector Laplacian %" PetscInt_FMT " x %" PetscInt_FMT " x %" PetscInt_FMT ": iterations %" PetscInt_FMT "\n", m[0], m[1], m[2], its));
   PetscCall(KSPDestroy(&ksp));
   PetscCall(VecDestroy(&x));
   PetscCall(VecDestroy(&b));

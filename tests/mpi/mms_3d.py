@@ -97,7 +97,7 @@ a2 = run(["-scene", "sinker", "-mx", 8, "-my", 8, "-mz", 8, "-element", "q2p1"],
 check(abs(a1 - a2) < 0.03 * a2, f"3-D sinker vrms: q1p0 16^3 {a1:.5e}, q2p1 8^3 {a2:.5e}")
 
 # Bad input: one line naming the option, non-zero exit.
-for args, option in (([ "-scene", "mms", "-mz", -1], "-mz"), (["-scene", "fold", "-mz", 4], "-mz"),
+for args, option in (([ "-scene", "mms", "-mz", -1], "-mz"), (["-scene", "solcx", "-mz", 4], "-mz"),
                      (["-scene", "mms", "-mz", 4, "-quadrature", "particles", "-gauss_property", "laminate"], "-gauss_property")):
     proc = subprocess.run(command(args + ["-output_every", 0], 1), env=ENV, capture_output=True, text=True)
     lines = [l for l in (proc.stdout + proc.stderr).splitlines() if l.startswith("lamina: error")]
