@@ -29,7 +29,7 @@ class Particles;
 
 struct GridScaleWarning {
   PetscInt step = -1;  // the step that completed the run of growing steps (-1: none)
-  double x = 0, y = 0; // where the second difference was largest
+  double x = 0, y = 0, z = 0; // where the second difference was largest (z: 3-D)
 };
 
 class GridScaleMonitor {

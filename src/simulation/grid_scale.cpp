@@ -14,44 +14,55 @@ PetscErrorCode GridScaleMonitor::measure(const Mesh &mesh, const Particles &part
                                          const PetscScalar *velocityLocal, PetscInt step) {
   PetscFunctionBeginUser;
   if (!active_) PetscFunctionReturn(0);
-  const PetscInt order = mesh.element().order(), dofs = mesh.nodalDofs();
+  const PetscInt order = mesh.order(), dofs = mesh.nodalDofs();
+  const int dim = mesh.dim(), up = dim - 1;  // the vertical velocity component
   PetscInt *material;
   PetscCall(particles.get(Particles::kMaterial, &material));
-  // Sums of (second difference of v_y)^2, v_y^2 and |v|^2 over the nodes of layered elements (each
-  // element takes its node rows and columns but the last, so no node counts twice).
+  // Sums of (second difference of the vertical velocity)^2, of its square and of |v|^2 over the
+  // nodes of layered elements (each element takes its node rows and columns but the last, so no
+  // node counts twice). The differences run along x, and in 3-D along y too where both
+  // neighbours exist.
   double local[3] = {0, 0, 0};
   struct {
     double value;
     int rank;
   } best = {-1, 0}, globalBest;
-  double where[2] = {0, 0};
-  auto vel = [&](PetscInt i, PetscInt j, int c) { return PetscRealPart(velocityLocal[dofs * mesh.localNodeIndex(i, j) + c]); };
-  for (PetscInt ej = mesh.ey0(); ej < mesh.ey1(); ++ej)
-    for (PetscInt ei = mesh.ex0(); ei < mesh.ex1(); ++ei) {
-      PetscInt n;
-      const PetscInt *points = particles.elementPoints(ei, ej, &n);
-      bool layered = false;
-      for (PetscInt k = 0; k < n && !layered; ++k) layered = materials(material[points[k]]).layered();
-      if (!layered) continue;
-      for (PetscInt a = 0; a < order; ++a)
+  double where[3] = {0, 0, 0};
+  auto vel = [&](PetscInt i, PetscInt j, PetscInt l, int c) { return PetscRealPart(velocityLocal[dofs * mesh.localNodeIndex(i, j, l) + c]); };
+  const PetscInt lastY = mesh.nodes(1) - 1;
+  mesh.forOwnedElements([&](const PetscInt e[3]) {
+    PetscInt n;
+    const PetscInt *points = particles.elementPoints(e[0], e[1], &n, e[2]);
+    bool layered = false;
+    for (PetscInt k = 0; k < n && !layered; ++k) layered = materials(material[points[k]]).layered();
+    if (!layered) return;
+    for (PetscInt c = 0; c < (dim == 3 ? order : 1); ++c)
+      for (PetscInt a = 0; a < order; ++a)  // (the 2-D order of the sums)
         for (PetscInt b = 0; b < order; ++b) {
-          const PetscInt i = order * ei + a, j = order * ej + b;
+          const PetscInt i = order * e[0] + a, j = order * e[1] + b, l = order * e[2] + c;
           if (i == 0 && !mesh.periodicX()) continue;  // no left neighbour at a wall
-          const double vy = vel(i, j, 1), d = vel(i - 1, j, 1) - 2 * vy + vel(i + 1, j, 1), vx = vel(i, j, 0);
-          local[0] += d * d, local[1] += vy * vy, local[2] += vx * vx + vy * vy;
+          const double vz = vel(i, j, l, up);
+          double d = vel(i - 1, j, l, up) - 2 * vz + vel(i + 1, j, l, up), dd = d * d, speed = 0;
+          if (dim == 3 && j > 0 && j < lastY) {
+            const double dy = vel(i, j - 1, l, up) - 2 * vz + vel(i, j + 1, l, up);
+            dd += dy * dy;
+            d = std::sqrt(dd);
+          }
+          for (int k = 0; k < dim; ++k) speed += vel(i, j, l, k) * vel(i, j, l, k);
+          local[0] += dd, local[1] += vz * vz, local[2] += speed;
           if (std::fabs(d) > best.value) {
             best.value = std::fabs(d);
-            const double *x = mesh.nodeCoordinates(mesh.localNodeIndex(i, j));
-            where[0] = x[0], where[1] = x[1];
+            const double *x = mesh.nodeCoordinates(mesh.localNodeIndex(i, j, l));
+            for (int k = 0; k < dim; ++k) where[k] = x[k];
           }
         }
-    }
+  });
   PetscCall(particles.restore(Particles::kMaterial, &material));
   double global[3];
   PetscCallMPI(MPIU_Allreduce(local, global, 3, MPI_DOUBLE, MPI_SUM, mesh.comm()));
   PetscCallMPI(MPI_Comm_rank(mesh.comm(), &best.rank));
   PetscCallMPI(MPIU_Allreduce(&best, &globalBest, 1, MPI_DOUBLE_INT, MPI_MAXLOC, mesh.comm()));
-  PetscCallMPI(MPI_Bcast(where, 2, MPI_DOUBLE, globalBest.rank, mesh.comm()));
+  PetscCallMPI(MPI_Bcast(where, 3, MPI_DOUBLE, globalBest.rank, mesh.comm()));
   // Relative to v_y itself, so a smooth fold growing at any rate keeps R = (k dx)^2. A v_y at
   // round-off of the flow (a symmetric, unperturbed layer) has no meaningful roughness.
   const double R = global[1] > 1e-16 * global[2] ? std::sqrt(global[0] / global[1]) : 0.0;
@@ -64,11 +75,14 @@ PetscErrorCode GridScaleMonitor::measure(const Mesh &mesh, const Particles &part
   }
   if (warned_ || R <= kTotalGrowth * runStart_ || R <= kRough) PetscFunctionReturn(0);
   warned_ = true;
-  warnings_.push_back({step, where[0], where[1]});
+  warnings_.push_back({step, where[0], where[1], where[2]});
+  char at[96];
+  if (dim == 3) PetscCall(PetscSNPrintf(at, sizeof at, "x = %.4g, y = %.4g, z = %.4g", where[0], where[1], where[2]));
+  else PetscCall(PetscSNPrintf(at, sizeof at, "x = %.4g, y = %.4g", where[0], where[1]));
   PetscCall(PetscPrintf(mesh.comm(),
                         "lamina: warning: step %" PetscInt_FMT ": grid-scale growth in the layered material: the velocity roughness grew %.0fx in %" PetscInt_FMT
-                        " steps (each > %.0f%%), now %.3g, largest at x = %.4g, y = %.4g; results depend on the mesh (doc/user-guide.md, \"Grid-scale growth\")\n",
-                        step, R / runStart_, runLength(), 100 * (kStepGrowth - 1), R, where[0], where[1]));
+                        " steps (each > %.0f%%), now %.3g, largest at %s; results depend on the mesh (doc/user-guide.md, \"Grid-scale growth\")\n",
+                        step, R / runStart_, runLength(), 100 * (kStepGrowth - 1), R, at));
   PetscFunctionReturn(0);
 }
 

@@ -564,9 +564,7 @@ PetscErrorCode Simulation::setUp() {
     }
   }
   if (laws_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
-  // The grid-scale monitor's second differences are 2-D (a 3-D run reports roughness 0: not
-  // measured; doc/design.md).
-  gridScale_.setUp(particles_ && needs_.layered && dim_ == 2);
+  gridScale_.setUp(particles_ && needs_.layered);
   elasticLoad_.setUp(particles_ && needs_.layered && laws_.elastic, model_.stressRate() == StressRate::Jaumann);
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
   if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));

@@ -2,7 +2,8 @@
 eta/eta_s = 10, incompressible and compressible matrix) in a box shortened along x, z vertical,
 y walls fixed (plane strain), particles carrying materials and 3-D directors, tracer surfaces.
 - a cylindrical fold on one element along y is the 2-D fold extruded: over 5 steps its growth
-  rate and mid-surface amplitude equal the 2-D scene's to 1e-9 (rtol 1e-12) on 1 and 2 ranks.
+  rate, mid-surface amplitude and grid-scale roughness equal the 2-D scene's to 1e-9 (rtol
+  1e-12) on 1 and 2 ranks.
   This checks, in 3-D, the compressible matrix, the layered law from the particles' 3-D
   directors, the director ODE, the particle quadrature, the shortening box and the tracer
   surfaces with their spectrum;
@@ -28,7 +29,8 @@ def worst(a, b):
     return max(abs(x / y - 1) for x, y in zip(a, b))
 
 
-flat = fold(["-mx", 32, "-my", 16] + TIGHT)["diagnostics"]
+flat_run = fold(["-mx", 32, "-my", 16] + TIGHT)
+flat = flat_run["diagnostics"]
 for ranks in (1, 2):
     r = fold(["-mx", 32, "-my", 1, "-mz", 16, "-fold_width", 0.0625] + TIGHT, ranks)
     d = r["diagnostics"]
@@ -37,6 +39,8 @@ for ranks in (1, 2):
           f"amplitude {d['amplitude']['mid'][-1]:.9e} (2-D {flat['amplitude']['mid'][-1]:.9e})")
     check(dg < 1e-9 and da < 1e-9 and r["particles_lost"] == 0,
           f"cylindrical 3-D fold = 2-D fold over 5 steps, {ranks} rank(s): growth rate {dg:.1e}, amplitude {da:.1e}, lost {r['particles_lost']}")
+    dr = worst(r["roughness"], flat_run["roughness"])
+    check(dr < 1e-9, f"cylindrical, {ranks} rank(s): the grid-scale roughness is the 2-D one ({r['roughness'][-1]:.6f}, {dr:.1e})")
 
 DOME = ["-mx", 16, "-my", 16, "-mz", 8, "-fold_width", 2, "-fold_q_y", 2, "-max_steps", 3, "-stokes_ksp_rtol", 1e-12]
 ref = None
