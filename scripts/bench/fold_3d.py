@@ -5,7 +5,9 @@ For the 3-D fold (case 1, a 2 x 2 plan with the seed cos(2 pi x) cos(pi y), plan
 16 x 16 x 8, 32 x 32 x 16 and 64 x 64 x 32 it records the first solve's outer iterations, the
 Stokes solve seconds and the peak memory per rank, with the default solver and with the velocity
 multigrid preset (input/solvers/multigrid.opts). In the same interleaved rounds it times one
-BoomerAMG CG solve of a Q1 vector Laplacian on the same grid (lamina_bench_vector_laplacian).
+BoomerAMG CG solve of a Q1 vector Laplacian on the same grid (lamina_bench_vector_laplacian),
+with the BoomerAMG options Lamina gives its velocity block; the Stokes time is the solve stage
+(its KSP and AMG set-ups included), the Laplacian's its KSPSetUp + PCSetUp + KSPSolve.
 It also records the 3-D sinker's iterations at contrast 1e2, 1e4, 1e6 on 16^3 and 32^3.
 Medians over --repeat rounds (A B C A B C ...) on 2 ranks.
 
@@ -30,6 +32,10 @@ ap.add_argument("--ranks", type=int, default=2)
 ap.add_argument("--no-sinker", action="store_true")
 a = ap.parse_args()
 MG = ["-options_file", os.path.join(ROOT, "input", "solvers", "multigrid.opts")]
+# The BoomerAMG options Lamina gives its velocity block (StokesSystem's defaults), so that the
+# vector Laplacian's cycle is the same as the Stokes solve's.
+AMG = ["-pc_hypre_boomeramg_coarsen_type", "HMIS", "-pc_hypre_boomeramg_interp_type", "ext+i", "-pc_hypre_boomeramg_P_max", "4",
+       "-pc_hypre_boomeramg_agg_nl", "1", "-pc_hypre_boomeramg_agg_num_paths", "2", "-pc_hypre_boomeramg_strong_threshold", "0.35"]
 
 
 def lamina(args):
@@ -56,7 +62,7 @@ for n in [int(s) for s in a.sizes.split(",")]:
             s = lamina(fold_args(n) + extra)
             rows[name].append((s["stokes_iterations"][0], s["wall_seconds"]["solve"], s["memory_bytes"]["peak_per_rank"] / 1e6) if s else None)
         out, wall, ev, top = run_logged([os.path.join(BUILD, "lamina_bench_vector_laplacian"), "-mx", str(n), "-my", str(n), "-mz", str(n // 2),
-                                         "-lx", "2", "-ly", "2", "-lz", "1.2"], a.ranks)
+                                         "-lx", "2", "-ly", "2", "-lz", "1.2"] + AMG, a.ranks)
         its = int(re.search(r"iterations (\d+)", out).group(1))
         rows["vlap"].append((its, top.get("KSPSetUp", 0.0) + top.get("PCSetUp", 0.0) + top.get("KSPSolve", 0.0)))
     vl = statistics.median(r[1] for r in rows["vlap"])
