@@ -47,6 +47,7 @@ struct LawNeeds {
   bool exactSpinConstraint = false;  // an exact spin constraint (the mixed form's multiplier)
   bool nonlinear = false;            // a strain-rate dependent law: the solve goes through SNES
   bool monolithicCorotation = false; // in: the model's corotation coupling (the memory's derivative field)
+  PetscInt voigt = 3;                // in: components of a stress (3 in 2-D, 6 in 3-D)
   std::vector<ParticleField> fields; // the particle fields the laws carry, each once
   void addField(const char *name, PetscInt size);
 };

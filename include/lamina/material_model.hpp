@@ -76,6 +76,14 @@ void blendStress(const MaterialResponse &r, const double carried[3], double dt, 
 // The same blend for a scalar of the director frame (no rotation to carry): the bending moment,
 // the spin constraint's multiplier: old + min(1, dt/dt_e) (updated - old).
 double blendScalar(double updated, double old, double dt, double dtElastic);
+// The same three steps in 3-D (Voigt order xx, yy, zz, yz, xz, xy; shear strain rates
+// engineering, 2 D_ij). carryStress3d: R s R^T with R = exp(W dt) for the spin tensor W,
+// deviatoric. pointStress3d: C D + history of m's linear law along n with its memory's modes
+// over dt_e (3-D takes linear viscous laws with or without Maxwell memory: refuse3d).
+// blendStress3d: carried + min(1, dt/dt_e) (dev(stress) - carried).
+void carryStress3d(const double stress[6], const double W[3][3], double dt, double carried[6]);
+void pointStress3d(const Material &m, const double n[3], const double *history, const double D[6], double dtElastic, double stress[6]);
+void blendStress3d(const double target[6], const double carried[6], double dt, double dtElastic, double stress[6]);
 
 // The layered law's director evolution (paper eq. 1, theory §7), the state the law carries on
 // its points: the normal m of a material line, m_dot = -L^T m (L_ij = dv_i/dx_j), integrated with

@@ -121,7 +121,7 @@ public:
   // form refuses 3 with one line naming -mz; one that has stores it.
   virtual PetscErrorCode setDimension(MPI_Comm comm, int dim) {
     PetscFunctionBeginUser;
-    PetscCheck(dim == 2, comm, kInputError, "option -mz: scene %s is 2-D only (3-D scenes: fletcher, fold, mms, rotation, sinker)", name());
+    PetscCheck(dim == 2, comm, kInputError, "option -mz: scene %s is 2-D only (3-D scenes: fletcher, fold, mms, rotation, sinker, ve_buildup, ve_shear)", name());
     PetscFunctionReturn(0);
   }
   virtual SceneNeeds needs() const { return SceneNeeds{}; }

@@ -470,7 +470,7 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
     if (particles->hasField(Particles::kDirector))
       PetscCall(viewParticleField<double>(viewer, *particles, Particles::kDirector, mesh.dim(), "director"));
     if (particles->hasField(Particles::kStress))
-      PetscCall(viewParticleField<double>(viewer, *particles, Particles::kStress, 3, "stress"));
+      PetscCall(viewParticleField<double>(viewer, *particles, Particles::kStress, mesh.dim() == 3 ? 6 : 3, "stress"));
     PetscCall(PetscViewerHDF5PopGroup(viewer));
   }
 
@@ -539,9 +539,12 @@ PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
       if (hasDirector_)
         os << "    <Attribute Name=\"director\" AttributeType=\"Vector\" Center=\"Node\">"
            << item(np + components, f, "/particles/director") << "</Attribute>\n";
-      if (hasStress_)  // (xx, yy, xy): three components, shown as a 3-vector
+      if (hasStress_ && !three)  // (xx, yy, xy): three components, shown as a 3-vector
         os << "    <Attribute Name=\"stress\" AttributeType=\"Vector\" Center=\"Node\">"
            << item(np + " 3", f, "/particles/stress") << "</Attribute>\n";
+      if (hasStress_ && three)  // (xx, yy, zz, yz, xz, xy): six components, shown as a 6-column array
+        os << "    <Attribute Name=\"stress\" AttributeType=\"Matrix\" Center=\"Node\">"
+           << item(np + " 6", f, "/particles/stress") << "</Attribute>\n";
       os
          << "   </Grid>\n";
     }

@@ -70,9 +70,9 @@ struct MaxwellMemory final : MemoryPart, Single<MaxwellMemory> {
   const char *selectingOption() const override { return "mu"; }
   void addNeeds(const Material &, LawNeeds &needs) const override {
     needs.elastic = true;
-    needs.addField(law_fields::kStress, 3);
-    needs.addField(law_fields::kHistory, 3);
-    if (needs.monolithicCorotation) needs.addField(law_fields::kCorotation, 3);  // d carried / d spin
+    needs.addField(law_fields::kStress, needs.voigt);
+    needs.addField(law_fields::kHistory, needs.voigt);
+    if (needs.monolithicCorotation) needs.addField(law_fields::kCorotation, needs.voigt);  // d carried / d spin (2-D only)
   }
   void relax(double eta, double mu, double dtElastic, double *effective, double *chi) const override {
     if (dtElastic > 0) rheology::maxwellFactors(eta, mu, dtElastic, effective, chi);

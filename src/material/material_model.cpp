@@ -93,6 +93,19 @@ void blendStress(const MaterialResponse &r, const double carried[3], double dt, 
   for (int i = 0; i < 3; ++i) stress[i] = carried[i] + blend * (target[i] - carried[i]);
 }
 
+void carryStress3d(const double stress[6], const double W[3][3], double dt, double carried[6]) {
+  double rotated[6];
+  rheology::Voigt<3>::rotateStress(stress, W, dt, rotated);
+  rheology::Voigt<3>::deviator(rotated, carried);
+}
+
+void blendStress3d(const double target[6], const double carried[6], double dt, double dtElastic, double stress[6]) {
+  const double blend = std::min(1.0, dt / dtElastic);
+  double dev[6];
+  rheology::Voigt<3>::deviator(target, dev);
+  for (int i = 0; i < 6; ++i) stress[i] = carried[i] + blend * (dev[i] - carried[i]);
+}
+
 double blendScalar(double updated, double old, double dt, double dtElastic) {
   return old + std::min(1.0, dt / dtElastic) * (updated - old);
 }
@@ -150,27 +163,58 @@ void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, doubl
 PetscErrorCode MaterialModel::refuse3d(MPI_Comm comm, PetscInt id, const Material &m) {
   PetscFunctionBeginUser;
   const MaterialLaw &law = m.law;
+  // The memory may be Maxwell's (3-D Voigt algebra); the viscous law must be linear and there
+  // are no couple stresses.
   const ConstitutivePart *parts[3] = {law.viscous, law.memory, law.coupleStress};
-  const bool fallback[3] = {law.linear, law.noMemory, law.noCoupleStress};
+  const bool fallback[3] = {law.linear, true, law.noCoupleStress};
+  PetscCheck(law.noCoupleStress, comm, kInputError,
+             "option -mz: material %" PetscInt_FMT " (%s) has couple stresses (its option %s): the Cosserat layer is 2-D (one rotation phi3 and one couple stress); "
+             "in 3-D it needs its own theory (a rotation vector and a couple-stress tensor), not built",
+             id, m.name.c_str(), law.coupleStress->selectingOption());
   for (int r = 0; r < 3; ++r)
     PetscCheck(fallback[r], comm, kInputError,
                "option -mz: material %" PetscInt_FMT " (%s) has the %s %s law (its option %s), which is not available in 3-D yet; 3-D runs take linear viscous laws, "
-               "isotropic or layered",
+               "isotropic or layered, with or without Maxwell memory",
                id, m.name.c_str(), parts[r]->name(), kLawRoleNames[r], parts[r]->selectingOption());
   PetscCheck(m.etaParallel == 0, comm, kInputError, "option -mz: material %" PetscInt_FMT " (%s) has a Kelvin-Voigt viscosity, not available in 3-D yet", id, m.name.c_str());
   PetscFunctionReturn(0);
+}
+
+namespace {
+// 3-D (refuse3d): a linear viscous law, layered along n, and its memory's modes over the elastic step.
+LawModes modes3d(const Material &m, double dtElastic) {
+  LawModes mm{m.eta, m.etaS, 0, 0, 0, 0, 0, 0};
+  if (!m.law.noMemory) m.law.memory->relaxModes(m, dtElastic, mm);
+  return mm;
+}
+} // namespace
+
+void pointStress3d(const Material &m, const double n[3], const double *history, const double D[6], double dtElastic, double stress[6]) {
+  using V = rheology::Voigt<3>;
+  const LawModes mm = modes3d(m, dtElastic);
+  V::Matrix C;
+  V::layeredViscous(mm.eta, mm.etaS, n, C);
+  double h[6] = {0, 0, 0, 0, 0, 0};
+  if (history) V::historyStress(history, n, mm.chiN, mm.chiS, h);
+  for (int i = 0; i < 6; ++i) {
+    stress[i] = h[i];
+    for (int j = 0; j < 6; ++j) stress[i] += C[i][j] * D[j];
+  }
 }
 
 void MaterialModel::coefficient(const Material &m, const MaterialPointT<3> &p, double gravity, CoefficientT<3> &c) const {
   using V = rheology::Voigt<3>;
   static const double up[3] = {0, 0, 1};
   const double *n = p.director ? p.director : up;
-  // Linear viscous only (refuse3d): the material's own viscosities, layered along n.
-  V::layeredViscous(m.eta, m.etaS, n, c.C);
-  c.eta = m.eta;
-  c.etaShear = m.etaS;
+  // The effective viscosities over the elastic step (the material's own without memory), layered
+  // along n, and the carried stress's history force.
+  const LawModes mm = modes3d(m, dtElastic_);
+  V::layeredViscous(mm.eta, mm.etaS, n, c.C);
+  c.eta = mm.eta;
+  c.etaShear = mm.etaS;
   for (int i = 0; i < V::size; ++i) c.history[i] = c.corotation[i] = 0;
-  c.continuumSpin = true;
+  if (p.history) V::historyStress(p.history, n, mm.chiN, mm.chiS, c.history);
+  c.continuumSpin = stressRate_ == StressRate::Jaumann || !p.director;
   c.penalty = c.bending = c.coupleHistory = c.penaltyHistory = 0;
   c.exactConstraint = false;
   for (int d = 0; d < 3; ++d) c.n[d] = n[d];

@@ -1,5 +1,7 @@
 #include "lamina/particle_stress.hpp"
 
+#include "lamina/voigt.hpp"
+
 namespace lamina {
 
 namespace {
@@ -35,10 +37,60 @@ struct ElasticFields {
     PetscFunctionReturn(0);
   }
 };
+// The velocity gradient L_ij = dv_i/dx_j at a 3-D particle (zero without a velocity yet).
+void gradient3d(const Particles &particles, const PetscScalar *velocityLocal, const double x[3], double L[3][3]) {
+  double v[3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) L[i][j] = 0;
+  if (velocityLocal) interpolateVelocity(particles.mesh(), velocityLocal, x, v, L);
+}
+
+// The spin the stress corotates with: the continuum spin, or the director's (-stress_rate).
+void spin3d(const MaterialModel &model, const double L[3][3], const double *director, double W[3][3]) {
+  if (model.stressRate() == StressRate::Jaumann || !director) rheology::Voigt<3>::continuumSpin(L, W);
+  else rheology::Voigt<3>::directorSpin(L, director, W);
+}
+
+// 3-D: the same two halves with the Voigt<3> algebra (6 components); the fixed-point coupling
+// only, and no couple stresses (refused in 3-D).
+PetscErrorCode carryParticleStress3d(const MaterialModel &model, Particles &particles, const PetscScalar *velocityLocal, PetscReal dt) {
+  PetscFunctionBeginUser;
+  ElasticFields f{particles};
+  PetscCall(f.get());
+  for (PetscInt k = 0; k < particles.localCount(); ++k) {
+    double L[3][3], W[3][3];
+    gradient3d(particles, velocityLocal, &f.pos[3 * k], L);
+    spin3d(model, L, f.director ? &f.director[3 * k] : nullptr, W);
+    carryStress3d(&f.stress[6 * k], W, dt, &f.history[6 * k]);
+  }
+  PetscCall(f.restore());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode updateParticleStress3d(const MaterialModel &model, const MaterialLookup &materials, Particles &particles, const PetscScalar *velocityLocal,
+                                      PetscReal dt) {
+  PetscFunctionBeginUser;
+  static const double up[3] = {0, 0, 1};
+  ElasticFields f{particles};
+  PetscCall(f.get());
+  for (PetscInt k = 0; k < particles.localCount(); ++k) {
+    double L[3][3], D[3][3], Dv[6], target[6];
+    gradient3d(particles, velocityLocal, &f.pos[3 * k], L);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) D[i][j] = 0.5 * (L[i][j] + L[j][i]);
+    rheology::Voigt<3>::fromTensor(D, true, Dv);
+    const Material &m = materials(f.material[k]);
+    pointStress3d(m, f.director ? &f.director[3 * k] : up, &f.history[6 * k], Dv, model.dtElastic(), target);
+    blendStress3d(target, &f.history[6 * k], dt, model.dtElastic(), &f.stress[6 * k]);
+  }
+  PetscCall(f.restore());
+  PetscFunctionReturn(0);
+}
 } // namespace
 
 PetscErrorCode carryParticleStress(const MaterialModel &model, Particles &particles, const PetscScalar *velocityLocal, PetscReal dt) {
   PetscFunctionBeginUser;
+  if (particles.dim() == 3) PetscFunctionReturn(carryParticleStress3d(model, particles, velocityLocal, dt));
   ElasticFields f{particles};
   PetscCall(f.get());
   double *corotation = nullptr;
@@ -66,6 +118,7 @@ PetscErrorCode carryParticleStress(const MaterialModel &model, Particles &partic
 PetscErrorCode updateParticleStress(const MaterialModel &model, const MaterialLookup &materials, Particles &particles,
                                     const PetscScalar *velocityLocal, const double *relativeSpin, PetscReal dt) {
   PetscFunctionBeginUser;
+  if (particles.dim() == 3) PetscFunctionReturn(updateParticleStress3d(model, materials, particles, velocityLocal, dt));
   ElasticFields f{particles};
   PetscCall(f.get());
   const Mesh &mesh = particles.mesh();

@@ -3,6 +3,9 @@
 // 2 eta D (1 - r^n), r = eta / (eta + mu dt_e)). ve_shear: simple shear of a slab (periodic x,
 // top velocity V, height h), layered or isotropic, director frozen or evolving (series time,
 // sigma_xy, sigma_xx). Stresses are the particle averages of the stored (deviatoric) stress.
+// In 3-D (-mz > 0) both run in the x-z plane, z vertical, in a box with the exact velocity on all
+// six walls (no periodic x in 3-D): ve_buildup v = (D (x - 1/2), 0, -D (z - 1/2)), ve_shear
+// v = (V z / h, 0, 0) with the director (sin theta, 0, cos theta); sigma_xy is then s_xz.
 #include <cmath>
 
 #include "lamina/materials.hpp"
@@ -12,20 +15,21 @@
 namespace lamina {
 namespace {
 
-// Weighted mean of the particles' stored stress.
-PetscErrorCode meanStress(const Particles &particles, double mean[3]) {
+// Weighted mean of the particles' stored stress (3 Voigt components in 2-D, 6 in 3-D).
+PetscErrorCode meanStress(const Particles &particles, double mean[6]) {
   PetscFunctionBeginUser;
-  double *s, *w, local[4] = {0, 0, 0, 0}, global[4];
+  const int V = particles.dim() == 3 ? 6 : 3;
+  double *s, *w, local[7] = {0, 0, 0, 0, 0, 0, 0}, global[7];
   PetscCall(particles.get(Particles::kStress, &s));
   PetscCall(particles.get(Particles::kWeight, &w));
   for (PetscInt k = 0; k < particles.localCount(); ++k) {
-    for (int i = 0; i < 3; ++i) local[i] += w[k] * s[3 * k + i];
-    local[3] += w[k];
+    for (int i = 0; i < V; ++i) local[i] += w[k] * s[V * k + i];
+    local[V] += w[k];
   }
   PetscCall(particles.restore(Particles::kStress, &s));
   PetscCall(particles.restore(Particles::kWeight, &w));
-  PetscCall(MPIU_Allreduce(local, global, 4, MPI_DOUBLE, MPI_SUM, particles.mesh().comm()));
-  for (int i = 0; i < 3; ++i) mean[i] = global[i] / global[3];
+  PetscCall(MPIU_Allreduce(local, global, V + 1, MPI_DOUBLE, MPI_SUM, particles.mesh().comm()));
+  for (int i = 0; i < V; ++i) mean[i] = global[i] / global[V];
   PetscFunctionReturn(0);
 }
 
@@ -34,6 +38,10 @@ PetscErrorCode meanStress(const Particles &particles, double mean[3]) {
 class MaxwellTestScene : public Scene, public SceneObserver {
 public:
   SceneObserver &observer() override { return *this; }
+  PetscErrorCode setDimension(MPI_Comm, int dim) override {
+    dim_ = dim;
+    return 0;
+  }
   SceneNeeds needs() const override {
     SceneNeeds n;
     n.particles = true;
@@ -45,12 +53,12 @@ public:
   const Material &material(PetscInt) const override { return m_; }
   bool pointInputReadsPosition() const override { return false; }
   PetscErrorCode observe(const SceneState &state) override {
-    double s[3];
+    double s[6];
     PetscFunctionBeginUser;
     PetscCall(meanStress(*state.particles, s));
     times_.push_back(state.time);
     sxx_.push_back(s[0]);
-    sxy_.push_back(s[2]);
+    sxy_.push_back(s[dim_ == 3 ? 4 : 2]);  // the shear of the x-(vertical) plane
     PetscFunctionReturn(0);
   }
   PetscErrorCode archive(Archive &ar) override {
@@ -63,6 +71,7 @@ public:
 
 protected:
   explicit MaxwellTestScene(const Material &m) : m_(m) {}
+  int dim_ = 2;
   Material m_;
   std::vector<double> times_, sxx_, sxy_;
 };
@@ -94,12 +103,19 @@ public:
   }
   BoundaryConditions boundaryConditions() const override {
     BoundaryConditions bc;
-    bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
+    bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
     const double e = rate_;
-    bc.velocity = [e](const double x[2], double v[2]) {
-      v[0] = e * (x[0] - 0.5);
-      v[1] = -e * (x[1] - 0.5);
-    };
+    if (dim_ == 3)
+      bc.velocity = [e](const double x[], double v[]) {
+        v[0] = e * (x[0] - 0.5);
+        v[1] = 0;
+        v[2] = -e * (x[2] - 0.5);
+      };
+    else
+      bc.velocity = [e](const double x[2], double v[2]) {
+        v[0] = e * (x[0] - 0.5);
+        v[1] = -e * (x[1] - 0.5);
+      };
     return bc;
   }
   PetscErrorCode diagnostics(const SceneState &state, JsonObject &out) const override {
@@ -146,23 +162,32 @@ public:
   }
   SceneDefaults defaults() const override {
     SceneDefaults d;
-    d.box = Box{0, 1, 0, h_};
-    d.periodicX = true;
+    d.box = dim_ == 3 ? Box{0, 1, 0, 1, 0, h_} : Box{0, 1, 0, h_};
+    d.periodicX = dim_ == 2;
     d.maxSteps = 1000000;
     d.maxTime = 1;
     d.dtElastic = 0.01;
     d.particlesMin = 0;
     return d;
   }
-  std::vector<ParticleField> fields() const override { return {{Particles::kDirector, 2, PETSC_REAL}}; }
+  std::vector<ParticleField> fields() const override { return {{Particles::kDirector, dim_, PETSC_REAL}}; }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
     const double t = thetaDeg_ * M_PI / 180;
+    if (dim_ == 3) return particles.assignDirector([t](const double *, double n[]) { n[0] = std::sin(t), n[1] = 0, n[2] = std::cos(t); });
     return particles.assignDirector([t](const double *, double n[2]) { n[0] = std::sin(t), n[1] = std::cos(t); });
   }
   BoundaryConditions boundaryConditions() const override {
     BoundaryConditions bc;
-    bc.wall = {WallType::Open, WallType::Open, WallType::NoSlip, WallType::Velocity};
     const double V = V_, h = h_;
+    if (dim_ == 3) {  // the exact simple shear on every wall
+      bc.wall = {WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity, WallType::Velocity};
+      bc.velocity = [V, h](const double x[], double v[]) {
+        v[0] = V * x[2] / h;
+        v[1] = v[2] = 0;
+      };
+      return bc;
+    }
+    bc.wall = {WallType::Open, WallType::Open, WallType::NoSlip, WallType::Velocity};
     bc.velocity = [V, h](const double x[2], double v[2]) {
       v[0] = x[1] > 0.5 * h ? V : 0.0;
       v[1] = 0;

@@ -347,6 +347,8 @@ PetscErrorCode Simulation::setFromOptions(MPI_Comm comm) {
 PetscErrorCode Simulation::requireSupported3d() const {
   PetscFunctionBeginUser;
   for (PetscInt k = 0; k < scene_->materialCount(); ++k) PetscCall(MaterialModel::refuse3d(comm_, k, scene_->material(k)));
+  PetscCheck(!laws_.elastic || model_.coupling() == CorotationCoupling::FixedPoint, comm_, kInputError,
+             "option -corotation_coupling monolithic: the linearised corotation is 2-D only; 3-D visco-elastic runs take fixed_point");
   PetscCheck(!particles_ || quadratureOptions_.property != GaussProperty::Laminate, comm_, kInputError,
              "option -gauss_property laminate: the laminate average is 2-D only (its layer-shear projector); use average or nearest with -mz");
   PetscFunctionReturn(0);
@@ -358,6 +360,7 @@ PetscErrorCode Simulation::collectLawNeeds(bool monolithicCorotation) {
   PetscFunctionBeginUser;
   laws_ = LawNeeds{};
   laws_.monolithicCorotation = monolithicCorotation;
+  laws_.voigt = dim_ == 3 ? 6 : 3;
   for (PetscInt k = 0; k < scene_->materialCount(); ++k) {
     const Material &m = scene_->material(k);
     MaterialLaw fresh;
@@ -565,7 +568,9 @@ PetscErrorCode Simulation::setUp() {
   }
   if (laws_.elastic) PetscCall(DMCreateGlobalVector(mesh_.pack(), &previous_));
   gridScale_.setUp(particles_ && needs_.layered);
-  elasticLoad_.setUp(particles_ && needs_.layered && laws_.elastic, model_.stressRate() == StressRate::Jaumann);
+  // The elastic load monitor's layer-parallel compression is the 2-D one (a 3-D layer's in-plane
+  // stress is a 2 x 2 tensor: a follow-up); a 3-D run reports no load ratio.
+  elasticLoad_.setUp(particles_ && needs_.layered && laws_.elastic && dim_ == 2, model_.stressRate() == StressRate::Jaumann);
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
   if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
   PetscCall(newRunId(comm_, &runId_));

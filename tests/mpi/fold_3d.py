@@ -10,8 +10,8 @@ y walls fixed (plane strain), particles carrying materials and 3-D directors, tr
 - a dome fold (q = q_y = 2 pi on a 2 x 2 plan, 16 x 16 x 8) grows its seeded mode (4, 4), the
   same on 1, 2 and 4 ranks (a 3-D process grid) to 1e-8, with no particle lost;
 - the series CSV names the 3-D modes a<m>_<n>;
-- bad input: -fold_width without -mz, a negative -fold_q_y, a Maxwell layer in 3-D (-fold_De):
-  one line naming the option."""
+- bad input: -fold_width without -mz, a negative -fold_q_y, a couple-stress layer in 3-D
+  (-mat_2_thickness): one line naming the option."""
 import os
 import subprocess
 import tempfile
@@ -63,7 +63,7 @@ with tempfile.TemporaryDirectory() as tmp:
     check(header[-6:] == ["a1_0", "a2_0", "a3_0", "a1_1", "a2_1", "a3_1"], f"series CSV: 3-D mode columns {header[-6:]}")
 
 for args, needle in ((["-mx", 8, "-my", 8, "-fold_width", 1], "-fold_width"), (["-mz", 4, "-fold_q_y", -1], "-fold_q_y"),
-                     (["-mz", 4, "-fold_De", 1], "-mz")):
+                     (["-mz", 4, "-mat_2_thickness", 0.12], "-mz")):
     p = subprocess.run(command(["-scene", "fold"] + [str(a) for a in args] + ["-output_every", 0], 1), env=ENV, capture_output=True, text=True)
     lines = lamina_lines(p.stdout + p.stderr)
     check(p.returncode != 0 and len(lines) == 1 and needle in lines[0] and lines[0].startswith("lamina: error:"), f"bad input {' '.join(map(str, args))}: {lines[:1]}")
