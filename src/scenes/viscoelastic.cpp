@@ -138,10 +138,12 @@ public:
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
     PetscReal etaS = -1, muS = -1;
+    PetscBool phiSet = PETSC_FALSE;
     PetscOptionsBegin(comm, "ve_shear_", "Visco-elastic simple shear options", NULL);
     PetscCall(LaminaOptionsReal("-V", "Top velocity", NULL, V_, &V_, NULL));
     PetscCall(LaminaOptionsReal("-h", "Height", NULL, h_, &h_, NULL));
-    PetscCall(LaminaOptionsReal("-theta", "Director angle from the y axis [degrees]", NULL, thetaDeg_, &thetaDeg_, NULL));
+    PetscCall(LaminaOptionsReal("-theta", "Director angle from the y axis [degrees] (3-D: from the z axis)", NULL, thetaDeg_, &thetaDeg_, NULL));
+    PetscCall(LaminaOptionsReal("-phi", "3-D: director azimuth out of the x-z shear plane, towards y [degrees]", NULL, phiDeg_, &phiDeg_, &phiSet));
     PetscCall(LaminaOptionsReal("-eta", "Normal viscosity", NULL, m_.eta, &m_.eta, NULL));
     PetscCall(LaminaOptionsReal("-eta_s", "Layer-parallel shear viscosity (default eta)", NULL, etaS, &etaS, NULL));
     PetscCall(LaminaOptionsReal("-mu", "Shear modulus", NULL, m_.mu, &m_.mu, NULL));
@@ -152,6 +154,8 @@ public:
     PetscCall(requirePositive(comm, "-ve_shear_V", V_));
     PetscCall(requirePositive(comm, "-ve_shear_h", h_));
     PetscCall(requireFinite(comm, "-ve_shear_theta", thetaDeg_));
+    PetscCall(requireFinite(comm, "-ve_shear_phi", phiDeg_));
+    PetscCheck(dim_ == 3 || !phiSet, comm, kInputError, "option -ve_shear_phi: 3-D only (give -mz)");
     PetscCall(requirePositive(comm, "-ve_shear_eta", m_.eta));
     PetscCall(requirePositive(comm, "-ve_shear_eta_s", m_.etaS));
     PetscCheck(m_.etaS <= m_.eta, comm, kInputError, "option -ve_shear_eta_s must not exceed -ve_shear_eta");
@@ -172,8 +176,9 @@ public:
   }
   std::vector<ParticleField> fields() const override { return {{Particles::kDirector, dim_, PETSC_REAL}}; }
   PetscErrorCode initialiseParticles(Particles &particles) const override {
-    const double t = thetaDeg_ * M_PI / 180;
-    if (dim_ == 3) return particles.assignDirector([t](const double *, double n[]) { n[0] = std::sin(t), n[1] = 0, n[2] = std::cos(t); });
+    const double t = thetaDeg_ * M_PI / 180, f = phiDeg_ * M_PI / 180;
+    if (dim_ == 3)
+      return particles.assignDirector([t, f](const double *, double n[]) { n[0] = std::sin(t) * std::cos(f), n[1] = std::sin(t) * std::sin(f), n[2] = std::cos(t); });
     return particles.assignDirector([t](const double *, double n[2]) { n[0] = std::sin(t), n[1] = std::cos(t); });
   }
   BoundaryConditions boundaryConditions() const override {
@@ -203,7 +208,7 @@ public:
   }
 
 private:
-  PetscReal V_ = 0.05, h_ = 1, thetaDeg_ = 0;
+  PetscReal V_ = 0.05, h_ = 1, thetaDeg_ = 0, phiDeg_ = 0;
 };
 
 } // namespace

@@ -7,6 +7,11 @@ spin (-stress_rate), the history splits by the 3-D layer-shear projector, fixed-
   sigma_xz and sigma_xx equal the 2-D scene's (periodic x) to 1e-8 relative at rtol 1e-12, for an
   isotropic slab and for a layered one (eta/eta_s = 10, theta = 30 degrees, the director
   evolving) with both stress rates;
+- a director out of the shear plane (theta 30, phi 40 degrees, frozen), the layer-shear mode
+  relaxing faster than the normal one (eta/eta_s = 10, mu/mu_s = 10/3), Jaumann rate: the
+  3-D series equal an independent NumPy integration of the same discrete scheme (tensor form:
+  R = Rodrigues' exp(W dt), the projector n (x) sn + sn (x) n - 2 (n.sn) n (x) n) to 1e-11 of the
+  peak shear stress;
 - the visco-elastic fold (-fold_De 1, case 1's layer with Maxwell memory) on one element along
   y is the 2-D one: growth rate and amplitude over 4 steps to 1e-8, Picard iterations equal;
 - output: the particles' stress is an (N, 6) dataset and a 6-column XDMF attribute;
@@ -16,6 +21,7 @@ import subprocess
 import tempfile
 
 import h5py
+import numpy as np
 
 from lamina_test import ENV, check, command, finish, lamina_lines, run
 
@@ -42,6 +48,58 @@ for label, extra in (("isotropic", []), ("layered, director rate", ["-ve_shear_e
           f"sigma_xx {solid['sigma_xx'][-1]:.9f} (2-D {flat['sigma_xx'][-1]:.9f})")
     check(len(solid["sigma_xy"]) == len(flat["sigma_xy"]) and exy < 1e-8 and exx < 1e-8,
           f"ve_shear 3-D = 2-D, {label}: sigma_xz {exy:.1e}, sigma_xx {exx:.1e} of the peak shear stress")
+
+
+
+def dev(s):
+    return s - np.trace(s) / 3 * np.eye(3)
+
+
+def layer_shear(n, s):
+    sn = s @ n
+    return np.outer(n, sn) + np.outer(sn, n) - 2 * (n @ sn) * np.outer(n, n)
+
+
+def maxwell(eta, mu, dte):  # effective viscosity and history factor of a mode over dt_e
+    tau = eta / mu
+    return eta * dte / (tau + dte), tau / (tau + dte)
+
+
+def simple_shear_reference(times, rate, eta, eta_s, mu, mu_s, dte, n):
+    # The stress of a homogeneous simple shear v = (rate z, 0, 0) step by step, as the particles
+    # update it: carry (rotate by exp(W dt), deviator), respond (layered effective viscosities +
+    # the history split into the normal and layer-shear modes), blend over dt / dt_e. The first
+    # solve has no previous step (dt = 0: the stress stays 0).
+    L = np.zeros((3, 3))
+    L[0, 2] = rate
+    D, W = 0.5 * (L + L.T), 0.5 * (L - L.T)
+    (eN, cN), (eS, cS) = maxwell(eta, mu, dte), maxwell(eta_s, mu_s, dte)
+    s, out = np.zeros((3, 3)), [np.zeros((3, 3))]
+    for k in range(1, len(times)):
+        dt = times[k] - times[k - 1]
+        w = np.array([W[2, 1], W[0, 2], W[1, 0]]) * dt
+        angle = np.linalg.norm(w)
+        K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / angle
+        R = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+        carried = dev(R @ s @ R.T)
+        history = cN * (carried - layer_shear(n, carried)) + cS * layer_shear(n, carried)
+        target = 2 * eN * D - 2 * (eN - eS) * layer_shear(n, D) + history
+        s = carried + min(1.0, dt / dte) * (dev(target) - carried)
+        out.append(s)
+    return out
+
+
+theta, phi = np.radians(30), np.radians(40)
+n = np.array([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)])
+d = run(["-scene", "ve_shear", "-mx", 4, "-my", 4, "-mz", 4, "-ve_shear_eta_s", 10, "-ve_shear_mu_s", 30, "-ve_shear_theta", 30, "-ve_shear_phi", 40,
+         "-director_fixed", "-stress_rate", "jaumann"] + TIGHT, ranks=2)["diagnostics"]
+ref = simple_shear_reference(d["time"], 0.05, 100, 10, 100, 30, 0.01, n)
+scale = max(abs(s[0, 2]) for s in ref)
+exz = max(abs(a - s[0, 2]) for a, s in zip(d["sigma_xy"], ref)) / scale
+exx = max(abs(a - s[0, 0]) for a, s in zip(d["sigma_xx"], ref)) / scale
+print(f"out-of-plane director: final sigma_xz {d['sigma_xy'][-1]:.12f} (reference {ref[-1][0, 2]:.12f}), sigma_xx {d['sigma_xx'][-1]:.12f} "
+      f"(reference {ref[-1][0, 0]:.12f})")
+check(len(ref) == 101 and exz < 1e-11 and exx < 1e-11, f"ve_shear 3-D, director out of the shear plane: sigma_xz {exz:.1e}, sigma_xx {exx:.1e} from the NumPy reference")
 
 FOLD = ["-scene", "fold", "-fold_De", 1, "-max_steps", 4] + TIGHT
 a = run(FOLD + ["-mx", 32, "-my", 16], ranks=2)
