@@ -101,6 +101,9 @@ public:
   virtual void viscosities(const Material &m, const MaterialPoint &p, double *eta, double *etaS) const = 0;
   // Newton: turns the secant C at p's strain rate into the consistent tangent d s / d D.
   virtual void addTangent(const Material &m, const MaterialPoint &p, rheology::Matrix3 C) const {}
+  // The factor that scales both viscosities at the strain-rate invariant e_II (1: linear); the
+  // 3-D path reads it (its point has a 6-component strain rate).
+  virtual double rateFactor(const Material &m, double eII) const { return 1.0; }
 };
 
 class MemoryPart : public ConstitutivePart {

@@ -117,6 +117,7 @@ public:
   // right-hand side, the Schur preconditioner and the spin multipliers stay those of assemble()).
   PetscErrorCode createJacobian(Mat *J) const;
   PetscErrorCode assembleJacobian(const QuadratureSource &quadrature, Mat J);
+  PetscErrorCode assembleJacobian(const QuadratureSourceT<3> &quadrature, Mat J);
   // Solves; a solve that did not converge is reported (report->reason <= 0), not raised, so
   // that the caller can say which step failed.
   PetscErrorCode solve(SolveReport *report);
@@ -164,6 +165,7 @@ private:
   PetscErrorCode createPressureNullSpace();
   template <int dim> PetscErrorCode assemblyLoop(Mat A, Vec b, Mat Sp, const QuadratureSourceT<dim> &quadrature);
   template <int dim> PetscErrorCode assembleWith(const QuadratureSourceT<dim> &quadrature);
+  template <int dim> PetscErrorCode assembleJacobianWith(const QuadratureSourceT<dim> &quadrature, Mat J);
   template <int dim> PetscErrorCode pressureMean(const PetscScalar *pa, double sums[2]) const;
   template <int dim> PetscErrorCode errorSums(const ExactFn &exact, const PetscScalar *ua, const PetscScalar *pa, double sums[4]) const;
   PetscErrorCode holdUnsupportedRotation(Mat A);

@@ -42,6 +42,7 @@ struct PowerLawViscous final : ViscousPart, Single<PowerLawViscous> {
   void addTangent(const Material &m, const MaterialPoint &p, rheology::Matrix3 C) const override {
     if (p.strainRate) rheology::addPowerLawTangent(m.powerLaw(), p.strainRate, C);
   }
+  double rateFactor(const Material &m, double eII) const override { return rheology::powerLawFactor(m.powerLaw(), eII); }
 };
 
 // --- memory ----------------------------------------------------------------------------------

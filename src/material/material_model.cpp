@@ -163,10 +163,10 @@ void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, doubl
 PetscErrorCode MaterialModel::refuse3d(MPI_Comm comm, PetscInt id, const Material &m) {
   PetscFunctionBeginUser;
   const MaterialLaw &law = m.law;
-  // The memory may be Maxwell's (3-D Voigt algebra); the viscous law must be linear and there
-  // are no couple stresses.
+  // The viscous law may be the power law and the memory Maxwell's (3-D Voigt algebra), but not
+  // both at once (as in 2-D); there are no couple stresses.
   const ConstitutivePart *parts[3] = {law.viscous, law.memory, law.coupleStress};
-  const bool fallback[3] = {law.linear, true, law.noCoupleStress};
+  const bool fallback[3] = {true, true, law.noCoupleStress};
   PetscCheck(law.noCoupleStress, comm, kInputError,
              "option -mz: material %" PetscInt_FMT " (%s) has couple stresses (its option %s): the Cosserat layer is 2-D (one rotation phi3 and one couple stress); "
              "in 3-D it needs its own theory (a rotation vector and a couple-stress tensor), not built",
@@ -174,16 +174,21 @@ PetscErrorCode MaterialModel::refuse3d(MPI_Comm comm, PetscInt id, const Materia
   for (int r = 0; r < 3; ++r)
     PetscCheck(fallback[r], comm, kInputError,
                "option -mz: material %" PetscInt_FMT " (%s) has the %s %s law (its option %s), which is not available in 3-D yet; 3-D runs take linear viscous laws, "
-               "isotropic or layered, with or without Maxwell memory",
+               "isotropic or layered, linear or power-law, with or without Maxwell memory",
                id, m.name.c_str(), parts[r]->name(), kLawRoleNames[r], parts[r]->selectingOption());
   PetscCheck(m.etaParallel == 0, comm, kInputError, "option -mz: material %" PetscInt_FMT " (%s) has a Kelvin-Voigt viscosity, not available in 3-D yet", id, m.name.c_str());
   PetscFunctionReturn(0);
 }
 
 namespace {
-// 3-D (refuse3d): a linear viscous law, layered along n, and its memory's modes over the elastic step.
-LawModes modes3d(const Material &m, double dtElastic) {
+// 3-D (refuse3d): the viscous law's viscosities at the strain rate D (Voigt, engineering shear;
+// null: the reference viscosities), layered along n, and its memory's modes over the elastic step.
+LawModes modes3d(const Material &m, const double *D, double dtElastic) {
   LawModes mm{m.eta, m.etaS, 0, 0, 0, 0, 0, 0};
+  if (!m.law.linear && D) {
+    const double f = m.law.viscous->rateFactor(m, rheology::Voigt<3>::strainRateInvariant(D));
+    mm.eta *= f, mm.etaS *= f;
+  }
   if (!m.law.noMemory) m.law.memory->relaxModes(m, dtElastic, mm);
   return mm;
 }
@@ -191,7 +196,7 @@ LawModes modes3d(const Material &m, double dtElastic) {
 
 void pointStress3d(const Material &m, const double n[3], const double *history, const double D[6], double dtElastic, double stress[6]) {
   using V = rheology::Voigt<3>;
-  const LawModes mm = modes3d(m, dtElastic);
+  const LawModes mm = modes3d(m, nullptr, dtElastic);  // (a power law and memory are not combined)
   V::Matrix C;
   V::layeredViscous(mm.eta, mm.etaS, n, C);
   double h[6] = {0, 0, 0, 0, 0, 0};
@@ -208,8 +213,10 @@ void MaterialModel::coefficient(const Material &m, const MaterialPointT<3> &p, d
   const double *n = p.director ? p.director : up;
   // The effective viscosities over the elastic step (the material's own without memory), layered
   // along n, and the carried stress's history force.
-  const LawModes mm = modes3d(m, dtElastic_);
+  const LawModes mm = modes3d(m, p.strainRate, dtElastic_);
   V::layeredViscous(mm.eta, mm.etaS, n, c.C);
+  // Newton's Jacobian: the power law's consistent tangent at the point's strain rate.
+  if (p.tangent && p.strainRate && !m.law.linear) rheology::addPowerLawTangentDim<3>(m.powerLaw(), p.strainRate, c.C);
   c.eta = mm.eta;
   c.etaShear = mm.etaS;
   for (int i = 0; i < V::size; ++i) c.history[i] = c.corotation[i] = 0;

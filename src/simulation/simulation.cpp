@@ -707,7 +707,8 @@ PetscErrorCode Simulation::formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ct
   if (J == sim.jacobian_) {
     sim.assemblyTime_.begin();
     PetscCall(PetscLogStagePush(sim.stageAssembly_));
-    PetscCall(sim.withQuadrature<2>(true, [&sim, J](const QuadratureSource &q) { return sim.stokes_.assembleJacobian(q, J); }));
+    if (sim.dim_ == 3) PetscCall(sim.withQuadrature<3>(true, [&sim, J](const QuadratureSourceT<3> &q) { return sim.stokes_.assembleJacobian(q, J); }));
+    else PetscCall(sim.withQuadrature<2>(true, [&sim, J](const QuadratureSource &q) { return sim.stokes_.assembleJacobian(q, J); }));
     PetscCall(PetscLogStagePop());
     sim.assemblyTime_.end();
   } else if (J != P) {  // -snes_mf_operator: the matrix-free Jacobian takes x as its base here

@@ -476,11 +476,14 @@ PetscErrorCode StokesSystem::createJacobian(Mat *J) const {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode StokesSystem::assembleJacobian(const QuadratureSource &quadrature, Mat J) {
+PetscErrorCode StokesSystem::assembleJacobian(const QuadratureSource &quadrature, Mat J) { return assembleJacobianWith<2>(quadrature, J); }
+PetscErrorCode StokesSystem::assembleJacobian(const QuadratureSourceT<3> &quadrature, Mat J) { return assembleJacobianWith<3>(quadrature, J); }
+
+template <int dim> PetscErrorCode StokesSystem::assembleJacobianWith(const QuadratureSourceT<dim> &quadrature, Mat J) {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(logEvents().assemble, 0, 0, 0, 0));
   PetscCall(MatZeroEntries(J));
-  PetscCall(assemblyLoop<2>(J, NULL, NULL, quadrature));
+  PetscCall(assemblyLoop<dim>(J, NULL, NULL, quadrature));
   PetscCall(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY));
   if (mesh_->layout().rotation) PetscCall(holdUnsupportedRotation(J));

@@ -13,8 +13,14 @@ one at |k| times the load it sees, (e_z - e_k) / 2, e_k the background rate alon
   cylindrical rate, in flattening (e_y = 1/2) 3/8, to 2e-3 of the 2-D scene times that load;
 - a layered dome under constriction: two pairs with the same |k| agree to 1e-4;
 - Q2-P1: the cylindrical 3-D q is the 2-D one (8 x 1 x 16), a dome at 8 x 8 x 16 is within 0.1%;
+- power-law layers (n = 3; and a power-law matrix) in 3-D: the cylindrical q is the 2-D one to
+  2e-8, with Picard and with Newton's 3-D consistent tangent, in the same SNES iterations. Not
+  to the solver tolerance: the 2-D rate invariant removes trace/2, the 3-D one trace/3, so they
+  differ by the square of Q1-P0's pointwise divergence (measured 1e-9 to 7.6e-9, the same
+  with -snes_rtol 1e-10);
 - bad input: -fletcher_lambda_y in 2-D, a negative -fletcher_lambda_y, -fletcher_strain_rate_y
-  >= 1, a power-law layer in 3-D (-fletcher_n 3): one line naming the option."""
+  >= 1, a power-law Maxwell layer in the 3-D fold (-mat_2_n 3 -fold_De 1, refused in both
+  dimensions): one line naming the option."""
 import math
 import os
 import subprocess
@@ -55,6 +61,17 @@ tool = g.rate(g.single_stack(10, 10, "free", 1.0, 10), 10, "seeded")
 print(f"layered cylindrical (eta/eta_s = 10, lambda/H = 10): q {ql:.5f}, growth_rate.py (seeded) {tool:.5f}")
 check(rel(ql, tool) < 1e-2, f"layered cylindrical: within 1% of growth_rate.py ({rel(ql, tool):.1e})")
 
+# Power-law layers in 3-D: the extrusion again, with Picard and with Newton's 3-D consistent
+# tangent (the same SNES iterates as in 2-D: the same count).
+for label, extra in (("power-law layer, Picard", ["-fletcher_n", 3]), ("power-law layer and matrix, Picard", ["-fletcher_n", 3, "-fletcher_n_matrix", 3]),
+                     ("power-law layer, Newton", ["-fletcher_n", 3, "-nonlinear_jacobian", "newton"])):
+    tight = ["-mx", 16, "-stokes_ksp_rtol", 1e-12] + extra
+    flat, solid = run(BASE + [str(a) for a in tight + ["-my", 32]], ranks=2), run(BASE + [str(a) for a in tight + ["-my", 1, "-mz", 32]], ranks=2)
+    qf, qs = flat["diagnostics"]["q"], solid["diagnostics"]["q"]
+    check(rel(qs, qf) < 2e-8 and solid["nonlinear_iterations"] == flat["nonlinear_iterations"],
+          f"{label}, cylindrical 16 x 1 x 32: q {qs:.9f} against the 2-D {qf:.9f} ({rel(qs, qf):.1e}), SNES iterations {solid['nonlinear_iterations']} "
+          f"and {flat['nonlinear_iterations']}")
+
 # Q2-P1 (27-node hexahedra): the same extrusion, and a dome at 8 x 8 x 16.
 q2 = ["-element", "q2p1", "-stokes_ksp_rtol", 1e-12]
 two_d, d = q(q2 + ["-mx", 8, "-my", 16])["q"], q(q2 + ["-mx", 8, "-my", 1, "-mz", 16])["q"]
@@ -88,7 +105,8 @@ a, b = (q(M + layered[:4] + ["-fletcher_lambda", lx, "-fletcher_lambda_y", ly, "
 check(rel(a, b) < 1e-4, f"layered dome, |k| = 2 pi / 10 at (1, 1) and (0.6, 0.8): q {a:.5f} and {b:.5f}")
 
 for args, needle in ((["-mx", 4, "-my", 8, "-fletcher_lambda_y", 10], "-fletcher_lambda_y"), (["-mz", 8, "-fletcher_lambda_y", -1], "-fletcher_lambda_y"),
-                     (["-mz", 8, "-fletcher_strain_rate_y", 1], "-fletcher_strain_rate_y"), (["-mz", 8, "-fletcher_n", 3], "-mz")):
+                     (["-mz", 8, "-fletcher_strain_rate_y", 1], "-fletcher_strain_rate_y"),
+                     (["-scene", "fold", "-mx", 8, "-my", 8, "-mz", 4, "-mat_2_n", 3, "-fold_De", 1], "-mat_2_n")):
     p = subprocess.run(command(BASE + [str(a) for a in args] + ["-output_every", 0], 1), env=ENV, capture_output=True, text=True)
     lines = lamina_lines(p.stdout + p.stderr)
     check(p.returncode != 0 and len(lines) == 1 and needle in lines[0] and lines[0].startswith("lamina: error:"), f"bad input {' '.join(map(str, args))}: {lines[:1]}")
