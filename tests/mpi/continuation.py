@@ -58,3 +58,22 @@ def continuation(name, args, steps, ranks, tmp):
           f"{name}, {ranks} rank(s): {steps} steps straight = {half} + checkpoint + restart, every field and particle bit-identical"
           f" (differing: {diff or 'none'}), same iterations and diagnostics: {same_series}")
     return straight, split
+
+
+def other_rank_counts(name, args, steps, ranks, tmp, last):
+    """A 2-rank checkpoint of args at steps/2 continued to `steps` on each of `ranks`: velocity and
+    pressure of output file `last` within 1e-8 of the straight 2-rank run, no particle lost."""
+    straight, _ = continuation(name, args, steps, 2, tmp)
+    ref = datasets(os.path.join(straight, last))
+    for n in ranks:
+        out = os.path.join(tmp, f"{name} on {n}")
+        rc1, _ = lamina(args + ["-max_steps", steps // 2, "-checkpoint_every", steps // 2], 2, out)
+        rc2, _ = lamina(["-restart", os.path.join(out, "checkpoint"), "-max_steps", steps], n, out)
+        if rc1 or rc2:
+            check(False, f"{name}: the 2-rank checkpoint restarted on {n} rank(s) runs (rc {rc1}, {rc2})")
+            continue
+        got, s = datasets(os.path.join(out, last)), summary(out)
+        rel = {k: np.linalg.norm(got[k] - ref[k]) / np.linalg.norm(ref[k]) for k in ("fields/velocity", "fields/pressure")}
+        check(max(rel.values()) < 1e-8 and s["particles_lost"] == 0 and s["particles_final"] == summary(straight)["particles_final"],
+              f"{name}: 2-rank checkpoint continued on {n} rank(s): velocity {rel['fields/velocity']:.1e}, pressure "
+              f"{rel['fields/pressure']:.1e} relative to the straight run (< 1e-8), particles {s['particles_final']}, lost {s['particles_lost']}")

@@ -8,9 +8,7 @@ import subprocess
 import tempfile
 import time
 
-import numpy as np
-
-from continuation import continuation, datasets, identical, lamina, launch, summary
+from continuation import continuation, identical, lamina, launch, other_rank_counts, summary
 from lamina_test import SOURCE, check, finish
 
 FOLD = ["-scene", "fold", "-mx", 64, "-my", 32, "-output_every", 10]
@@ -40,21 +38,7 @@ with tempfile.TemporaryDirectory() as tmp:
     # Another rank count: a 2-rank checkpoint continued on 1 and 3 ranks, to solver tolerance. At
     # rtol 1e-12 the pressure of straight runs on 2 and 3 ranks already differs by 1e-8
     # (doc/verification.md); 1e-13 leaves room to see an error of the restart itself.
-    tight = FOLD + ["-stokes_ksp_rtol", "1e-13"]
-    straight, split = continuation("fold case 1 64 x 32 at rtol 1e-13", tight, 20, 2, tmp)
-    ref = datasets(os.path.join(straight, "fold_00020.h5"))
-    for ranks in (1, 3):
-        out = os.path.join(tmp, f"ranks{ranks}")
-        rc1, _ = lamina(tight + ["-max_steps", 10, "-checkpoint_every", 10], 2, out)
-        rc2, _ = lamina(["-restart", os.path.join(out, "checkpoint"), "-max_steps", 20], ranks, out)
-        if rc1 or rc2:
-            check(False, f"2-rank checkpoint restarted on {ranks} rank(s) runs (rc {rc1}, {rc2})")
-            continue
-        got, s = datasets(os.path.join(out, "fold_00020.h5")), summary(out)
-        rel = {k: np.linalg.norm(got[k] - ref[k]) / np.linalg.norm(ref[k]) for k in ("fields/velocity", "fields/pressure")}
-        check(max(rel.values()) < 1e-8 and s["particles_lost"] == 0 and s["particles_final"] == summary(straight)["particles_final"],
-              f"2-rank checkpoint continued on {ranks} rank(s): velocity {rel['fields/velocity']:.1e}, pressure "
-              f"{rel['fields/pressure']:.1e} relative to the straight run (< 1e-8), particles {s['particles_final']}, lost {s['particles_lost']}")
+    other_rank_counts("fold case 1 64 x 32 at rtol 1e-13", FOLD + ["-stokes_ksp_rtol", "1e-13"], 20, (1, 3), tmp, "fold_00020.h5")
 
     # SIGTERM mid-run: finish the step, checkpoint, keep series and summary, exit 3; the restart
     # reaches the straight run's end state.
