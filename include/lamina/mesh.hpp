@@ -168,7 +168,9 @@ public:
 
   // Moves the side walls to [x0, x1], keeping each element's share of the length (the shortening
   // box remaps its mesh to the walls every step). Element ownership does not change.
-  PetscErrorCode remapX(double x0, double x1);
+  PetscErrorCode remapX(double x0, double x1) { return remap(0, x0, x1); }
+  // The same for the walls of axis a (y: a 3-D box closing or parting in y too).
+  PetscErrorCode remap(int a, double lo, double hi);
   // Displaces every node by d(x) evaluated at its current position (a conforming interface
   // perturbation; x and d have dim() components, d starts at zero). The same function runs on
   // every rank, so ghost copies agree. The mesh is then no longer tensor-product: locate()

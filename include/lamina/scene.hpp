@@ -40,6 +40,7 @@ struct SceneDefaults {
   // Shortening box: the side walls close at this total velocity (half on each side; 0: fixed
   // walls) and the mesh follows them; the run ends at maxShortening = 1 - L / L0.
   PetscReal closingVelocity = 0;
+  PetscReal closingVelocityY = 0;  // 3-D: the y walls close at this total velocity too (< 0: they part)
   PetscReal maxShortening = 0;
 };
 

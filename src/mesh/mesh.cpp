@@ -399,14 +399,15 @@ PetscErrorCode Mesh::refreshCoordinates() {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Mesh::remapX(double x0, double x1) {
+PetscErrorCode Mesh::remap(int axis, double x0, double x1) {
   PetscFunctionBeginUser;
-  PetscCheck(!deformed_ && !periodicX_, comm_, PETSC_ERR_ARG_WRONGSTATE, "remapX needs a bounded, undeformed mesh");
-  PetscCheck(x1 > x0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "remapX: the walls have met (x0 %g >= x1 %g)", x0, x1);
-  const double s = (x1 - x0) / (box_.x1 - box_.x0), a = box_.x0;
-  for (double &x : lines_[0]) x = x0 + (x - a) * s;
-  lines_[0].front() = x0, lines_[0].back() = x1;
-  box_.x0 = x0, box_.x1 = x1;
+  PetscCheck(!deformed_ && !(axis == 0 && periodicX_) && axis < dim_, comm_, PETSC_ERR_ARG_WRONGSTATE, "remap needs a bounded, undeformed mesh");
+  PetscCheck(x1 > x0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "remap: the walls have met (%g >= %g along axis %d)", x0, x1, axis);
+  double &lo = axis == 0 ? box_.x0 : axis == 1 ? box_.y0 : box_.z0, &hi = axis == 0 ? box_.x1 : axis == 1 ? box_.y1 : box_.z1;
+  const double s = (x1 - x0) / (hi - lo), a = lo;
+  for (double &x : lines_[axis]) x = x0 + (x - a) * s;
+  lines_[axis].front() = x0, lines_[axis].back() = x1;
+  lo = x0, hi = x1;
   PetscCall(refreshCoordinates());
   PetscFunctionReturn(0);
 }

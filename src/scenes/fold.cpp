@@ -36,7 +36,7 @@ public:
     PetscInt perturb = perturb_, deVelocity = 0;
     PetscReal De = 0;
     char csv[PETSC_MAX_PATH_LEN] = "";
-    PetscBool widthSet = PETSC_FALSE, qYSet = PETSC_FALSE, pointsYSet = PETSC_FALSE, modesYSet = PETSC_FALSE;
+    PetscBool widthSet = PETSC_FALSE, qYSet = PETSC_FALSE, pointsYSet = PETSC_FALSE, modesYSet = PETSC_FALSE, VYSet = PETSC_FALSE;
     PetscOptionsBegin(comm, "fold_", "Folding experiment options (paper Fig. 1)", NULL);
     PetscCall(LaminaOptionsReal("-V", "Total closing velocity of the side walls (half on each side)", NULL, V_, &V_, NULL));
     PetscCall(LaminaOptionsReal("-length", "Initial box length L", NULL, length_, &length_, NULL));
@@ -46,6 +46,7 @@ public:
     PetscCall(LaminaOptionsReal("-q", "Perturbation wavenumber in units of pi", NULL, qOverPi_, &qOverPi_, NULL));
     PetscCall(LaminaOptionsReal("-width", "3-D: box width along y (the fold axis of a cylindrical fold)", NULL, width_, &width_, &widthSet));
     PetscCall(LaminaOptionsReal("-q_y", "3-D: perturbation wavenumber along y in units of pi (0: cylindrical)", NULL, qYOverPi_, &qYOverPi_, &qYSet));
+    PetscCall(LaminaOptionsReal("-V_y", "3-D: total closing velocity of the y walls (0: plane strain; > 0 constriction; < 0 the walls part)", NULL, VY_, &VY_, &VYSet));
     PetscCall(LaminaOptionsInt("-tracer_points_y", "3-D: points of each tracer surface along y", NULL, tracerPointsY_, &tracerPointsY_, &pointsYSet));
     PetscCall(LaminaOptionsInt("-modes_y", "3-D: cosine modes along y of the mid-surface spectrum (besides mode 0)", NULL, modesY_, &modesY_, &modesYSet));
     PetscCall(LaminaOptionsReal("-amplitude", "Perturbation amplitude in units of h", NULL, amplitude_, &amplitude_, NULL));
@@ -73,7 +74,13 @@ public:
     PetscCall(requireAtLeast(comm, "-fold_layer_elements", layerElements_, 0));
     PetscCall(requireAtLeast(comm, "-fold_tracer_points", tracerPoints_, 3));
     PetscCall(requireAtLeast(comm, "-fold_modes", modes_, 1));
-    PetscCheck(dim_ == 3 || !(widthSet || qYSet || pointsYSet || modesYSet), comm, kInputError, "options -fold_width/-fold_q_y/-fold_tracer_points_y/-fold_modes_y: 3-D only (give -mz)");
+    PetscCheck(dim_ == 3 || !(widthSet || qYSet || pointsYSet || modesYSet || VYSet), comm, kInputError,
+               "options -fold_width/-fold_q_y/-fold_V_y/-fold_tracer_points_y/-fold_modes_y: 3-D only (give -mz)");
+    PetscCall(requireFinite(comm, "-fold_V_y", VY_));
+    // The y walls must not meet before the x walls reach the end (-max_shortening <= 0.9).
+    PetscCheck(VY_ * length_ < V_ * width_, comm, kInputError,
+               "option -fold_V_y: the y walls (closing at %g on width %g) would meet before the x walls (%g on length %g)", (double)VY_, (double)width_, (double)V_,
+               (double)length_);
     PetscCall(requirePositive(comm, "-fold_width", width_));
     PetscCheck(std::isfinite(qYOverPi_) && qYOverPi_ >= 0 && qYOverPi_ * width_ <= 1e6, comm, kInputError, "option -fold_q_y must lie in [0, 1e6 / width], got %g", (double)qYOverPi_);
     PetscCall(requireAtLeast(comm, "-fold_tracer_points_y", tracerPointsY_, 2));
@@ -106,6 +113,7 @@ public:
     d.box = dim_ == 3 ? Box{0, length_, 0, width_, 0, height_} : Box{0, length_, 0, height_};
     d.maxSteps = 100000;
     d.closingVelocity = V_;
+    d.closingVelocityY = dim_ == 3 ? VY_ : 0.0;
     d.maxShortening = 0.4;
     d.dtMax = 0.002 * length_ / V_;  // 0.2 % shortening per step
     d.dtElastic = d.dtMax;
@@ -189,10 +197,11 @@ public:
   }
   BoundaryConditions boundaryConditions() const override {
     BoundaryConditions bc;  // free slip everywhere; the side walls move in at V/2 each
-    const double V = V_, xc = 0.5 * length_;
-    bc.velocity = [V, xc, dim = dim_](const double x[], double v[]) {
+    const double V = V_, xc = 0.5 * length_, VY = VY_, yc = 0.5 * width_;
+    bc.velocity = [V, xc, VY, yc, dim = dim_](const double x[], double v[]) {
       v[0] = x[0] < xc ? 0.5 * V : -0.5 * V;
       for (int d = 1; d < dim; ++d) v[d] = 0;
+      if (dim == 3) v[1] = x[1] < yc ? 0.5 * VY : -0.5 * VY;  // the y walls (3-D), at rest in plane strain
     };
     // The fold is mirror-symmetric about each free-slip side wall and the rotation is odd under
     // the mirror: phi3 = 0 there. This also fixes the constant phi3 of each matrix row, where
@@ -204,8 +213,8 @@ public:
     PetscFunctionBeginUser;
     // The walls after this move: a corrector starts at the midpoint's walls, half a step in.
     const Box &b = state.mesh.box();
-    const double half = 0.5 * V_ * (move.stage == AdvanceStage::Corrector ? 0.5 * move.dt : move.dt);
-    PetscCall(tracers_.advect(state.mesh, state.velocityLocal, move, Box{b.x0 + half, b.x1 - half, b.y0, b.y1, b.z0, b.z1}));
+    const double dt = move.stage == AdvanceStage::Corrector ? 0.5 * move.dt : move.dt, half = 0.5 * V_ * dt, halfY = dim_ == 3 ? 0.5 * VY_ * dt : 0.0;
+    PetscCall(tracers_.advect(state.mesh, state.velocityLocal, move, Box{b.x0 + half, b.x1 - half, b.y0 + halfY, b.y1 - halfY, b.z0, b.z1}));
     PetscFunctionReturn(0);
   }
   PetscErrorCode observe(const SceneState &state) override {
@@ -344,7 +353,7 @@ private:
 
   int dim_ = 2;
   PetscReal V_ = 10, length_ = 2, height_ = 1.2, h_ = 0.12, matrix_ = 0.18, qOverPi_ = 2, amplitude_ = 0.05;
-  PetscReal width_ = 0.5, qYOverPi_ = 0;  // 3-D
+  PetscReal width_ = 0.5, qYOverPi_ = 0, VY_ = 0;  // 3-D
   PetscInt tracerPointsY_ = 9, modesY_ = 4;
   PetscReal penalty_ = 1000;
   PetscInt layerElements_ = 0;

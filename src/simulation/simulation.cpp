@@ -1000,6 +1000,10 @@ PetscErrorCode Simulation::move(const AdvanceStep &move, const Box &from) {
     const double half = 0.5 * options_.run.closingVelocity * move.dt;
     PetscCall(mesh_.remapX(from.x0 + half, from.x1 - half));
     t_.shortening = 1 - (mesh_.box().x1 - mesh_.box().x0) / length0_;
+    if (options_.run.closingVelocityY != 0) {  // 3-D constriction (> 0) or flattening (< 0)
+      const double halfY = 0.5 * options_.run.closingVelocityY * move.dt;
+      PetscCall(mesh_.remap(1, from.y0 + halfY, from.y1 - halfY));
+    }
   }
   if (particles_) {
     const PetscInt clamped = swarm_.counts().clamped;

@@ -9,12 +9,17 @@ y walls fixed (plane strain), particles carrying materials and 3-D directors, tr
   surfaces with their spectrum;
 - a dome fold (q = q_y = 2 pi on a 2 x 2 plan, 16 x 16 x 8) grows its seeded mode (4, 4), the
   same on 1, 2 and 4 ranks (a 3-D process grid) to 1e-8, with no particle lost;
+- constriction and parting y walls (-fold_V_y 5, -5): the mesh follows the y walls exactly, no
+  particle is lost, and the dome's first-solve seed response rises when they close and falls
+  when they part, linearly in V_y (the first solve is linear in the wall data);
 - the series CSV names the 3-D modes a<m>_<n>;
 - bad input: -fold_width without -mz, a negative -fold_q_y, a couple-stress layer in 3-D
   (-mat_2_thickness): one line naming the option."""
 import os
 import subprocess
 import tempfile
+
+import h5py
 
 from lamina_test import ENV, check, command, finish, lamina_lines, run
 
@@ -55,6 +60,24 @@ for ranks in (1, 2, 4):
           f"dome, {ranks} rank(s): no particle lost ({r['particles_final']})")
     ref = ref or d
     check(worst(d["growth_rate"], ref["growth_rate"]) < 1e-8, f"dome, {ranks} rank(s): growth rate as on 1 rank ({worst(d['growth_rate'], ref['growth_rate']):.1e})")
+
+# Constriction (-fold_V_y > 0) and parting y walls (< 0): the mesh follows the y walls, and the
+# first solve is linear in the wall velocities, so the dome's seed response is q(0) +- c V_y,
+# larger when the y walls close (they load the layer along y) and smaller when they part.
+with tempfile.TemporaryDirectory() as tmp:
+    seed, width = {}, {}
+    for vy in (5, 0, -5):
+        out = os.path.join(tmp, f"vy{vy}")
+        r = fold(DOME[:-4] + ["-fold_V_y", vy, "-max_steps", 5, "-stokes_ksp_rtol", 1e-12, "-output_dir", out, "-output_every", 5])
+        with h5py.File(os.path.join(out, "fold_00005.h5")) as h5:
+            y = h5["/mesh/coordinates"][..., 1]
+        seed[vy], width[vy] = r["diagnostics"]["seed_response"][0], (y.max() - y.min(), 2 - vy * r["time"])
+        check(abs(width[vy][0] - width[vy][1]) < 1e-12 and r["particles_lost"] == 0,
+              f"-fold_V_y {vy}: the box is {width[vy][0]:.6f} wide after 5 steps (2 - V_y t = {width[vy][1]:.6f}), no particle lost")
+    print("dome seed response at V_y = 5, 0, -5: " + ", ".join(f"{seed[v]:.6f}" for v in (5, 0, -5)))
+    check(seed[5] > seed[0] > seed[-5] and abs(seed[5] + seed[-5] - 2 * seed[0]) < 1e-8 * seed[0],
+          f"dome: the y walls' load raises the seed response when they close and lowers it when they part, linearly "
+          f"({seed[5] + seed[-5] - 2 * seed[0]:.1e})")
 
 with tempfile.TemporaryDirectory() as tmp:
     csv = os.path.join(tmp, "series.csv")
