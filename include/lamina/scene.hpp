@@ -29,6 +29,13 @@ inline void perturbedLayerNormal(double x, double amplitude, double q, double n[
   n[1] = 1.0 / len;
 }
 
+// The same in 3-D for z = z0 + A cos(q x) cos(q_y y) at (x, y): n ∝ (-dz/dx, -dz/dy, 1).
+inline void perturbedLayerNormal3(double x, double y, double amplitude, double q, double qY, double n[3]) {
+  const double g[3] = {amplitude * q * std::sin(q * x) * std::cos(qY * y), amplitude * qY * std::cos(q * x) * std::sin(qY * y), 1.0};
+  const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + 1.0);
+  for (int d = 0; d < 3; ++d) n[d] = g[d] / len;
+}
+
 struct SceneDefaults {
   Box box;
   bool periodicX = false;

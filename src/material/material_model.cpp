@@ -163,19 +163,12 @@ void MaterialModel::coefficient(const Material &m, const MaterialPoint &p, doubl
 PetscErrorCode MaterialModel::refuse3d(MPI_Comm comm, PetscInt id, const Material &m) {
   PetscFunctionBeginUser;
   const MaterialLaw &law = m.law;
-  // The viscous law may be the power law and the memory Maxwell's (3-D Voigt algebra), but not
-  // both at once (as in 2-D); there are no couple stresses.
-  const ConstitutivePart *parts[3] = {law.viscous, law.memory, law.coupleStress};
-  const bool fallback[3] = {true, true, law.noCoupleStress};
+  // Every viscous law and memory has its 3-D form (the Voigt<3> algebra; a power law and memory
+  // are not combined, as in 2-D); couple stresses do not.
   PetscCheck(law.noCoupleStress, comm, kInputError,
              "option -mz: material %" PetscInt_FMT " (%s) has couple stresses (its option %s): the Cosserat layer is 2-D (one rotation phi3 and one couple stress); "
              "in 3-D it needs its own theory (a rotation vector and a couple-stress tensor), not built",
              id, m.name.c_str(), law.coupleStress->selectingOption());
-  for (int r = 0; r < 3; ++r)
-    PetscCheck(fallback[r], comm, kInputError,
-               "option -mz: material %" PetscInt_FMT " (%s) has the %s %s law (its option %s), which is not available in 3-D yet; 3-D runs take linear viscous laws, "
-               "isotropic or layered, linear or power-law, with or without Maxwell memory",
-               id, m.name.c_str(), parts[r]->name(), kLawRoleNames[r], parts[r]->selectingOption());
   PetscCheck(m.etaParallel == 0, comm, kInputError, "option -mz: material %" PetscInt_FMT " (%s) has a Kelvin-Voigt viscosity, not available in 3-D yet", id, m.name.c_str());
   PetscFunctionReturn(0);
 }

@@ -145,14 +145,10 @@ public:
     in.director = true;
     perturbedLayerNormal(p.x[0], amplitude_, k(), in.n);
   }
-  // n ∝ (-dh/dx, -dh/dy, 1).
   void pointInput(const MaterialPointT<3> &p, Material &, PointInput3 &in) const override {
     in.material = inLayer(p.x) ? &layer_ : &matrix_;
     in.director = true;
-    const double A = amplitude_, cx = std::cos(k() * p.x[0]), cy = std::cos(ky() * p.x[1]);
-    const double g[3] = {A * k() * std::sin(k() * p.x[0]) * cy, A * ky() * cx * std::sin(ky() * p.x[1]), 1.0};
-    const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + 1.0);
-    for (int d = 0; d < 3; ++d) in.n[d] = g[d] / len;
+    perturbedLayerNormal3(p.x[0], p.x[1], amplitude_, k(), ky(), in.n);
   }
   // The dynamic rate a mode k = (kx, ky) gets from a background pure shear (doc/theory.md §10):
   // Fletcher's at |k|, scaled by the load the mode sees, (e_vertical - e_k) / 2, e_k the

@@ -175,11 +175,8 @@ public:
     const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude(), wavenumber = q(), wavenumberY = qY();
     if (dim_ == 2) PetscCall(particles.assignDirector([A, wavenumber](const double x[2], double n[2]) { perturbedLayerNormal(x[0], A, wavenumber, n); }));
     else
-      PetscCall(particles.assignDirector([A, wavenumber, wavenumberY](const double x[], double n[]) {
-        const double g[3] = {A * wavenumber * std::sin(wavenumber * x[0]) * std::cos(wavenumberY * x[1]), A * wavenumberY * std::cos(wavenumber * x[0]) * std::sin(wavenumberY * x[1]), 1.0};
-        const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + 1.0);
-        for (int d = 0; d < 3; ++d) n[d] = g[d] / len;
-      }));
+      PetscCall(particles.assignDirector(
+          [A, wavenumber, wavenumberY](const double x[], double n[]) { perturbedLayerNormal3(x[0], x[1], A, wavenumber, wavenumberY, n); }));
     const char *names[3] = {"bottom", "mid", "top"};
     for (int l = 0; l < 3; ++l) {
       const double offset = (l - 1) * half;
