@@ -178,7 +178,7 @@ def element():
     # Both Gauss-point properties for both elements (the same options on both sides): the
     # element average, and the nearest particle's (the material resolved below the element).
     results = {}
-    for mesh, fit in [("uniform", lambda my: []), ("fitted", lambda my: ["-fold_layer_elements", str(my // 2)])]:
+    for mesh, fit in [("uniform", lambda my: []), ("fitted", lambda my: ["-fold_layer_elements", str(my // 2), "-fold_layer_mesh", "flat"])]:
         for prop in ("average", "nearest"):
             g = ["-gauss_property", prop]
             results[f"q1p0_{mesh}_{prop}"] = element_runs(f"case1_q10_{mesh}_q1p0_{prop}", base, q1, lambda my, fit=fit, g=g: fit(my) + g)
@@ -211,7 +211,7 @@ def penalty_limit():
     # both converged on layer-fitted meshes (the one-point mixed form, the default).
     base = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts")]
     square = [(64, 32), (128, 64), (256, 128), (512, 256)]
-    fit = lambda my: ["-fold_layer_elements", str(my // 2)]
+    fit = lambda my: ["-fold_layer_elements", str(my // 2), "-fold_layer_mesh", "flat"]
     results = {}
     for label, extra in [("pbar1e3", []), ("pbar1e4", ["-fold_penalty", "1e4"]), ("exact", ["-mat_2_spin_constraint", "exact"])]:
         results[label] = first_solves(f"fig6b_fitted_{label}", base, square, lambda my, extra=extra: fit(my) + extra)
@@ -225,7 +225,7 @@ def fig6b_element():
     base = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts")]
     q1 = [(64, 32), (128, 64), (256, 128), (512, 256)]
     q2 = [(mx // 2, my // 2) for mx, my in q1]
-    fit = lambda my: ["-fold_layer_elements", str(my // 2)]
+    fit = lambda my: ["-fold_layer_elements", str(my // 2), "-fold_layer_mesh", "flat"]
     results = {}
     for constraint, c in [("pbar1e3", []), ("exact", ["-mat_2_spin_constraint", "exact"])]:
         for prop in ("average", "nearest"):
@@ -245,7 +245,7 @@ def amplification_element():
     base = ["-options_file", os.path.join(ROOT, "input", "paper", "case1_q2.opts")]
     q1 = [(64, 32), (128, 64), (256, 128)]
     q2 = [(mx // 2, my // 2) for mx, my in q1]
-    fit = lambda my: ["-fold_layer_elements", str(my // 2)]
+    fit = lambda my: ["-fold_layer_elements", str(my // 2), "-fold_layer_mesh", "flat"]
     results = {}
     path = os.path.join(OUT, "case1_q2_amplification_element.json")
     for prop in ("nearest",):
@@ -264,9 +264,9 @@ def fig6b_element_cost(pairs=5):
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     base = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts"), "-options_file", os.path.join(ROOT, "input", "solvers", "cosserat_direct.opts"),
             "-stokes_ksp_rtol", "1e-10", "-max_steps", "0", "-output_every", "0", "-gauss_property", "nearest"]
-    candidates = {"q2p1 64x32": ["-mx", "64", "-my", "32", "-fold_layer_elements", "16", "-element", "q2p1"],
-                  "q1p0 256x128": ["-mx", "256", "-my", "128", "-fold_layer_elements", "64"],
-                  "q1p0 512x256": ["-mx", "512", "-my", "256", "-fold_layer_elements", "128"]}
+    candidates = {"q2p1 64x32": ["-mx", "64", "-my", "32", "-fold_layer_elements", "16", "-fold_layer_mesh", "flat", "-element", "q2p1"],
+                  "q1p0 256x128": ["-mx", "256", "-my", "128", "-fold_layer_elements", "64", "-fold_layer_mesh", "flat"],
+                  "q1p0 512x256": ["-mx", "512", "-my", "256", "-fold_layer_elements", "128", "-fold_layer_mesh", "flat"]}
     os.makedirs(OUT, exist_ok=True)
     walls = {k: [] for k in candidates}
     last = {}
@@ -293,7 +293,7 @@ def laminate():
     base = ["-options_file", os.path.join(ROOT, "input", "paper", "case2_q10.opts")]
     square = [(64, 32), (128, 64), (256, 128), (512, 256)]
     results = {}
-    for mesh, fit in [("uniform", lambda my: []), ("fitted", lambda my: ["-fold_layer_elements", str(my // 2)])]:
+    for mesh, fit in [("uniform", lambda my: []), ("fitted", lambda my: ["-fold_layer_elements", str(my // 2), "-fold_layer_mesh", "flat"])]:
         for prop in ("average", "laminate"):
             label = f"case2_q10_{mesh}_{prop}"
             results[label] = first_solves(label, base, square, lambda my, fit=fit, prop=prop: fit(my) + ["-gauss_property", prop])
@@ -314,8 +314,8 @@ def fitted():
     along = [(128, 128), (256, 128), (512, 128), (1024, 128)]
     os.makedirs(OUT, exist_ok=True)
     results = {}
-    for label, meshes, extra in [("uniform", square, lambda my: []), ("fitted", square, lambda my: ["-fold_layer_elements", str(my // 2)]),
-                                 ("fitted_x", along, lambda my: ["-fold_layer_elements", str(my // 2)])]:
+    for label, meshes, extra in [("uniform", square, lambda my: []), ("fitted", square, lambda my: ["-fold_layer_elements", str(my // 2), "-fold_layer_mesh", "flat"]),
+                                 ("fitted_x", along, lambda my: ["-fold_layer_elements", str(my // 2), "-fold_layer_mesh", "flat"])]:
         values = []
         for mx, my in meshes:
             summary = os.path.join(OUT, f"fig6b_{mx}x{my}_{label}_first.json")

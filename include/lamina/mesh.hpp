@@ -36,8 +36,15 @@ struct Grading {
 // (m - inside) / 2 on each side, growing geometrically from the layer's element size h / inside
 // at the interface to the wall (shrinking, if the elements outside are more than uniform ones
 // would need): a and b are element lines, and the shear boundary layers at the interfaces are
-// resolved at the layer's spacing. m - inside must be even and positive.
-std::vector<double> layerFittedLines(double y0, double y1, double a, double b, PetscInt m, PetscInt inside);
+// resolved at the layer's spacing. m - inside must be even and positive. outer > 0: one more
+// line on each side at that distance from the layer (the matrix's outer interfaces), each band
+// graded on its own.
+std::vector<double> layerFittedLines(double y0, double y1, double a, double b, PetscInt m, PetscInt inside, double outer = 0);
+
+// The lines of one column of a layer-following mesh: the reference lines (from y0 to y1) moved
+// so that line interfaces[k] lies at heights[k] (increasing), each interval between walls and
+// interfaces stretched linearly: the grading and the element counts of each interval are kept.
+std::vector<double> followingColumn(const std::vector<double> &reference, const std::vector<PetscInt> &interfaces, const std::vector<double> &heights);
 
 // Element lines 0..m of [a, b] with geometric grading (last / first element size = ratio).
 std::vector<double> gradedLines(double a, double b, PetscInt m, double ratio);
@@ -178,6 +185,33 @@ public:
   PetscErrorCode displaceNodes(const std::function<void(const double x[], double d[])> &d);
   bool deformed() const { return deformed_; }
 
+  // A layer-following mesh (2-D, bounded in x): element line j (0..my) of corner column i
+  // (0..mx) at height heights[i (my + 1) + j], each column strictly increasing from y0 to y1.
+  // The elements become quadrilaterals with vertical sides and a bilinear map (Q2's mid-side
+  // nodes on it), which stays exactly invertible: x depends on xi alone, so locate() still
+  // works and particles can live on it. The tensor line lines_[1] stays the reference.
+  PetscErrorCode setColumnLines(const std::vector<double> &heights);
+  bool columnar() const { return !columns_.empty(); }
+  const std::vector<double> &columnLines() const { return columns_; }
+  // Height of element line j at corner column i (the tensor line when not columnar).
+  double columnLine(PetscInt i, PetscInt j) const { return columns_.empty() ? lines_[1][j] : columns_[i * (m_[1] + 1) + j]; }
+  // The one map of element e for any mesh this class makes: reference point -> physical point,
+  // its Jacobian determinant, the element's volume and centroid (exact for the bilinear
+  // elements of a column mesh), and the length of the face normal to `axis` on side `side`.
+  void pointAt(const PetscInt e[3], const double xi[], double x[]) const;
+  double jacobianAt(const PetscInt e[3], const double xi[]) const;
+  double elementVolume(const PetscInt e[3]) const;
+  void elementCentroid(const PetscInt e[3], double c[]) const;
+  double faceMeasure(const PetscInt e[3], int axis, int side) const;
+  // The smallest element side over the whole mesh (the Courant step's length).
+  double minElementSide() const;
+  // Shape quality of the column mesh (1 and 90 degrees for rectangles): the largest ratio of an
+  // element's longest to shortest side and its smallest interior angle, over every element.
+  struct Quality {
+    double aspect = 1, angle = 90;
+  };
+  Quality quality() const;
+
   // Point location on the tensor-product grid (binary search, any spacing). Returns false for a
   // point outside the box in a non-periodic direction, and on a deformed mesh. x is wrapped into
   // [x0, x1) when periodic.
@@ -216,7 +250,8 @@ public:
   void elementOfIndex(PetscInt index, PetscInt e[3]) const {
     e[0] = index % m_[0], e[1] = (index / m_[0]) % m_[1], e[2] = index / (m_[0] * m_[1]);
   }
-  // Element corner lines: element i spans [lineX(i), lineX(i+1)].
+  // Element corner lines: element i spans [lineX(i), lineX(i+1)] (a column mesh: along the
+  // vertical, the reference lines; its elements' own lines are columnLine).
   double lineX(PetscInt i) const { return lines_[0][i]; }
   double lineY(PetscInt j) const { return lines_[1][j]; }
   double line(int a, PetscInt i) const { return lines_[a][i]; }
@@ -272,6 +307,8 @@ private:
   template <int Dim> void adopt(MPI_Comm comm, const ElementTypeT<Dim> &element, const Box &box, FieldLayout layout);
   PetscErrorCode createDMs(const PetscInt m[3], const std::vector<double> lines[3]);
   PetscErrorCode refreshCoordinates();
+  // The vertical coordinate of a column mesh's element e at xi (bilinear in its four corners).
+  double columnHeight(const PetscInt e[3], const double xi[]) const;
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   int dim_ = 2;
@@ -285,6 +322,7 @@ private:
   PetscInt ranks_[3] = {1, 1, 1};
   std::vector<PetscInt> cellRank_[3];  // owning process index along each axis of each element
   std::vector<double> lines_[3];       // element boundaries (m + 1 per axis)
+  std::vector<double> columns_;        // layer-following vertical lines per corner column (2-D)
   Box box_;
   DM nodal_ = nullptr, cells_ = nullptr, pack_ = nullptr;
   IS isNodal_ = nullptr, isPressure_ = nullptr;

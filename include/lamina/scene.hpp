@@ -153,6 +153,10 @@ public:
   // Moves the freshly created mesh's nodes (conforming interface perturbations; scenes without
   // particles only, the mesh is then no longer tensor-product).
   virtual PetscErrorCode shapeMesh(Mesh &mesh) const { return 0; }
+  // A layer-following mesh: the scene moves the vertical element lines of each corner column to
+  // its interfaces (Mesh::setColumnLines). Called once the mesh exists, before the particles are
+  // seeded (an interface seed is then in the mesh), and after every move of walls and points.
+  virtual PetscErrorCode followLayers(Mesh &mesh) const { return 0; }
   virtual BoundaryConditions boundaryConditions() const { return BoundaryConditions{}; }
   // What the assembly needs of a scene at a quadrature point (PointInput); sceneCoefficient turns
   // it into the coefficients through the material model, the one path from a material law to

@@ -82,6 +82,7 @@ private:
   static PetscErrorCode formFunction(SNES snes, Vec x, Vec f, void *ctx);
   static PetscErrorCode formJacobian(SNES snes, Vec x, Mat J, Mat P, void *ctx);
   PetscErrorCode solveMidpoint(PetscReal time);
+  PetscErrorCode followLayers();
   PetscErrorCode assemble();
   // Runs body with the assembly's quadrature (particles or the scene's functions) at the current
   // iterate; tangent: the points give Newton's consistent tangent instead of the secant.
@@ -127,6 +128,7 @@ private:
   // one line naming the option.
   PetscErrorCode requireSupported3d() const;
   Mesh mesh_;
+  Mesh::Quality meshQuality_;  // the worst the layer-following mesh has been
   MaterialModel model_;
   GridScaleMonitor gridScale_;
   ElasticLoadMonitor elasticLoad_;

@@ -141,6 +141,12 @@ public:
   // of a closed box from x, as solve() does.
   PetscErrorCode prepareSolver();
   PetscErrorCode fixPressureConstant(Vec x) const;
+  // Inside a nonlinear solve: every linear solve (a Newton or Picard update) leaves without the
+  // pressure modes. Right-preconditioned FGMRES never projects them, so an update could carry a
+  // constant that the next residual cannot see. (Not for the linear solve, which removes them
+  // after measuring its residual: with particles as the 3-D quadrature the constant is a null
+  // mode only to the quadrature's accuracy.)
+  PetscErrorCode projectUpdates(bool on);
 
   // Velocity and pressure of the solution at reference point xi of element (ei, ej), and of
   // element e of a mesh of dimension dim.
@@ -172,6 +178,7 @@ private:
   template <int dim> PetscErrorCode errorSums(const ExactFn &exact, const PetscScalar *ua, const PetscScalar *pa, double sums[4]) const;
   PetscErrorCode holdUnsupportedRotation(Mat A);
   PetscErrorCode detectNullPivots(PC pc);
+  static PetscErrorCode projectPressureModes(KSP, Vec, Vec x, void *ctx);
   PetscErrorCode configureSolver();
   PetscErrorCode createSplitISs();
   bool rotationInSchur() const;
@@ -191,6 +198,8 @@ private:
   KSP ksp_ = nullptr;
   MatNullSpace nullspace_ = nullptr;
   bool solverConfigured_ = false;
+  bool mumpsNullPivots_ = false;               // MUMPS detects the pressure modes' null pivots
+  PetscReal mumpsNullPivotThreshold_ = 1e-10;  // CNTL(3), relative to |A|
   RotationBlock rotationBlock_ = RotationBlock::Schur;
   SchurPre schurPre_ = SchurPre::Mass;
   PetscBool schurPreSet_ = PETSC_FALSE;  // -stokes_schur_pre given

@@ -140,11 +140,19 @@ PetscErrorCode Mesh::archive(Archive &ar) {
     PetscCall(ar.real("mesh/box/z0", &box_.z0));
     PetscCall(ar.real("mesh/box/z1", &box_.z1));
   }
+  bool columnar = !columns_.empty();
+  if (ar.reading()) PetscCall(ar.has("mesh/column_lines", &columnar));
+  std::vector<double> columns = columns_;
+  if (columnar) PetscCall(ar.reals("mesh/column_lines", &columns, true));
   if (ar.reading()) {
     const bool same = (PetscInt)lines_[0].size() == m_[0] + 1 && (PetscInt)lines_[1].size() == m_[1] + 1 && (dim_ == 2 || (PetscInt)lines_[2].size() == m_[2] + 1);
     PetscCheck(same, comm_, kInputError,
                "option -restart: the checkpoint's mesh is %zu x %zu elements, this run's %" PetscInt_FMT " x %" PetscInt_FMT,
                lines_[0].size() - 1, lines_[1].size() - 1, m_[0], m_[1]);
+    PetscCheck(!columnar || (PetscInt)columns.size() == (m_[0] + 1) * (m_[1] + 1), comm_, kInputError, "option -restart: the checkpoint's layer-following mesh has %zu corners, this run's %" PetscInt_FMT,
+               columns.size(), (m_[0] + 1) * (m_[1] + 1));
+    if (columnar) PetscCall(setColumnLines(columns));
+    else columns_.clear();
     PetscCall(refreshCoordinates());
   }
   PetscFunctionReturn(0);
@@ -213,21 +221,39 @@ std::vector<double> gradedLines(double a, double b, PetscInt m, double ratio) {
   return lines;
 }
 
-std::vector<double> layerFittedLines(double y0, double y1, double a, double b, PetscInt m, PetscInt inside) {
+namespace {
+// Distances 0, first, ..., span of `count` elements growing geometrically from `first` (ratio
+// by bisection so that the last line lies at span).
+std::vector<double> geometricSide(double first, double span, PetscInt count) {
+  auto covered = [&](double r, PetscInt k) { return std::fabs(r - 1) < 1e-12 ? first * k : first * (std::pow(r, k) - 1) / (r - 1); };
+  double lo = 1e-3, hi = 1e3;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = std::sqrt(lo * hi);
+    (covered(mid, count) < span ? lo : hi) = mid;
+  }
+  const double r = std::sqrt(lo * hi);
+  std::vector<double> d(count + 1);
+  for (PetscInt k = 0; k <= count; ++k) d[k] = k == count ? span : covered(r, k);
+  return d;
+}
+} // namespace
+
+std::vector<double> layerFittedLines(double y0, double y1, double a, double b, PetscInt m, PetscInt inside, double outer) {
   const PetscInt outside = (m - inside) / 2;
   const double first = (b - a) / inside;
-  // Lines at distances first (r^k - 1) / (r - 1), k = 0 .. outside, from the interface; r by
-  // bisection so that the last one is the wall at distance span.
+  // One side: lines at growing distances from the interface to the wall at `span`; with an
+  // outer interface at distance `outer`, the line nearest it moves there and each of the two
+  // bands is graded on its own (the second starting from the first's last size).
   auto side = [&](double span) {
-    auto covered = [&](double r, PetscInt k) { return std::fabs(r - 1) < 1e-12 ? first * k : first * (std::pow(r, k) - 1) / (r - 1); };
-    double lo = 1e-3, hi = 1e3;
-    for (int it = 0; it < 200; ++it) {
-      const double mid = std::sqrt(lo * hi);
-      (covered(mid, outside) < span ? lo : hi) = mid;
-    }
-    const double r = std::sqrt(lo * hi);
-    std::vector<double> d(outside + 1);
-    for (PetscInt k = 0; k <= outside; ++k) d[k] = k == outside ? span : covered(r, k);
+    std::vector<double> d = geometricSide(first, span, outside);
+    if (outer <= 0 || outer >= span || outside < 2) return d;
+    PetscInt k = 1;
+    for (PetscInt j = 1; j < outside; ++j)
+      if (std::fabs(d[j] - outer) < std::fabs(d[k] - outer)) k = j;
+    const std::vector<double> near = geometricSide(first, outer, k);
+    const std::vector<double> far = geometricSide(near[k] - near[k - 1], span - outer, outside - k);
+    for (PetscInt j = 0; j <= k; ++j) d[j] = near[j];
+    for (PetscInt j = 1; j <= outside - k; ++j) d[k + j] = outer + far[j];
     return d;
   };
   const std::vector<double> below = side(a - y0), above = side(y1 - b);
@@ -236,6 +262,23 @@ std::vector<double> layerFittedLines(double y0, double y1, double a, double b, P
   for (PetscInt k = 0; k <= inside; ++k) lines.push_back(k == inside ? b : a + k * (b - a) / inside);
   for (PetscInt k = 1; k <= outside; ++k) lines.push_back(b + above[k]);
   lines.front() = y0, lines.back() = y1;
+  return lines;
+}
+
+std::vector<double> followingColumn(const std::vector<double> &reference, const std::vector<PetscInt> &interfaces, const std::vector<double> &heights) {
+  std::vector<double> lines(reference);
+  const PetscInt last = (PetscInt)reference.size() - 1;
+  // Anchors: the walls and the interfaces, from (reference index, new height).
+  std::vector<std::pair<PetscInt, double>> anchors = {{0, reference.front()}};
+  for (size_t k = 0; k < interfaces.size(); ++k) anchors.push_back({interfaces[k], heights[k]});
+  anchors.push_back({last, reference.back()});
+  for (size_t a = 0; a + 1 < anchors.size(); ++a) {
+    const auto [j0, y0] = anchors[a];
+    const auto [j1, y1] = anchors[a + 1];
+    const double r0 = reference[j0], scale = (y1 - y0) / (reference[j1] - r0);
+    for (PetscInt j = j0; j < j1; ++j) lines[j] = y0 + (reference[j] - r0) * scale;
+    lines[j1] = y1;  // exactly: the walls' lines must stay on the walls
+  }
   return lines;
 }
 
@@ -395,6 +438,12 @@ PetscErrorCode Mesh::refreshCoordinates() {
     }
     coords_[dim_ * n] = lineAt(lines_[0], g[0]) + shift;
     for (int a = 1; a < dim_; ++a) coords_[dim_ * n + a] = lineAt(lines_[a], g[a]);
+    if (!columns_.empty()) {  // on the element's bilinear map: Q2's mid-side nodes follow
+      const PetscInt i = std::min<PetscInt>(g[0] / p, m_[0] - 1), j = std::min<PetscInt>(g[1] / p, m_[1] - 1);
+      const double xi[2] = {2.0 * (g[0] - p * i) / p - 1, 2.0 * (g[1] - p * j) / p - 1};
+      const PetscInt e[3] = {i, j, 0};
+      coords_[dim_ * n + 1] = columnHeight(e, xi);
+    }
   }
   PetscFunctionReturn(0);
 }
@@ -547,7 +596,128 @@ bool Mesh::locate(double x[], PetscInt e[3], double xi[]) const {
     e[a] = find(lines_[a], x[a]);
     xi[a] = 2 * (x[a] - lines_[a][e[a]]) / (lines_[a][e[a] + 1] - lines_[a][e[a]]) - 1;
   }
+  if (columns_.empty()) return true;
+  // Column mesh: x fixes xi; the lines at that xi are increasing in j, and y is linear in eta.
+  const double s = 0.5 * (1 + xi[0]);
+  auto level = [&](PetscInt j) { return (1 - s) * columnLine(e[0], j) + s * columnLine(e[0] + 1, j); };
+  PetscInt lo = 0, hi = m_[1];
+  while (hi - lo > 1) {
+    const PetscInt mid = (lo + hi) / 2;
+    (level(mid) <= x[1] ? lo : hi) = mid;
+  }
+  e[1] = lo;
+  xi[1] = 2 * (x[1] - level(lo)) / (level(lo + 1) - level(lo)) - 1;
   return true;
+}
+
+double Mesh::columnHeight(const PetscInt e[3], const double xi[]) const {
+  const double s = 0.5 * (1 + xi[0]), t = 0.5 * (1 + xi[1]);
+  const PetscInt i = e[0], j = e[1];
+  return (1 - s) * ((1 - t) * columnLine(i, j) + t * columnLine(i, j + 1)) + s * ((1 - t) * columnLine(i + 1, j) + t * columnLine(i + 1, j + 1));
+}
+
+PetscErrorCode Mesh::setColumnLines(const std::vector<double> &heights) {
+  PetscFunctionBeginUser;
+  PetscCheck(dim_ == 2 && !periodicX_ && !deformed_, comm_, PETSC_ERR_SUP, "a layer-following mesh is 2-D, bounded in x and undeformed");
+  const PetscInt rows = m_[1] + 1;
+  PetscCheck((PetscInt)heights.size() == (m_[0] + 1) * rows, comm_, PETSC_ERR_PLIB, "column lines: %zu heights for %" PetscInt_FMT " x %" PetscInt_FMT " corners", heights.size(),
+             m_[0] + 1, rows);
+  for (PetscInt i = 0; i <= m_[0]; ++i) {
+    const double *c = &heights[i * rows];
+    PetscCheck(c[0] == box_.y0 && c[m_[1]] == box_.y1, comm_, PETSC_ERR_PLIB, "column lines: column %" PetscInt_FMT " does not span the box", i);
+    for (PetscInt j = 0; j < m_[1]; ++j)
+      PetscCheck(c[j + 1] > c[j], comm_, PETSC_ERR_ARG_OUTOFRANGE, "the layer-following mesh folds over itself: column %" PetscInt_FMT ", lines %" PetscInt_FMT " and %" PetscInt_FMT " at %g and %g",
+                 i, j, j + 1, c[j], c[j + 1]);
+  }
+  columns_ = heights;
+  PetscCall(refreshCoordinates());
+  PetscFunctionReturn(0);
+}
+
+void Mesh::pointAt(const PetscInt e[3], const double xi[], double x[]) const {
+  for (int d = 0; d < dim_; ++d) x[d] = lines_[d][e[d]] + 0.5 * (1 + xi[d]) * (lines_[d][e[d] + 1] - lines_[d][e[d]]);
+  if (!columns_.empty()) x[1] = columnHeight(e, xi);
+}
+
+double Mesh::jacobianAt(const PetscInt e[3], const double xi[]) const {
+  double j = 1;
+  for (int d = 0; d < dim_; ++d) j *= 0.5 * elementSize(d, e[d]);
+  if (columns_.empty()) return j;
+  // dy/deta is half the column's height at xi (linear in xi); x depends on xi alone.
+  const double s = 0.5 * (1 + xi[0]), lower = (1 - s) * columnLine(e[0], e[1]) + s * columnLine(e[0] + 1, e[1]),
+               upper = (1 - s) * columnLine(e[0], e[1] + 1) + s * columnLine(e[0] + 1, e[1] + 1);
+  return 0.5 * elementSize(0, e[0]) * 0.5 * (upper - lower);
+}
+
+double Mesh::elementVolume(const PetscInt e[3]) const {
+  double v = 1;
+  for (int d = 0; d < dim_; ++d) v *= elementSize(d, e[d]);
+  if (columns_.empty()) return v;
+  const PetscInt i = e[0], j = e[1];
+  return elementSize(0, i) * 0.5 * (columnLine(i, j + 1) - columnLine(i, j) + columnLine(i + 1, j + 1) - columnLine(i + 1, j));
+}
+
+void Mesh::elementCentroid(const PetscInt e[3], double c[]) const {
+  double xi[3] = {0, 0, 0};
+  if (columns_.empty()) return pointAt(e, xi, c);
+  // 2 x 2 Gauss: exact for x det J, which is at most quadratic in each reference coordinate.
+  const double g = 1 / std::sqrt(3.0);
+  double sum[2] = {0, 0}, weight = 0;
+  for (int q = 0; q < 4; ++q) {
+    xi[0] = q & 1 ? g : -g, xi[1] = q & 2 ? g : -g;
+    double x[2];
+    pointAt(e, xi, x);
+    const double w = jacobianAt(e, xi);
+    sum[0] += w * x[0], sum[1] += w * x[1], weight += w;
+  }
+  c[0] = sum[0] / weight, c[1] = sum[1] / weight;
+}
+
+double Mesh::faceMeasure(const PetscInt e[3], int axis, int side) const {
+  double measure = 1;
+  for (int a = 0; a < dim_; ++a)
+    if (a != axis) measure *= elementSize(a, e[a]);
+  if (columns_.empty()) return measure;
+  const PetscInt i = e[0], j = e[1];
+  if (axis == 0) return columnLine(i + side, j + 1) - columnLine(i + side, j);  // a vertical side
+  return std::hypot(elementSize(0, i), columnLine(i + 1, j + side) - columnLine(i, j + side));
+}
+
+double Mesh::minElementSide() const {
+  double h = PETSC_MAX_REAL;
+  for (int d = 0; d < dim_; ++d)
+    for (PetscInt i = 0; i < m_[d]; ++i) h = std::min(h, elementSize(d, i));
+  if (columns_.empty()) return h;
+  for (PetscInt i = 0; i <= m_[0]; ++i)
+    for (PetscInt j = 0; j < m_[1]; ++j) h = std::min(h, columnLine(i, j + 1) - columnLine(i, j));
+  return h;
+}
+
+Mesh::Quality Mesh::quality() const {
+  Quality q;
+  if (columns_.empty()) {
+    for (int a = 0; a < dim_; ++a)
+      for (int b = 0; b < dim_; ++b)
+        if (a != b)
+          for (PetscInt i = 0; i < m_[a]; ++i)
+            for (PetscInt j = 0; j < m_[b]; ++j) q.aspect = std::max(q.aspect, elementSize(a, i) / elementSize(b, j));
+    return q;
+  }
+  for (PetscInt i = 0; i < m_[0]; ++i)
+    for (PetscInt j = 0; j < m_[1]; ++j) {
+      // Corners counter-clockwise from the lower left.
+      const double x[4] = {lines_[0][i], lines_[0][i + 1], lines_[0][i + 1], lines_[0][i]},
+                   y[4] = {columnLine(i, j), columnLine(i + 1, j), columnLine(i + 1, j + 1), columnLine(i, j + 1)};
+      double shortest = PETSC_MAX_REAL, longest = 0;
+      for (int k = 0; k < 4; ++k) {
+        const int n = (k + 1) % 4, p = (k + 3) % 4;
+        const double ax = x[n] - x[k], ay = y[n] - y[k], bx = x[p] - x[k], by = y[p] - y[k], la = std::hypot(ax, ay);
+        shortest = std::min(shortest, la), longest = std::max(longest, la);
+        q.angle = std::min(q.angle, std::acos(std::max(-1.0, std::min(1.0, (ax * bx + ay * by) / (la * std::hypot(bx, by))))) * 180 / M_PI);
+      }
+      q.aspect = std::max(q.aspect, longest / shortest);
+    }
+  return q;
 }
 
 } // namespace lamina

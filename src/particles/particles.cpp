@@ -183,11 +183,6 @@ PetscErrorCode Particles::globalCount(PetscInt *n) const {
   PetscFunctionReturn(0);
 }
 
-// Reference point -> physical point on the tensor-product element e.
-static void toPhysical(const Mesh &m, const PetscInt e[3], const double xi[], double x[]) {
-  for (int d = 0; d < m.dim(); ++d) x[d] = m.line(d, e[d]) + 0.5 * (1 + xi[d]) * m.elementSize(d, e[d]);
-}
-
 PetscErrorCode Particles::populate(const ParticleLayout &layout) {
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
@@ -211,7 +206,7 @@ PetscErrorCode Particles::populate(const ParticleLayout &layout) {
         for (int d = 0; d < dim; ++d) shift[d] = jitter(rng);
         for (int d = 0; d < dim; ++d) xi[d] += layout.jitter * shift[d] / p;
       }
-      toPhysical(m, e, xi, &pos[dim * k]);
+      m.pointAt(e, xi, &pos[dim * k]);
       material[k] = 0;
     }
   });
@@ -298,9 +293,10 @@ PetscErrorCode Particles::sortAndWeigh() {
 }
 
 // Moment-correcting weights (after the idea of Ellipsis/Underworld): the weights closest to
-// equal (least squares) that integrate 1 and each reference coordinate exactly on the reference
-// element; they sum to the element's volume and integrate linear functions exactly on
-// tensor-product elements. With fewer than dim + 1 points, points on one plane or a negative
+// equal (least squares) that integrate 1 and each coordinate exactly on the element (about its
+// centroid, scaled by the element's half sizes: the reference coordinates on a tensor-product
+// element): they sum to the element's volume and integrate linear functions exactly, on the
+// quadrilaterals of a layer-following mesh too. With fewer than dim + 1 points, points on one plane or a negative
 // weight the element falls back to equal weights (volume exact), counted in
 // WeightReport::fallbacks. Derivation: doc/theory.md.
 namespace {
@@ -367,14 +363,18 @@ PetscErrorCode Particles::computeWeights() {
     r.minPerElement = std::min(r.minPerElement, n);
     r.maxPerElement = std::max(r.maxPerElement, n);
     if (n == 0) return;
-    double area = 1;  // the element's volume
-    for (int d = 0; d < dim; ++d) area *= m.elementSize(d, e[d]);
+    const double area = m.elementVolume(e);
     const double w0 = reference / n;
-    // M = A A^T with A = [1; xi; eta(; zeta)]; rhs = b - A w0 with b = (reference, 0, ...).
+    double centroid[3], half[3];
+    m.elementCentroid(e, centroid);
+    for (int d = 0; d < dim; ++d) half[d] = 0.5 * m.elementSize(d, e[d]);
+    // The centred, scaled coordinates of point k (xi itself on a tensor-product element).
+    auto coordinate = [&](PetscInt k, int d) { return (pos[dim * k + d] - centroid[d]) / half[d]; };
+    // M = A A^T with A = [1; X; Y(; Z)]; rhs = b - A w0 with b = (reference, 0, ...).
     double M[4][4] = {{0}}, rhs[4] = {reference, 0, 0, 0};
     for (PetscInt q = 0; q < n; ++q) {
       double a[4] = {1, 0, 0, 0};
-      for (int d = 0; d < dim; ++d) a[d + 1] = xi[dim * pts[q] + d];
+      for (int d = 0; d < dim; ++d) a[d + 1] = coordinate(pts[q], d);
       for (int i = 0; i < nc; ++i) {
         rhs[i] -= a[i] * w0;
         for (int j = 0; j < nc; ++j) M[i][j] += a[i] * a[j];
@@ -394,7 +394,7 @@ PetscErrorCode Particles::computeWeights() {
     }
     auto weight = [&](PetscInt k) {  // w0 + lambda . a(xi_k)
       double v = w0 + lambda[0];
-      for (int d = 0; d < dim; ++d) v += lambda[d + 1] * xi[dim * k + d];
+      for (int d = 0; d < dim; ++d) v += lambda[d + 1] * coordinate(k, d);
       return v;
     };
     for (PetscInt q = 0; q < n && ok; ++q) ok = weight(pts[q]) > 0;
@@ -411,7 +411,7 @@ PetscErrorCode Particles::computeWeights() {
     }
     double h = 0, error = 0;
     for (int d = 0; d < dim; ++d) h = std::max(h, m.elementSize(d, e[d]));
-    for (int d = 0; d < dim; ++d) error = std::max(error, std::fabs(moment[d] - area * (m.line(d, e[d]) + 0.5 * m.elementSize(d, e[d]))));
+    for (int d = 0; d < dim; ++d) error = std::max(error, std::fabs(moment[d] - area * centroid[d]));
     r.areaError = std::max(r.areaError, std::fabs(sum - area) / area);
     if (ok) r.momentError = std::max(r.momentError, error / (area * h));
   });
@@ -640,8 +640,9 @@ PetscErrorCode Particles::controlPopulation(PetscInt minimum, PetscInt maximum, 
   };
   std::vector<NewPoint> added;
   std::vector<PetscInt> removed;
-  double *pos;
+  double *pos, *xiAt;  // the reference coordinates are current: the points were just relocated
   PetscCall(get(kPosition, &pos));
+  PetscCall(get(kXi, &xiAt));
   auto dist2 = [&](PetscInt k, const double *x) {
     double d2 = 0;
     for (int d = 0; d < dim; ++d) d2 += (pos[dim * k + d] - x[d]) * (pos[dim * k + d] - x[d]);
@@ -664,7 +665,7 @@ PetscErrorCode Particles::controlPopulation(PetscInt minimum, PetscInt maximum, 
         const PetscInt k = pts[t];
         PetscInt sub = 0;
         for (int d = dim - 1; d >= 0; --d) {
-          const double f = (pos[dim * k + d] - m.line(d, e[d])) / m.elementSize(d, e[d]);
+          const double f = 0.5 * (1 + xiAt[dim * k + d]);
           sub = q * sub + std::min<PetscInt>(q - 1, (PetscInt)(f * q));
         }
         ++occupancy[sub].first;
@@ -673,7 +674,9 @@ PetscErrorCode Particles::controlPopulation(PetscInt minimum, PetscInt maximum, 
       for (PetscInt t = 0; t < minimum - n; ++t) {
         const PetscInt s = occupancy[t % cells].second, sub[3] = {s % q, (s / q) % q, s / (q * q)};
         NewPoint np{-1, {0, 0, 0}};
-        for (int d = 0; d < dim; ++d) np.x[d] = m.line(d, e[d]) + (sub[d] + 0.5) / q * m.elementSize(d, e[d]);
+        double xiNew[3];
+        for (int d = 0; d < dim; ++d) xiNew[d] = -1 + (2 * sub[d] + 1.0) / q;
+        m.pointAt(e, xiNew, np.x);
         // Copy the nearest point of this element, else of the owned neighbours.
         double best = PETSC_MAX_REAL;
         const PetscInt reach = dim == 3 ? 1 : 0;
@@ -710,6 +713,7 @@ PetscErrorCode Particles::controlPopulation(PetscInt minimum, PetscInt maximum, 
     }
   });
   PetscCall(restore(kPosition, &pos));
+  PetscCall(restore(kXi, &xiAt));
   PetscInt orphanAny;
   PetscCall(MPIU_Allreduce(&orphan, &orphanAny, 1, MPIU_INT, MPI_MAX, m.comm()));
   PetscCheck(orphanAny < 0, m.comm(), PETSC_ERR_PLIB,

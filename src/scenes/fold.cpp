@@ -13,6 +13,7 @@
 #include <cstdio>
 
 #include "lamina/materials.hpp"
+#include "lamina/mesh.hpp"
 #include "lamina/options.hpp"
 #include "lamina/scene.hpp"
 #include "lamina/tracers.hpp"
@@ -32,7 +33,9 @@ public:
   }
   PetscErrorCode setFromOptions(MPI_Comm comm) override {
     PetscFunctionBeginUser;
-    const char *perturbNames[] = {"interfaces", "director", "both"}, *velocityNames[] = {"total", "wall"};
+    const char *perturbNames[] = {"interfaces", "director", "both"}, *velocityNames[] = {"total", "wall"}, *meshNames[] = {"flat", "following"};
+    PetscInt layerMesh = dim_ == 3 ? 0 : 1;
+    PetscBool layerMeshSet = PETSC_FALSE;
     PetscInt perturb = perturb_, deVelocity = 0;
     PetscReal De = 0;
     char csv[PETSC_MAX_PATH_LEN] = "";
@@ -57,11 +60,16 @@ public:
     PetscCall(LaminaOptionsReal("-penalty", "Couple stresses: penalty P_bar = P / eta_s on the relative spin (-mat_<k>_spin_constraint says how it acts)", NULL, penalty_, &penalty_, NULL));
     PetscCall(LaminaOptionsInt("-layer_elements", "Elements across the layer with its interfaces on element lines, the rest graded geometrically away from them (0: -grid_ratio_y's lines)", NULL,
                                layerElements_, &layerElements_, NULL));
+    PetscCall(LaminaOptionsEList("-layer_mesh",
+                                 "With -fold_layer_elements: the interface lines follow the interfaces as the layer folds and thickens (and carry the seed), or stay flat (the paper's seed is then sub-element)",
+                                 NULL, meshNames, 2, meshNames[layerMesh], &layerMesh, &layerMeshSet));
     PetscCall(LaminaOptionsInt("-tracer_points", "Points per tracer line", NULL, tracerPoints_, &tracerPoints_, NULL));
     PetscCall(LaminaOptionsInt("-modes", "Cosine modes of the mid-line spectrum", NULL, modes_, &modes_, NULL));
     PetscCall(LaminaOptionsString("-csv", "Series CSV (default: <output_dir>/fold_series.csv when output is on)", NULL, csv, csv, sizeof csv, NULL));
     PetscOptionsEnd();
     perturb_ = (Perturb)perturb;
+    following_ = layerMesh == 1;
+    PetscCheck(!(following_ && dim_ == 3), comm, kInputError, "option -fold_layer_mesh following: the layer-following mesh is 2-D; use flat with -mz");
     for (const auto &[opt, v] : {std::pair{"-fold_V", V_}, {"-fold_length", length_}, {"-fold_height", height_}, {"-fold_h", h_},
                                  {"-fold_matrix_thickness", matrix_}, {"-fold_q", qOverPi_}, {"-fold_penalty", penalty_}})
       PetscCall(requirePositive(comm, opt, v));
@@ -147,8 +155,50 @@ public:
     PetscCheck(count - layerElements_ >= 2 && (count - layerElements_) % 2 == 0, comm, kInputError,
                "options %s/-fold_layer_elements: %s minus the layer's elements must be even and positive (got %" PetscInt_FMT ", %" PetscInt_FMT ")", axis, axis, count,
                layerElements_);
-    *lines = layerFittedLines(lo, hi, centre() - 0.5 * h_, centre() + 0.5 * h_, count, layerElements_);
+    // Following: the matrix's outer interfaces on lines too (they follow as well).
+    *lines = layerFittedLines(lo, hi, centre() - 0.5 * h_, centre() + 0.5 * h_, count, layerElements_, following_ ? matrix_ : 0.0);
     PetscFunctionReturn(0);
+  }
+  bool followsLayers() const { return layerElements_ > 0 && following_; }
+  // -fold_layer_mesh following: the four interface lines of every corner column (the matrix's
+  // outer interfaces, the layer's) at the interfaces' height there (the seeded cosine at the
+  // start, the advected tracer lines after), the lines between graded as at the start
+  // (followingColumn).
+  PetscErrorCode followLayers(Mesh &mesh) const override {
+    PetscFunctionBeginUser;
+    if (!followsLayers()) PetscFunctionReturn(0);
+    const PetscInt mx = mesh.mx(), my = mesh.my();
+    std::vector<double> reference(my + 1), columns;
+    for (PetscInt j = 0; j <= my; ++j) reference[j] = mesh.line(1, j);
+    // The interfaces' offsets from the centre, bottom to top, and their tracer lines.
+    const double offsets[4] = {-0.5 * h_ - matrix_, -0.5 * h_, 0.5 * h_, 0.5 * h_ + matrix_};
+    const int traces[4] = {3, 0, 2, 4};
+    std::vector<PetscInt> interfaces(4);
+    for (int k = 0; k < 4; ++k)
+      interfaces[k] = std::min_element(reference.begin(), reference.end(), [&](double p, double q) {
+                        return std::fabs(p - centre() - offsets[k]) < std::fabs(q - centre() - offsets[k]);
+                      }) - reference.begin();
+    columns.reserve((mx + 1) * (my + 1));
+    const bool traced = !tracers_.lines().empty();
+    for (PetscInt i = 0; i <= mx; ++i) {
+      const double x[2] = {mesh.lineX(i), 0};
+      std::vector<double> heights(4);
+      for (int k = 0; k < 4; ++k) heights[k] = traced ? heightAt(tracers_.lines()[traces[k]], x[0]) : centre() + offsets[k] + interfaceShift(x);
+      const std::vector<double> column = followingColumn(reference, interfaces, heights);
+      columns.insert(columns.end(), column.begin(), column.end());
+    }
+    PetscCall(mesh.setColumnLines(columns));
+    PetscFunctionReturn(0);
+  }
+  // A tracer line's height at x (linear between its points, which stay in x order; constant
+  // beyond its ends).
+  static double heightAt(const TracerLine &line, double x) {
+    const std::vector<double> &X = line.x, &Y = line.y;
+    if (x <= X.front()) return Y.front();
+    if (x >= X.back()) return Y.back();
+    const size_t k = std::upper_bound(X.begin(), X.end(), x) - X.begin();
+    const double t = (x - X[k - 1]) / (X[k] - X[k - 1]);
+    return (1 - t) * Y[k - 1] + t * Y[k];
   }
   bool pointInputReadsPosition() const override { return false; }
   // The incompressible layer keeps its area h L: its mean thickness grows as the box shortens.
@@ -177,9 +227,11 @@ public:
     else
       PetscCall(particles.assignDirector(
           [A, wavenumber, wavenumberY](const double x[], double n[]) { perturbedLayerNormal3(x[0], x[1], A, wavenumber, wavenumberY, n); }));
-    const char *names[3] = {"bottom", "mid", "top"};
-    for (int l = 0; l < 3; ++l) {
-      const double offset = (l - 1) * half;
+    // The layer's interfaces and mid-line; with a layer-following mesh the matrix's outer
+    // interfaces too (lines 3 and 4), which the mesh follows.
+    const char *names[5] = {"bottom", "mid", "top", "matrix_bottom", "matrix_top"};
+    for (int l = 0; l < (followsLayers() ? 5 : 3); ++l) {
+      const double offset = l < 3 ? (l - 1) * half : (l == 3 ? -1 : 1) * (half + m);
       if (dim_ == 2) tracers_.add(names[l], 0, length_, tracerPoints_, [this, yc, offset](double x) {
         const double p[2] = {x, 0};
         return yc + offset + interfaceShift(p);
@@ -241,6 +293,11 @@ public:
     std::vector<double> a = cosineSpectrum(mid, b.x0, b.x1, (int)modes_);
     spectrum_.push_back(a);
     const int seeded = seededMode();
+    // The short waves beside the seeded mode: the rms of the modes from twice its number up,
+    // over its own coefficient (grid-scale noise on the layer grows here first).
+    double shortWaves = 0;
+    for (int m = 2 * seeded; m <= (int)modes_; ++m) shortWaves += a[m - 1] * a[m - 1];
+    shortWave_.push_back(std::fabs(a[seeded - 1]) > 0 ? std::sqrt(shortWaves) / std::fabs(a[seeded - 1]) : 0.0);
     // Growth rate of the seeded mode now: the mid-line's vertical velocity projected onto its
     // cosine, over the mode amplitude and the shortening rate V / L.
     std::vector<double> pts, v;
@@ -302,6 +359,7 @@ public:
     out.set("spectrum", spectrum);
     out.set("growth_rate", growth_);
     out.set("seed_response", seedResponse_);
+    if (dim_ == 2) out.set("short_wave", shortWave_);
     out.set("csv", csv_.empty() ? std::string("fold_series.csv") : csv_);
     PetscFunctionReturn(0);
   }
@@ -315,6 +373,9 @@ public:
     PetscCall(ar.reals("fold/time", &times_));
     PetscCall(ar.reals("fold/growth_rate", &growth_));
     PetscCall(ar.reals("fold/seed_response", &seedResponse_));
+    bool shortWaves = dim_ == 2;
+    if (ar.reading() && shortWaves) PetscCall(ar.has("fold/short_wave", &shortWaves));
+    if (shortWaves) PetscCall(ar.reals("fold/short_wave", &shortWave_));
     PetscCall(ar.reals("fold/roughness", &roughness_));
     PetscCall(ar.reals("fold/load_ratio", &loadRatio_));
     const char *names[3] = {"bottom", "mid", "top"};
@@ -331,16 +392,17 @@ private:
   // One row per observed step; the spectrum's mode m has wavenumber m pi / L(t) (q L0 / pi = m);
   // roughness and load_ratio: the grid-scale and elastic-load monitors' (include/lamina/grid_scale.hpp).
   std::string csvText() const {
-    std::string text = "step,time,shortening,amplitude_bottom,amplitude_mid,amplitude_top,growth_rate,dominant_mode,roughness,load_ratio";
+    // short_wave: the modes from twice the seeded one up, rms over the seeded mode (2-D).
+    std::string text = "step,time,shortening,amplitude_bottom,amplitude_mid,amplitude_top,growth_rate,dominant_mode,roughness,load_ratio,short_wave";
     for (size_t k = 0; k < (spectrum_.empty() ? (size_t)modes_ : spectrum_[0].size()); ++k) text += ",a" + modeName(k).substr(5);
     text += "\n";
-    char buf[64];
+    char buf[128];
     for (size_t s = 0; s < times_.size(); ++s) {
       const auto &a = spectrum_[s];
       std::snprintf(buf, sizeof buf, "%zu,%.9e,%.9e", s, times_[s], shortening_[s]);
       text += buf;
       for (int l = 0; l < 3; ++l) std::snprintf(buf, sizeof buf, ",%.9e", amplitude_series_[l][s]), text += buf;
-      std::snprintf(buf, sizeof buf, ",%.9e,%d,%.9e,%.9e", growth_[s], dominantMode(a), roughness_[s], loadRatio_[s]);
+      std::snprintf(buf, sizeof buf, ",%.9e,%d,%.9e,%.9e,%.9e", growth_[s], dominantMode(a), roughness_[s], loadRatio_[s], s < shortWave_.size() ? shortWave_[s] : 0.0);
       text += buf;
       for (double v : a) std::snprintf(buf, sizeof buf, ",%.9e", v), text += buf;
       text += "\n";
@@ -354,12 +416,13 @@ private:
   PetscInt tracerPointsY_ = 9, modesY_ = 4;
   PetscReal penalty_ = 1000;
   PetscInt layerElements_ = 0;
+  bool following_ = true;  // -fold_layer_mesh
   Perturb perturb_ = kBoth;
   PetscInt tracerPoints_ = 801, modes_ = 40;
   std::string csv_;
   MaterialTable materials_;
   mutable TracerLines tracers_;  // seeded with the particles, then advanced step by step
-  std::vector<double> shortening_, times_, growth_, seedResponse_, roughness_, loadRatio_;
+  std::vector<double> shortening_, times_, growth_, seedResponse_, roughness_, loadRatio_, shortWave_;
   std::vector<double> amplitude_series_[3];
   std::vector<std::vector<double>> spectrum_;
 };

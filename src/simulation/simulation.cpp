@@ -101,9 +101,7 @@ PetscErrorCode courantStep(const Mesh &mesh, const PetscScalar *localVelocity, P
                                          : std::sqrt(PetscRealPart(v[0]) * PetscRealPart(v[0]) + PetscRealPart(v[1]) * PetscRealPart(v[1]) + PetscRealPart(v[2]) * PetscRealPart(v[2]));
     local[0] = std::max(local[0], speed);
   }
-  for (int d = 0; d < mesh.dim(); ++d)
-    for (PetscInt i = 0; i < mesh.elements(d); ++i) local[1] = std::min(local[1], mesh.elementSize(d, i));
-  global[1] = local[1];
+  global[1] = mesh.minElementSide();
   PetscCall(MPIU_Allreduce(&local[0], &global[0], 1, MPI_DOUBLE, MPI_MAX, mesh.comm()));
   *dt = global[0] > 0 ? courant * global[1] / global[0] : PETSC_MAX_REAL;
   PetscFunctionReturn(0);
@@ -509,6 +507,7 @@ PetscErrorCode Simulation::setUp() {
     PetscCall(mesh_.create(comm_, *element_, meshOptions_.mx, meshOptions_.my, meshOptions_.box, layout, meshOptions_.periodicX, meshOptions_.grading));
   }
   PetscCall(scene_->shapeMesh(mesh_));
+  PetscCall(followLayers());
   PetscCheck(!(particles_ && mesh_.deformed()), comm_, kInputError,
              "option -quadrature particles: scene %s deforms its mesh, and particles need a tensor-product mesh", scene_->name());
   PetscCheck(options_.run.closingVelocity <= 0 || !meshOptions_.periodicX, comm_, kInputError, "option -periodic_x: a shortening box needs side walls");
@@ -817,19 +816,21 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
     PetscCall(stokes_.prepareSolver());
   }
   if (newton_ && !jacobian_) PetscCall(stokes_.createJacobian(&jacobian_));  // A's pattern is known now
-  // |F| and the linear residuals cannot fall below the round-off of A u and b: absolute floors of
-  // 1e-13 |b| and 1e-14 |b| (the user's -snes_atol / -stokes_ksp_atol when larger), as the
-  // linear solve from a guess has.
+  // |F| cannot fall below the round-off of A u and b: an absolute floor of 1e-13 |b| (the user's
+  // -snes_atol when larger). The linear solves stop there too (or at -stokes_ksp_atol if larger):
+  // a tighter floor lies below what one LU application reaches (1.3e-14 |b| on the power-law
+  // fletcher at 32 x 64), and FGMRES would iterate on rounding noise.
   PetscReal atol, rtol, stol, bnorm, kRtol, kAtol, kDtol;
   PetscInt maxIt, maxF, kMaxIt;
   KSP ksp = stokes_.ksp();
   PetscCall(SNESGetTolerances(snes_, &atol, &rtol, &stol, &maxIt, &maxF));
   PetscCall(KSPGetTolerances(ksp, &kRtol, &kAtol, &kDtol, &kMaxIt));
   PetscCall(VecNorm(stokes_.rhs(), NORM_2, &bnorm));
-  PetscCall(KSPSetTolerances(ksp, kRtol, std::max(kAtol, 1e-14 * bnorm), kDtol, kMaxIt));
   const PetscReal floor = std::max(atol, 1e-13 * bnorm);
+  PetscCall(KSPSetTolerances(ksp, kRtol, std::max(kAtol, floor), kDtol, kMaxIt));
   solveTime_.begin();
   PetscCall(PetscLogStagePush(stageSolve_));
+  PetscCall(stokes_.projectUpdates(true));
   NonlinearProgress progress;
   if (!newton_) {
     PetscCall(nonlinearPhase(false, floor, rtol, &progress));
@@ -853,6 +854,7 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
       PetscCall(nonlinearPhase(false, std::max(floor, rtol * start), 0.0, &progress));
     }
   }
+  PetscCall(stokes_.projectUpdates(false));
   PetscCall(PetscLogStagePop());
   solveTime_.end();
   PetscCall(KSPSetTolerances(ksp, kRtol, kAtol, kDtol, kMaxIt));
@@ -864,6 +866,21 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
             t_.step, SNESConvergedReasons[progress.reason], progress.iterations, (double)*residual);
   }
   PetscCall(stokes_.fixPressureConstant(x));
+  PetscFunctionReturn(0);
+}
+
+// The scene's layer-following mesh, and the worst element shape it has reached: a warning
+// the first time an angle falls below 30 degrees.
+PetscErrorCode Simulation::followLayers() {
+  PetscFunctionBeginUser;
+  PetscCall(scene_->followLayers(mesh_));
+  if (!mesh_.columnar()) PetscFunctionReturn(0);
+  const Mesh::Quality q = mesh_.quality();
+  const bool wasFine = meshQuality_.angle >= 30;
+  meshQuality_.aspect = std::max(meshQuality_.aspect, q.aspect), meshQuality_.angle = std::min(meshQuality_.angle, q.angle);
+  if (wasFine && meshQuality_.angle < 30)
+    PetscCall(PetscPrintf(comm_, "lamina: warning: step %" PetscInt_FMT ": the layer-following mesh has an element angle of %.1f degrees (aspect ratio %.1f): refine -mx, or -fold_layer_mesh flat\n",
+                          t_.step, q.angle, q.aspect));
   PetscFunctionReturn(0);
 }
 
@@ -1005,6 +1022,7 @@ PetscErrorCode Simulation::move(const AdvanceStep &move, const Box &from) {
       PetscCall(mesh_.remap(1, from.y0 + halfY, from.y1 - halfY));
     }
   }
+  PetscCall(followLayers());
   if (particles_) {
     const PetscInt clamped = swarm_.counts().clamped;
     PetscCall(swarm_.relocate(t_.step + 1));
@@ -1094,6 +1112,12 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
     memory.set("estimate_per_rank", memoryEstimate_);
     memory.set("peak_per_rank", peak);
     s.set("memory_bytes", memory);
+  }
+  if (mesh_.columnar()) {
+    JsonObject quality;
+    quality.set("worst_aspect_ratio", meshQuality_.aspect);
+    quality.set("smallest_angle_degrees", meshQuality_.angle);
+    s.set("layer_following_mesh", quality);
   }
   s.set("mx", (long)mesh_.mx());
   s.set("my", (long)mesh_.my());

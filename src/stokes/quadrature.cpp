@@ -146,15 +146,12 @@ template <int dim> void ParticleQuadratureT<dim>::points(const PetscInt e[3], st
   const Mesh &m = particles_.mesh();
   PetscInt n;
   const PetscInt *pts = particles_.elementPoints(e[0], e[1], &n, dim == 3 ? e[2] : 0);
-  double volume = 1;
-  for (int d = 0; d < dim; ++d) volume *= m.elementSize(d, e[d]);
-  const double toReference = (1 << dim) / volume;  // the reference element's volume over the element's
   const ElementMapT<dim> map(m, e);  // positions and the iterate's strain rate (power law)
   if (kind_ == QuadratureKind::Particles) {
     // The material points are the quadrature points (paper eq. 13).
     for (PetscInt t = 0; t < n; ++t) {
       const PetscInt k = pts[t];
-      QuadraturePointT<dim> q{{}, weight_[k] * toReference, {}};
+      QuadraturePointT<dim> q{{}, weight_[k] / m.jacobianAt(e, &xi_[dim * k]), {}};  // the reference weight
       for (int d = 0; d < dim; ++d) q.xi[d] = xi_[dim * k + d];
       MaterialPointT<dim> mp = materialPoint(k, &pos_[dim * k]);
       double D[voigt];

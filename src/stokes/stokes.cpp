@@ -199,7 +199,7 @@ PetscErrorCode StokesSystem::createPressureNullSpace() {
         const PetscInt row = m.pressureGlobalIndex(e, 0);
         PetscCall(VecSetValue(modes[0], row, 1.0, INSERT_VALUES));
         if (!checkerboard) continue;
-        const double area = m.elementWidth(ei) * m.elementHeight(ej);
+        const double area = m.elementVolume(e);
         PetscCall(VecSetValue(modes[1], row, ((ei + ej) % 2 ? -1.0 : 1.0) / area, INSERT_VALUES));
       }
   for (PetscInt k = 0; k < nmodes; ++k) {
@@ -355,17 +355,14 @@ template <int dim> PetscErrorCode StokesSystem::assemblyLoop(Mat A, Vec b, Mat S
         }
       }
       // Traction on a wall's free components (natural condition): 2-point Gauss along each
-      // tangential axis of the face (tensor-product elements: the face's measure is the product
-      // of its element sizes).
+      // tangential axis of the face (a flat face: its measure over the reference face's).
       const double gp = 1.0 / std::sqrt(3.0);
       for (int wl = 0; wl < 2 * dim; ++wl) {
         const int axis = wl / 2;
         const bool onWall = !(axis == 0 && m.periodicX()) && e[axis] == (wl % 2 ? m.elements(axis) - 1 : 0);
         if (!onWall || !bc_.traction[wl]) continue;
         const double side = wl % 2 ? 1.0 : -1.0;
-        double ds = 1;  // ds = prod (size / 2) dxi over the tangential axes
-        for (int a = 0; a < dim; ++a)
-          if (a != axis) ds *= 0.5 * m.elementSize(a, e[a]);
+        const double ds = m.faceMeasure(e, axis, wl % 2) / (1 << (dim - 1));
         for (int t = 0; t < (dim == 2 ? 2 : 4); ++t) {
           double xi[dim];
           for (int a = 0, k = 0; a < dim; ++a) xi[a] = a == axis ? side : ((t >> k++) & 1 ? gp : -gp);
@@ -664,6 +661,10 @@ PetscErrorCode StokesSystem::createSplitISs() {
 // solve can return them at 1e15 (ve_shear 4 x 8, one step in forty). Right-preconditioned FGMRES
 // does not project them out of the preconditioned vectors, so the run then diverges. ICNTL(24) = 1
 // makes MUMPS detect the null pivots and return a finite solution; a user's own value is kept.
+// MUMPS's default threshold (CNTL(3) = 0: 1e-5 eps |A|) misses the rounding-level pivot in 3 of
+// 4 factorisations of the power-law fletcher; 1e-13 |A| finds it in all, and 1e-8 |A| still finds
+// no false one (sinker at contrasts 1e-6 ... 1e8 and Q2-P1, solcx, ve_shear, aniso_shear,
+// rayleigh_taylor). 1e-10 sits between; more null pivots than pressure modes stop the run.
 PetscErrorCode StokesSystem::detectNullPivots(PC pc) {
   PetscFunctionBeginUser;
   PetscBool lu, cholesky, userSet;
@@ -678,6 +679,9 @@ PetscErrorCode StokesSystem::detectNullPivots(PC pc) {
   PetscCall(PCFactorSetUpMatSolverType(pc));
   PetscCall(PCFactorGetMatrix(pc, &F));
   PetscCall(MatMumpsSetIcntl(F, 24, 1));
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-stokes_mat_mumps_cntl_3", &mumpsNullPivotThreshold_, &userSet));
+  if (!userSet) PetscCall(MatMumpsSetCntl(F, 3, mumpsNullPivotThreshold_));
+  mumpsNullPivots_ = true;
   PetscFunctionReturn(0);
 }
 
@@ -786,6 +790,33 @@ PetscErrorCode StokesSystem::prepareSolver() {
     PetscCall(setUpBFBt());
   }
   PetscCall(KSPSetReusePreconditioner(ksp_, PETSC_FALSE));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::projectUpdates(bool on) {
+  PetscFunctionBeginUser;
+  if (nullspace_) PetscCall(KSPSetPostSolve(ksp_, on ? projectPressureModes : NULL, on ? this : NULL));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode StokesSystem::projectPressureModes(KSP ksp, Vec, Vec x, void *ctx) {
+  PetscFunctionBeginUser;
+  const StokesSystem &stokes = *static_cast<StokesSystem *>(ctx);
+  PetscCall(MatNullSpaceRemove(stokes.nullspace_, x));
+  if (stokes.mumpsNullPivots_) {
+    // More null pivots than pressure modes: MUMPS dropped a true pivot and the answer is wrong.
+    PC pc;
+    Mat F;
+    PetscInt found, modes;
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCFactorGetMatrix(pc, &F));
+    PetscCall(MatMumpsGetInfog(F, 28, &found));
+    PetscCall(MatNullSpaceGetVecs(stokes.nullspace_, NULL, &modes, NULL));
+    PetscCheck(found <= modes, PetscObjectComm((PetscObject)ksp), PETSC_ERR_NOT_CONVERGED,
+               "MUMPS found %" PetscInt_FMT " null pivots where the system has %" PetscInt_FMT " pressure modes: lower option -stokes_mat_mumps_cntl_3 (now %g)", found, modes,
+               (double)stokes.mumpsNullPivotThreshold_);
+  }
+
   PetscFunctionReturn(0);
 }
 

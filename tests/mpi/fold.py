@@ -25,7 +25,7 @@ import numpy as np
 from lamina_test import run, check, finish, slope, command, ENV
 
 with tempfile.TemporaryDirectory() as tmp:
-    fitted = ["-scene", "fold", "-mx", 32, "-my", 40, "-fold_layer_elements", 8, "-max_steps", 0, "-output_every", 1]
+    fitted = ["-scene", "fold", "-mx", 32, "-my", 40, "-fold_layer_elements", 8, "-fold_layer_mesh", "flat", "-max_steps", 0, "-output_every", 1]
     growth = []
     for ranks in (1, 2):
         out = os.path.join(tmp, f"fit{ranks}")

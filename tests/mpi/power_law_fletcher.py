@@ -8,7 +8,11 @@
   MUMPS, 2 ranks) for a power-law layer and matrix, n = n_matrix = 1, 3, 5, R = 10 and 100,
   lambda/H = 5, 10, 20: within 1% of the tool (measured up to 0.53%; a power-law layer in a
   Newtonian matrix, (3, 1), agrees as well: 0.04-0.17% at lambda/H = 5, 20, not repeated here);
-  1 and 2 ranks agree."""
+  1 and 2 ranks agree;
+- the pressure's constant mode stays out of every SNES update: the power-law fletcher at
+  32 x 64 with MUMPS (mumps.opts, cosserat_direct.opts) five times on 1 and on 2 ranks gives
+  the iterative solver's q = 45.1964 every time (it failed or wandered before the KSP
+  post-solve projection and the 1e-13 |b| linear floor)."""
 import math
 import os
 import sys
@@ -55,6 +59,14 @@ for Rl in (10, 100):
             print(f"R {Rl}, lambda/H {lam}, n {n}, n_matrix {nm}: FE {q:.5f}, tool {t:.5f} ({q / t - 1:+.2e})")
             check(abs(q / t - 1) < 0.01, f"R {Rl}, lambda/H {lam}, (n, n_matrix) = ({n}, {nm}): within 1% of the tool")
 print(f"largest relative difference {worst:.2e}")
+SMALL = ["-scene", "fletcher", "-fletcher_R", 100, "-fletcher_lambda", 10, "-fletcher_n", 3, "-fletcher_n_matrix", 3, "-mx", 32, "-my", 64,
+         "-snes_rtol", 1e-10]
+iterative = run(SMALL, ranks=2)["diagnostics"]["q"]
+for opts in ("mumps.opts", "cosserat_direct.opts"):
+    for ranks in (1, 2):
+        qs = [run(SMALL + ["-options_file", os.path.join(SOURCE, "input", "solvers", opts)], ranks=ranks)["diagnostics"]["q"] for _ in range(5)]
+        check(max(abs(q / iterative - 1) for q in qs) < 1e-8,
+              f"{opts}, {ranks} rank(s), five runs: q {min(qs):.10f} ... {max(qs):.10f}, iterative {iterative:.10f}")
 one, two = fe(100, 10, 3, 3, ranks=1), fe(100, 10, 3, 3, ranks=2)
 check(abs(one - two) < 1e-6 * abs(one), f"R 100, lambda/H 10, n = 3: 1 and 2 ranks agree ({one:.8f}, {two:.8f})")
 finish()
