@@ -250,7 +250,7 @@ def run_all(quick, only=None):
               [(f"rtol {r:g}", fb + ["-stokes_ksp_rtol", r]) for r in (1e-5, 1e-6, 1e-8)] + [("rtol 1e-11", fb + ["-stokes_ksp_rtol", 1e-11])],
               "rtol 1e-11", rows)
     # --- Fig. 6b: the couple-stress fold's first solve ---------------------------------------
-    f6 = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts"), "-max_steps", 0]
+    f6 = ["-options_file", os.path.join(ROOT, "input", "paper", "uniform", "fig6b.opts"), "-max_steps", 0]
     if not quick:
         resolution_study("fig6b", first_growth, lambda mx, my: f6 + ["-mx", mx, "-my", my], [(64, 32), (128, 64), (256, 128)], rows)
         b6 = f6 + ["-mx", 128, "-my", 64]

@@ -33,9 +33,9 @@ os.makedirs(opts.work, exist_ok=True)
 P = os.path.join(ROOT, "input", "paper") + "/"
 cases = {
  "fold": ["-scene", "fold", "-mx", 64, "-my", 32, "-max_steps", 3],
- "fig6b": ["-options_file", P + "fig6b.opts", "-mx", 64, "-my", 32, "-max_steps", 2],
- "fig6b_penalty": ["-options_file", P + "fig6b.opts", "-mx", 64, "-my", 32, "-max_steps", 2, "-cosserat_penalty_form", "penalty"],
- "fig6b_direct": ["-options_file", P + "fig6b.opts", "-mx", 32, "-my", 16, "-max_steps", 2, "-options_file", os.path.join(ROOT, "input", "solvers", "cosserat_direct.opts")],
+ "fig6b": ["-options_file", P + "uniform/fig6b.opts", "-mx", 64, "-my", 32, "-max_steps", 2],
+ "fig6b_penalty": ["-options_file", P + "uniform/fig6b.opts", "-mx", 64, "-my", 32, "-max_steps", 2, "-cosserat_penalty_form", "penalty"],
+ "fig6b_direct": ["-options_file", P + "uniform/fig6b.opts", "-mx", 32, "-my", 16, "-max_steps", 2, "-options_file", os.path.join(ROOT, "input", "solvers", "cosserat_direct.opts")],
  "case3_cs": ["-options_file", P + "case3_cs.opts", "-mx", 64, "-my", 32, "-max_steps", 2],
  "case3": ["-options_file", P + "case3_q2.opts", "-mx", 64, "-my", 32, "-max_steps", 2],
  "rt": ["-scene", "rayleigh_taylor", "-mx", 32, "-my", 32, "-max_steps", 3],

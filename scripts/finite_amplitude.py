@@ -5,9 +5,11 @@
                               [--meshes 3] [--ranks 2] [--out output/finite_amplitude] [--flat]
 
 For each case and element: meshes refined by 2 (Q1-P0 from 64 x 32, Q2-P1 from 32 x 16, the same
-velocity nodes), -fold_layer_elements my/2 with the layer-following mesh (--flat: the flat fitted
-lines instead), each case's own options file (input/paper/<case>.opts: its solver, quadrature,
-time step), run to the case's end (case 1 and Fig. 6b: 40%; case3_cs and case4_cs: 20%). At 10, 20,
+velocity nodes), -fold_layer_share 0.5 (my/2 elements across the layer) with the layer-following mesh (--flat: the flat fitted
+lines instead), each case's own options file (input/paper/<case>.opts: its quadrature and time
+step) with one direct solver for all (MUMPS, rtol 1e-8: at 1e-10 the distorted Q2-P1 meshes of Fig. 6b
+put the LU residual above the tolerance and FGMRES then iterates on rounding noise), Gauss points with the element average
+(Q1-P0) or the nearest particle (Q2-P1), run to the case's end (case 1 and Fig. 6b: 40%; case3_cs and case4_cs: 20%). At 10, 20,
 30 and 40% (where reached) it reads from the fold series: the mid-line amplification A/A0 (half
 its peak-to-peak height over the seed), the seeded mode's coefficient a_m / A0 and the short-wave
 rms (modes 2 m and up over a_m), and gives each value's observed orders, Richardson limit and
@@ -30,7 +32,15 @@ ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 LAMINA = os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))
 END = {"fig6b": 0.4, "case1_q2": 0.4, "case3_cs": 0.2, "case4_cs": 0.2}
 FIRST = {"q1p0": 64, "q2p1": 32}
+# Each element's Gauss points as it converges best (doc/paper-comparison.md, "Fig. 6b with both
+# elements"): Q1-P0 the element average, Q2-P1 the nearest particle. (With -quadrature particles,
+# case3_cs and case4_cs, the particles are the quadrature points and this is not read.)
+GAUSS = {"q1p0": "average", "q2p1": "nearest"}
 STAGES = (0.1, 0.2, 0.3, 0.4)
+# Every run with the same direct solve (MUMPS), whatever its options file says: the comparison is
+# of meshes and elements, not solvers.
+DIRECT = ["-stokes_ksp_type", "fgmres", "-stokes_ksp_rtol", 1e-8, "-stokes_pc_type", "lu", "-stokes_pc_factor_mat_solver_type", "mumps",
+          "-stokes_mat_mumps_icntl_14", 200]
 
 
 def run(case, element, mx, out, ranks, flat):
@@ -38,8 +48,8 @@ def run(case, element, mx, out, ranks, flat):
     tag = f"{case}_{element}_{mx}x{my}" + ("_flat" if flat else "")
     summary, series = os.path.join(out, tag + ".json"), os.path.join(out, tag + ".csv")
     if not os.path.exists(summary):
-        args = ["-options_file", os.path.join(ROOT, "input", "paper", case + ".opts"), "-mx", mx, "-my", my, "-element", element,
-                "-fold_layer_elements", my // 2, "-fold_layer_mesh", "flat" if flat else "following", "-max_shortening", END[case],
+        args = ["-options_file", os.path.join(ROOT, "input", "paper", case + ".opts")] + DIRECT + ["-mx", mx, "-my", my, "-element", element, "-gauss_property", GAUSS[element],
+                "-fold_layer_share", 0.5, "-fold_layer_mesh", "flat" if flat else "following", "-max_shortening", END[case],
                 "-fold_modes", 200, "-output_every", 0, "-fold_csv", series, "-summary", summary + ".part"]
         cmd = ["mpiexec", "-n", str(ranks), LAMINA] + [str(a) for a in args]
         print(" ".join(cmd), flush=True)
@@ -86,10 +96,14 @@ def main():
     ap.add_argument("--meshes", type=int, default=3)
     ap.add_argument("--ranks", type=int, default=2)
     ap.add_argument("--flat", action="store_true")
+    ap.add_argument("--first", action="append", default=[], help="element=mx: that element's coarsest mesh (e.g. q2p1=64)")
     ap.add_argument("--out", default=os.path.join(ROOT, "output", "finite_amplitude"))
     ap.add_argument("--img", default=os.path.join(ROOT, "doc", "img"))
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
+    for f in a.first:
+        element, mx = f.split("=")
+        FIRST[element] = int(mx)
     report, lines = {}, ["# Finite-amplitude convergence on the " + ("flat fitted" if a.flat else "layer-following") + " mesh", ""]
     for case in a.cases.split(","):
         report[case] = {}

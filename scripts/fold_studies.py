@@ -209,7 +209,7 @@ def element():
 def penalty_limit():
     # Issue 26, item 3: the paper's P_bar = 1000 answer and the constrained (couple-stress) limit,
     # both converged on layer-fitted meshes (the one-point mixed form, the default).
-    base = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts")]
+    base = ["-options_file", os.path.join(ROOT, "input", "paper", "uniform", "fig6b.opts")]
     square = [(64, 32), (128, 64), (256, 128), (512, 256)]
     fit = lambda my: ["-fold_layer_elements", str(my // 2), "-fold_layer_mesh", "flat"]
     results = {}
@@ -222,7 +222,7 @@ def fig6b_element():
     # Issue 26: Fig. 6b with both elements on layer-fitted meshes (Q2-P1 at half Q1-P0's elements:
     # the same velocity nodes), the paper's P_bar = 1000 and the exact constraint, both Gauss-point
     # properties; the couple-stress direct solver.
-    base = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts")]
+    base = ["-options_file", os.path.join(ROOT, "input", "paper", "uniform", "fig6b.opts")]
     q1 = [(64, 32), (128, 64), (256, 128), (512, 256)]
     q2 = [(mx // 2, my // 2) for mx, my in q1]
     fit = lambda my: ["-fold_layer_elements", str(my // 2), "-fold_layer_mesh", "flat"]
@@ -262,7 +262,7 @@ def fig6b_element_cost(pairs=5):
     # couple-stress direct solver, 2 ranks): medians of `pairs` walls and the peak memory per rank.
     lamina = os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    base = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts"), "-options_file", os.path.join(ROOT, "input", "solvers", "cosserat_direct.opts"),
+    base = ["-options_file", os.path.join(ROOT, "input", "paper", "uniform", "fig6b.opts"), "-options_file", os.path.join(ROOT, "input", "solvers", "cosserat_direct.opts"),
             "-stokes_ksp_rtol", "1e-10", "-max_steps", "0", "-output_every", "0", "-gauss_property", "nearest"]
     candidates = {"q2p1 64x32": ["-mx", "64", "-my", "32", "-fold_layer_elements", "16", "-fold_layer_mesh", "flat", "-element", "q2p1"],
                   "q1p0 256x128": ["-mx", "256", "-my", "128", "-fold_layer_elements", "64", "-fold_layer_mesh", "flat"],
@@ -308,7 +308,7 @@ def fitted():
     from convergence import extrapolate
     lamina = os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    base = ["-options_file", os.path.join(ROOT, "input", "paper", "fig6b.opts"), "-options_file",
+    base = ["-options_file", os.path.join(ROOT, "input", "paper", "uniform", "fig6b.opts"), "-options_file",
             os.path.join(ROOT, "input", "solvers", "cosserat_direct.opts"), "-stokes_ksp_rtol", "1e-10", "-max_steps", "0", "-output_every", "0"]
     square = [(64, 32), (128, 64), (256, 128), (512, 256)]
     along = [(128, 128), (256, 128), (512, 128), (1024, 128)]

@@ -6,7 +6,7 @@ namespace lamina {
 
 struct LogEvents {
   PetscLogEvent preallocate, assemble, errorNorms, output;
-  PetscLogEvent advect, migrate, weights, population;
+  PetscLogEvent advect, migrate, weights, population, followLayers;
 };
 // Registered on first use.
 const LogEvents &logEvents();

@@ -81,8 +81,8 @@ def meshes(base=128):
     return out
 
 
-def paper(name):
-    return ["-options_file", os.path.join(PAPER, name + ".opts")]
+def paper(name):  # Fig. 6b: the paper's set-up (uniform Q1-P0, default solver), the problem measured here
+    return ["-options_file", os.path.join(PAPER, "uniform" if name == "fig6b" else "", name + ".opts")]
 
 
 if "fig6b" in sections:

@@ -25,7 +25,7 @@ SRC = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))
 CASES = {
     "fold256": ["-scene", "fold", "-mx", "256", "-my", "128"],
     "fold512": ["-scene", "fold", "-mx", "512", "-my", "256"],
-    "fig6b256": ["-options_file", os.path.join(SRC, "input/paper/fig6b.opts"), "-mx", "256", "-my", "128"],
+    "fig6b256": ["-options_file", os.path.join(SRC, "input/paper/uniform/fig6b.opts"), "-mx", "256", "-my", "128"],
 }
 MODES = {"SIGUSR1": (signal.SIGUSR1, []), "SIGTERM": (signal.SIGTERM, [])}
 

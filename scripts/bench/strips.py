@@ -95,8 +95,8 @@ def table(title, first, variants):
     print(f"| {first} | " + " | ".join(variants) + " |\n|---|" + "---|" * len(variants))
 
 
-def paper(name):
-    return ["-options_file", os.path.join(PAPER, name + ".opts")]
+def paper(name):  # Fig. 6b: the paper's set-up (uniform Q1-P0, default solver), the problem measured here
+    return ["-options_file", os.path.join(PAPER, "uniform" if name == "fig6b" else "", name + ".opts")]
 
 
 def meshes():

@@ -15,6 +15,7 @@ const LogEvents &logEvents() {
     PetscLogEventRegister("LamMigrate", id, &e.migrate);
     PetscLogEventRegister("LamWeights", id, &e.weights);
     PetscLogEventRegister("LamPopulation", id, &e.population);
+    PetscLogEventRegister("LamFollowLayers", id, &e.followLayers);
     return e;
   }();
   return events;

@@ -60,6 +60,8 @@ public:
     PetscCall(LaminaOptionsReal("-penalty", "Couple stresses: penalty P_bar = P / eta_s on the relative spin (-mat_<k>_spin_constraint says how it acts)", NULL, penalty_, &penalty_, NULL));
     PetscCall(LaminaOptionsInt("-layer_elements", "Elements across the layer with its interfaces on element lines, the rest graded geometrically away from them (0: -grid_ratio_y's lines)", NULL,
                                layerElements_, &layerElements_, NULL));
+    PetscCall(LaminaOptionsReal("-layer_share", "Elements across the layer as a share of -my (-mz in 3-D), rounded so that the rest is even: the fitted lines of -fold_layer_elements for any mesh (0: off)",
+                                NULL, layerShare_, &layerShare_, NULL));
     PetscCall(LaminaOptionsEList("-layer_mesh",
                                  "With -fold_layer_elements: the interface lines follow the interfaces as the layer folds and thickens (and carry the seed), or stay flat (the paper's seed is then sub-element)",
                                  NULL, meshNames, 2, meshNames[layerMesh], &layerMesh, &layerMeshSet));
@@ -80,6 +82,8 @@ public:
     PetscCheck(h_ + 2 * matrix_ < height_, comm, kInputError, "options -fold_h/-fold_matrix_thickness: the layers (%g) do not fit in -fold_height %g",
                (double)(h_ + 2 * matrix_), (double)height_);
     PetscCall(requireAtLeast(comm, "-fold_layer_elements", layerElements_, 0));
+    PetscCheck(std::isfinite(layerShare_) && layerShare_ >= 0 && layerShare_ < 1, comm, kInputError, "option -fold_layer_share must lie in [0, 1), got %g", (double)layerShare_);
+    PetscCheck(!(layerShare_ > 0 && layerElements_ > 0), comm, kInputError, "options -fold_layer_elements/-fold_layer_share: give one or the other");
     PetscCall(requireAtLeast(comm, "-fold_tracer_points", tracerPoints_, 3));
     PetscCall(requireAtLeast(comm, "-fold_modes", modes_, 1));
     PetscCheck(dim_ == 3 || !(widthSet || qYSet || pointsYSet || modesYSet || VYSet), comm, kInputError,
@@ -150,16 +154,21 @@ public:
   // lines, the shear boundary layers beside them at the layer's spacing (issue 26).
   PetscErrorCode elementLinesVertical(MPI_Comm comm, PetscInt count, double lo, double hi, std::vector<double> *lines) const override {
     PetscFunctionBeginUser;
-    if (layerElements_ == 0) PetscFunctionReturn(0);
+    if (!fitted()) PetscFunctionReturn(0);
     const char *axis = dim_ == 3 ? "-mz" : "-my";
-    PetscCheck(count - layerElements_ >= 2 && (count - layerElements_) % 2 == 0, comm, kInputError,
-               "options %s/-fold_layer_elements: %s minus the layer's elements must be even and positive (got %" PetscInt_FMT ", %" PetscInt_FMT ")", axis, axis, count,
-               layerElements_);
+    PetscInt inside = layerElements_;
+    if (layerShare_ > 0) {  // the nearest count that leaves an even, positive rest
+      inside = std::max<PetscInt>(1, (PetscInt)std::lround(layerShare_ * count));
+      if ((count - inside) % 2) inside += inside + 1 < count - 1 ? 1 : -1;
+    }
+    PetscCheck(inside > 0 && count - inside >= 2 && (count - inside) % 2 == 0, comm, kInputError,
+               "options %s/-fold_layer_elements: %s minus the layer's elements must be even and positive (got %" PetscInt_FMT ", %" PetscInt_FMT ")", axis, axis, count, inside);
     // Following: the matrix's outer interfaces on lines too (they follow as well).
-    *lines = layerFittedLines(lo, hi, centre() - 0.5 * h_, centre() + 0.5 * h_, count, layerElements_, following_ ? matrix_ : 0.0);
+    *lines = layerFittedLines(lo, hi, centre() - 0.5 * h_, centre() + 0.5 * h_, count, inside, following_ ? matrix_ : 0.0);
     PetscFunctionReturn(0);
   }
-  bool followsLayers() const { return layerElements_ > 0 && following_; }
+  bool fitted() const { return layerElements_ > 0 || layerShare_ > 0; }
+  bool followsLayers() const { return fitted() && following_; }
   // -fold_layer_mesh following: the four interface lines of every corner column (the matrix's
   // outer interfaces, the layer's) at the interfaces' height there (the seeded cosine at the
   // start, the advected tracer lines after), the lines between graded as at the start
@@ -416,6 +425,7 @@ private:
   PetscInt tracerPointsY_ = 9, modesY_ = 4;
   PetscReal penalty_ = 1000;
   PetscInt layerElements_ = 0;
+  PetscReal layerShare_ = 0;
   bool following_ = true;  // -fold_layer_mesh
   Perturb perturb_ = kBoth;
   PetscInt tracerPoints_ = 801, modes_ = 40;

@@ -21,6 +21,7 @@
 
 #include "lamina/archive.hpp"
 #include "lamina/fault.hpp"
+#include "lamina/log.hpp"
 #include "lamina/options.hpp"
 #include "lamina/particle_stress.hpp"
 #include "lamina/summary.hpp"
@@ -873,7 +874,9 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
 // the first time an angle falls below 30 degrees.
 PetscErrorCode Simulation::followLayers() {
   PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(logEvents().followLayers, 0, 0, 0, 0));
   PetscCall(scene_->followLayers(mesh_));
+  PetscCall(PetscLogEventEnd(logEvents().followLayers, 0, 0, 0, 0));
   if (!mesh_.columnar()) PetscFunctionReturn(0);
   const Mesh::Quality q = mesh_.quality();
   const bool wasFine = meshQuality_.angle >= 30;

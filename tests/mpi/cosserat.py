@@ -90,7 +90,7 @@ import numpy as np
 
 for ranks in (1, 2):
     with tempfile.TemporaryDirectory() as out:
-        run(["-options_file", os.path.join(SOURCE, "input/paper/fig6b.opts"), "-mx", 64, "-my", 32, "-max_steps", 0, "-output_dir", out,
+        run(["-options_file", os.path.join(SOURCE, "input/paper/uniform/fig6b.opts"), "-mx", 64, "-my", 32, "-max_steps", 0, "-output_dir", out,
              "-output_every", 1], ranks=ranks)
         with h5py.File(os.path.join(out, "fold_00000.h5"), "r") as h5:
             phi = h5["fields/rotation"][...].reshape(33, 65)

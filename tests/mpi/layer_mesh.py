@@ -9,7 +9,8 @@ layer"):
 - the column mesh keeps particle weights exact (area and first moments to round-off), loses no
   particle, reports its worst element shape, and gives the same answer on 1 and 2 ranks;
 - a checkpoint carries the moving mesh: 10 steps + restart + 10 equal 20 straight to the bit;
-- -fold_layer_mesh following with -mz is refused with one line naming the option."""
+- -fold_layer_share 0.5 gives my/2 elements across the layer; -fold_layer_mesh following with -mz,
+  a share outside [0, 1) and a share beside -fold_layer_elements are refused with one line."""
 import json
 import os
 import subprocess
@@ -57,7 +58,9 @@ check(1 < q["worst_aspect_ratio"] < 10 and 45 < q["smallest_angle_degrees"] < 90
 
 with tempfile.TemporaryDirectory() as tmp:
     out = os.path.join(tmp, "follow")
-    rc, _ = lamina(SHORT + ["-max_steps", 20, "-output_every", 20], 2, out)
+    # -fold_layer_share 0.5 on 64 x 32: the same 16 elements across the layer as SHORT's.
+    shared = [a for a in SHORT if a not in ("-fold_layer_elements", 16)] + ["-fold_layer_share", 0.5]
+    rc, _ = lamina(shared + ["-max_steps", 20, "-output_every", 20], 2, out)
     check(rc == 0, "20 steps with output")
     with h5py.File(os.path.join(out, "fold_00020.h5")) as f:
         heights = np.asarray(f["mesh/coordinates"][()]).reshape(33, 65, 2)[:, :, 1]  # rows of nodes, x fastest
@@ -74,8 +77,9 @@ with tempfile.TemporaryDirectory() as tmp:
     check(abs(thickness / expected - 1) < 1e-3, f"the lines thicken with the layer: mean {thickness:.5f}, area-conserving {expected:.5f}")
     continuation("layer-following fold 64 x 32", SHORT + ["-output_every", 10], 20, 2, tmp)
 
-p = subprocess.run(command(["-scene", "fold", "-mz", 4, "-mx", 8, "-my", 4, "-fold_layer_elements", 2, "-fold_layer_mesh", "following"], 1),
-                   env=ENV, capture_output=True, text=True)
-lines = lamina_lines(p.stderr)
-check(p.returncode != 0 and len(lines) == 1 and "-fold_layer_mesh" in lines[0], f"3-D refused with one line: {lines}")
+for bad, option in ((["-mz", 4, "-fold_layer_elements", 2, "-fold_layer_mesh", "following"], "-fold_layer_mesh"), (["-fold_layer_share", 1.5], "-fold_layer_share"),
+                    (["-fold_layer_share", 0.5, "-fold_layer_elements", 2], "-fold_layer_share")):
+    p = subprocess.run(command(["-scene", "fold", "-mx", 8, "-my", 4, "-output_every", 0] + bad, 1), env=ENV, capture_output=True, text=True)
+    lines = lamina_lines(p.stderr)
+    check(p.returncode != 0 and len(lines) == 1 and option in lines[0], f"{' '.join(map(str, bad))}: refused with one line: {lines}")
 finish()

@@ -141,7 +141,7 @@ for ranks in (1, 2):
     ratios = [v / viscous for v in run(maxwell + ["-cosserat_shear_mu", 2], ranks=ranks)["diagnostics"]["V_bar_series"]]
     err = max(abs(r - x) / x for r, x in zip(ratios, [5, 5, 1, 1, 1]))
     check(err < 3e-4, f"[{ranks}] q2p1 Maxwell bending: V_bar / viscous = {', '.join(f'{r:.6f}' for r in ratios)} (5, 5, 1, 1, 1 to {err:.1e})")
-fig6b = ["-options_file", os.path.join(SOURCE, "input", "paper", "fig6b.opts"), "-mx", 32, "-my", 16, "-fold_layer_elements", 8, "-max_steps", 0] + Q2
+fig6b = ["-options_file", os.path.join(SOURCE, "input", "paper", "uniform", "fig6b.opts"), "-mx", 32, "-my", 16, "-fold_layer_elements", 8, "-max_steps", 0] + Q2
 amg = run(fig6b + ["-stokes_ksp_rtol", "1e-8"], ranks=2)
 lu = run(fig6b + ["-options_file", os.path.join(SOURCE, "input", "solvers", "cosserat_direct.opts"), "-stokes_ksp_rtol", "1e-10"], ranks=2)
 ga, gl = amg["diagnostics"]["growth_rate"][0], lu["diagnostics"]["growth_rate"][0]

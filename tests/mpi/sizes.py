@@ -38,7 +38,7 @@ for ranks in (1, 2):
         check(rc != 0 and len(errors) == 1 and elapsed < 10 and "-mx/-my" in errors[0] and "PETSC ERROR" not in errors[0],
               f"{ranks} rank(s), {name}: refused in {elapsed:.1f} s ({errors[:1]})")
 for name, args in (("fold 256 x 128", ["-scene", "fold", "-mx", 256, "-my", 128, "-max_steps", 1, "-output_every", 0]),
-                   ("Fig. 6b 128 x 64", ["-options_file", os.path.join(os.environ.get("LAMINA_SOURCE", "."), "input/paper/fig6b.opts"),
+                   ("Fig. 6b 128 x 64", ["-options_file", os.path.join(os.environ.get("LAMINA_SOURCE", "."), "input/paper/uniform/fig6b.opts"),
                                          "-mx", 128, "-my", 64, "-max_steps", 0, "-output_every", 0])):
     for ranks in (1, 2):
         rc, errors, _, s = lamina(args, ranks)

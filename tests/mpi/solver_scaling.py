@@ -21,7 +21,7 @@ import numpy as np
 
 from lamina_test import run, command, ENV, SOURCE, check, finish
 
-fig6b = ["-options_file", os.path.join(SOURCE, "input", "paper", "fig6b.opts"), "-max_steps", 0]
+fig6b = ["-options_file", os.path.join(SOURCE, "input", "paper", "uniform", "fig6b.opts"), "-max_steps", 0]
 fig6a = ["-options_file", os.path.join(SOURCE, "input", "paper", "fig6a.opts"), "-max_steps", 0]
 legacy = ["-options_file", os.path.join(SOURCE, "input", "solvers", "legacy.opts")]
 direct = ["-options_file", os.path.join(SOURCE, "input", "solvers", "cosserat_direct.opts")]

@@ -42,7 +42,7 @@ check(old[2] > 1.1 and all(abs(r - 1) > 0.05 for r in old[2:]),
 
 # Fig. 6b (viscous): unchanged.
 before = [11.981203264317788, 11.780856547191354, 11.579795684153643]  # the code before issue 22
-fig6b = ["-options_file", os.path.join(SOURCE, "input/paper/fig6b.opts"), "-mx", 64, "-my", 32, "-max_steps", 2, "-options_file", MUMPS]
+fig6b = ["-options_file", os.path.join(SOURCE, "input/paper/uniform/fig6b.opts"), "-mx", 64, "-my", 32, "-max_steps", 2, "-options_file", MUMPS]
 for law in ("maxwell", "viscous"):
     g = run(fig6b + ["-mat_2_spin_constraint", law])["diagnostics"]["growth_rate"]
     err = max(abs(a - b) / b for a, b in zip(g, before))

@@ -23,7 +23,7 @@ import tempfile
 
 from lamina_test import ENV, SOURCE, check, command, finish, run
 
-fig6b = ["-options_file", os.path.join(SOURCE, "input", "paper", "fig6b.opts"), "-mx", 64, "-my", 32, "-max_steps", 0]
+fig6b = ["-options_file", os.path.join(SOURCE, "input", "paper", "uniform", "fig6b.opts"), "-mx", 64, "-my", 32, "-max_steps", 0]
 SYM = ["-stokes_velocity_strips", "-stokes_fieldsplit_u_pc_composite_type", "symmetric_multiplicative"]
 HLU = ["-stokes_fieldsplit_phi_p_rotation_pc_type", "lu", "-stokes_fieldsplit_phi_p_rotation_pc_factor_mat_solver_type", "mumps"]
 

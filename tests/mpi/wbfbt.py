@@ -69,7 +69,7 @@ fletcher = ["-scene", "fletcher", "-fletcher_R", 100, "-fletcher_lambda", 10, "-
 qd, qw = (run(fletcher + extra, ranks=2)["diagnostics"]["q"] for extra in ([], WBFBT))
 check(abs(qw - qd) < 1e-5 * abs(qd), f"power-law Fletcher (n = 3, Picard): q {qw:.8f} with w-BFBt, {qd:.8f} default")
 
-for args in (["-options_file", os.path.join(SOURCE, "input", "paper", "fig6b.opts"), "-mx", 16, "-my", 8],
+for args in (["-options_file", os.path.join(SOURCE, "input", "paper", "uniform", "fig6b.opts"), "-mx", 16, "-my", 8],
              ["-options_file", os.path.join(SOURCE, "input", "paper", "case1_q10.opts"), "-mx", 16, "-my", 8]):
     proc = subprocess.run(command(args + WBFBT + ["-output_every", 0, "-max_steps", 0], 2), env=ENV, capture_output=True, text=True)
     lines = [l for l in (proc.stdout + proc.stderr).splitlines() if l.startswith("lamina: error")]
