@@ -164,12 +164,13 @@ def plot(case, curves, entries, img, flat):
             y = [float(r["amplitude_mid"]) / s["diagnostics"]["seed_amplitude"] for r in rows]
             ax.plot(x, y, styles[element], lw=1, label=f"{element} {mx}x{mx // 2}")
         for key, r in entries.get(element, {}).items():
-            if key.startswith("A/A0 at") and isinstance(r, dict) and r.get("limit") is not None:
+            # Limits only where the observed order is at least 1 (the table lists all).
+            if key.startswith("A/A0 at") and isinstance(r, dict) and r.get("limit") is not None and r["orders"][-1] >= 1:
                 e = int(key.split()[-1][:-1])
                 ax.errorbar([e], [r["limit"]], yerr=[r["error_bar"]], fmt="o" if element == "q1p0" else "s", color="k", ms=3, capsize=3)
     ax.set_xlabel("shortening (%)")
     ax.set_ylabel("A / A0 (mid-line)")
-    ax.set_title(f"{case}: {'flat fitted' if flat else 'layer-following'} mesh; limits with error bars")
+    ax.set_title(f"{case}: {'flat fitted' if flat else 'layer-following'} mesh; limits (order >= 1), error bars", fontsize=10)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(img, f"finite_amplitude_{case}{'_flat' if flat else ''}.png"), dpi=120)

@@ -20,7 +20,10 @@ with tempfile.TemporaryDirectory() as tmp:
         continuation(f"fold case 1 64 x 32 on {ranks}", FOLD, 20, ranks, tmp)
     continuation("case 3 (visco-elastic) 64 x 32", ["-options_file", os.path.join(PAPER, "case3_q2.opts"), "-mx", 64, "-my", 32,
                                                     "-output_every", 3], 6, 1, tmp)
-    continuation("fig6b (couple stresses) 64 x 32", ["-options_file", os.path.join(PAPER, "fig6b.opts"), "-mx", 64, "-my", 32,
+    # The paper's set-up with the iterative solver (MUMPS on 2 ranks differs by 1e-15 from run to
+    # run) on the layer-following mesh: couple stresses and the moving mesh across a restart.
+    continuation("fig6b (couple stresses, layer-following mesh) 64 x 32", ["-options_file", os.path.join(PAPER, "uniform", "fig6b.opts"),
+                                                     "-fold_layer_share", 0.5, "-mx", 64, "-my", 32,
                                                      "-output_every", 3], 6, 2, tmp)
 
     continuation("case 3, Jaumann, monolithic corotation 64 x 32", ["-options_file", os.path.join(PAPER, "case3_q2.opts"), "-mx", 64,
