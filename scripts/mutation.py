@@ -22,12 +22,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # name, file, original text, mutated text, ctest -R expression, what the bug is
 MUTANTS = [
     ("fold-no-director-seed", "src/scenes/fold.cpp",
-     "const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude(), wavenumber = q();",
-     "const double A = 0.0, wavenumber = q();",
+     "const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude(), wavenumber = q(), wavenumberY = qY();",
+     "const double A = 0.0, wavenumber = q(), wavenumberY = qY();",
      "mpi\\.(fold|fold_growth)$", "the fold's layering is never tilted (a missing director seed)"),
     ("fold-seed-half-tilt", "src/scenes/fold.cpp",
-     "rheology::perturbedLayerNormal(x[0], A, wavenumber, n);",
-     "rheology::perturbedLayerNormal(x[0], 0.5 * A, wavenumber, n);",
+     "perturbedLayerNormal(x[0], A, wavenumber, n);",
+     "perturbedLayerNormal(x[0], 0.5 * A, wavenumber, n);",
      "mpi\\.(fold|fold_growth)$", "the director seed tilted by half the interface slope"),
     ("fold-growth-normalisation", "src/scenes/fold.cpp",
      "growth_.push_back(std::fabs(am) > 0 ? va[seeded - 1] / (am * V_ / L) : 0.0);",
