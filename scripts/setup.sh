@@ -18,5 +18,11 @@ if ((${#missing[@]})); then
 fi
 # Open MPI refuses root and more ranks than cores without these.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# A copied or moved tree carries a build cache that names the old source path: CMake's own
+# files of this tree's build directory are made again for this path.
+if [ -f "$ROOT/build/CMakeCache.txt" ] && ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$ROOT" "$ROOT/build/CMakeCache.txt"; then
+  echo "setup: build/ was configured for another source path; configuring it again for $ROOT"
+  rm -rf "$ROOT/build/CMakeCache.txt" "$ROOT/build/CMakeFiles"
+fi
 cmake -S "$ROOT" -B "$ROOT/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$ROOT/build" -j"$(nproc)"

@@ -41,6 +41,8 @@ public:
 
   // Names are paths inside the file ("particles/counts/added").
   PetscErrorCode real(const std::string &name, PetscReal *value);
+  // A count read from the file, checked to lie in [0, most] before anything is sized by it.
+  PetscErrorCode count(const std::string &name, PetscInt *n, PetscInt most);
   PetscErrorCode integer(const std::string &name, PetscInt *value);
   PetscErrorCode integer(const std::string &name, PetscInt64 *value);
   PetscErrorCode flag(const std::string &name, bool *value);
@@ -72,6 +74,8 @@ private:
   bool write_ = true;
   PetscMPIInt rank_ = 0;
   std::unique_ptr<QuietHdf5> quiet_;  // while reading
+  std::string path_;
+  PetscErrorCode requireLength(const std::string &name, PetscInt n);
 };
 
 } // namespace lamina

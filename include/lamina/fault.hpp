@@ -26,6 +26,13 @@ constexpr double kFailureAgreementSeconds = 10;
 // checkpoint_write, output, migration, solve) and this is rank -fault_rank (default 1), raises
 // an error here on that rank alone, the -fault_count-th time (default 1) the phase comes. Read
 // once from the options database.
+// The error is kInjectedFault: a failure of the run (as a full disk or a dead node would be),
+// not bad input.
 PetscErrorCode faultPoint(MPI_Comm comm, const char *phase);
+constexpr PetscErrorCode kInjectedFault = PETSC_ERR_USER;
+
+// Bad input: Lamina's own refusals, and PETSc's for an option value it does not take (a type
+// name it does not know, a number out of range). A run refused so writes nothing.
+inline bool isBadInput(PetscErrorCode n) { return n == PETSC_ERR_USER_INPUT || n == PETSC_ERR_ARG_UNKNOWN_TYPE || n == PETSC_ERR_ARG_OUTOFRANGE; }
 
 } // namespace lamina

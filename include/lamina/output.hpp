@@ -1,5 +1,6 @@
 // Per-step HDF5 files and a temporal XDMF collection that ParaView opens.
 #pragma once
+#include <set>
 #include <string>
 #include <vector>
 
@@ -27,15 +28,12 @@ struct SeriesFile {
   std::string path;    // an explicit path instead (the observer's option), or empty
   std::string text;
   std::string option;  // the option that sets `path`
+  std::string signature;  // the first bytes of every version of the file: what shows Lamina wrote one
 };
 // Where a series file goes: its explicit path, else DIR/name when output is on, else nowhere ("").
 std::string seriesPath(const SeriesFile &f, const std::string &directory, bool output);
 // Rewrites each series file that has a place (atomically; rank 0's text).
 PetscErrorCode writeSeriesFiles(MPI_Comm comm, const std::vector<SeriesFile> &series, const std::string &directory, bool output);
-// Rank 0 creates and removes path (a probe before the first solve); one line naming the option
-// when it cannot.
-PetscErrorCode requireCreatable(MPI_Comm comm, const std::string &path, const std::string &option);
-
 class OutputWriter {
 public:
   PetscErrorCode setup(MPI_Comm comm, const std::string &directory, const std::string &scene);
@@ -48,22 +46,34 @@ public:
   PetscErrorCode view(PetscViewer viewer) const;
   // The run's id (written to DIR/.lamina.run and each step file).
   void setRunId(const std::string &id) { runId_ = id; }
-  // The directory holds one run: takes its lock (a second concurrent run is refused, a lock
-  // left by a dead process on this host is taken over), marks it with the run's id and removes
-  // the files of an earlier run. A fresh run refuses a directory with a checkpoint unless
-  // overwrite. A restart continues in its own directory (its id, or checkpointHome: the
-  // directory its checkpoint was written to) keeping the steps its checkpoint lists, or in a
-  // new one (listing no earlier step); another run's directory is refused before anything is
-  // changed, unless overwrite. The XDMF is rewritten before the files it no longer lists are
-  // removed. Call after archive() on a restart.
-  // The lock: a lock of another host (whose process this host cannot see) is taken over when
-  // it has been idle (no heartbeat) for options.lockStaleHours or with options.lockTakeover;
-  // never one of a live process on this host.
-  PetscErrorCode claim(const Mesh &mesh, bool restart, const OutputOptions &options, const std::string &checkpointHome);
+  // Before anything is written: may this run write the directory? Read-only. The directory
+  // holds one run; a second concurrent run is refused (a lock left by a dead process on this
+  // host, or one of another host idle for options.lockStaleHours or with options.lockTakeover,
+  // is taken over at commit; never one of a live process on this host). Every file Lamina
+  // writes there is listed in DIR/.lamina.manifest; any other file refuses a fresh run (and a
+  // restart in its own directory when it bears a name the run writes): Lamina never removes or
+  // replaces a file it did not write, -overwrite included. A fresh run refuses a directory with
+  // a checkpoint unless overwrite. A restart continues in its own directory (its id, or
+  // checkpointHome: the directory its checkpoint was written to) keeping the steps its
+  // checkpoint lists, or in a new one (listing no earlier step); another run's directory is
+  // refused unless overwrite. `written`: the names the run writes there besides its steps and
+  // XDMF (series, a summary inside). Call after archive() on a restart.
+  PetscErrorCode inspect(bool restart, const OutputOptions &options, const std::string &checkpointHome, const std::vector<std::string> &written);
+  // After every check that can refuse the run: creates the directory, takes the lock, marks it
+  // with the run's id, lists `written` in the manifest and removes the earlier files inspect()
+  // found (only files of the manifest; a restart's XDMF is rewritten first).
+  PetscErrorCode commit(const Mesh &mesh, const std::vector<std::string> &written);
+  // Lists names (relative to the directory) in the manifest before they are written.
+  PetscErrorCode record(const std::vector<std::string> &names);
   // Rank 0 marks the lock as alive (its modification time): called every step.
   void heartbeat() const;
-  // Free space for about `bytes` per output step (twice that is required).
-  PetscErrorCode requireSpace(double bytes) const;
+  // Free space for about `bytes` per output step (twice that is required, here and before
+  // every step is written).
+  PetscErrorCode requireSpace(double bytes);
+  // Rank 0, when the run fails: removes the file being written (a step, the checkpoint) and
+  // releases the lock.
+  void abandon();
+  void writingTo(const std::string &temporary) { writing_ = temporary; }
   const std::string &directory() const { return directory_; }
   std::string xdmfPath() const;
   const std::vector<std::string> &files() const { return files_; }
@@ -71,7 +81,7 @@ public:
   ~OutputWriter();
 
 private:
-  PetscErrorCode writeXdmf(const Mesh &mesh) const;
+  PetscErrorCode writeXdmf(const Mesh &mesh);
   PetscErrorCode createOutputGrid(const Mesh &mesh);
 
   // Velocity and coordinates go through a dof-2, non-periodic DMDA: a periodic mesh gets its
@@ -89,6 +99,16 @@ private:
   std::vector<PetscInt> particleCounts_;  // per written step (0: no particles)
   bool hasDirector_ = false, hasStress_ = false;
   bool locked_ = false;  // rank 0 holds DIR/.lamina.lock
+  std::set<std::string> manifest_;  // rank 0: every name in DIR this run (or the run it continues) wrote
+  struct Plan {  // what inspect() found and commit() does
+    std::vector<std::string> stale;  // rank 0: earlier files to remove
+    std::set<std::string> manifest;  // rank 0: the manifest kept (a restart in its own directory)
+    bool staleLock = false, restart = false, own = true;
+    std::string takenOver;
+  } plan_;
+  bool inspected_ = false;
+  double stepBytes_ = 0;    // the estimate of one step's files
+  std::string writing_;     // rank 0: the temporary step file being written
   std::string runId_;
 };
 

@@ -95,6 +95,9 @@ private:
   PetscErrorCode writeSummary(const char *status);
   PetscErrorCode checkpointDue(bool *due, int *signal);
   PetscErrorCode preflight();
+  PetscErrorCode commitOutputs();
+  std::vector<std::string> namesInOutputDirectory() const;
+  std::string nameInOutputDirectory(const std::string &path) const;
   PetscErrorCode writeSeries() const;
   bool checkpointing() const;
   PetscErrorCode writeCheckpoint();
@@ -152,7 +155,8 @@ private:
   mutable bool dtCapWarned_ = false;
   bool runningSaid_ = false;  // a "running" summary has been written
   mutable double memoryEstimate_ = 0;  // bytes per rank (requireFeasibleSize)  // a -dt above a cap is said once
-  bool summaryClaimed_ = false;  // preflight has passed: the summary path is this run's
+  bool summaryChecked_ = false;  // preflight has passed: the summary path may take this run's summary
+  bool committed_ = false;       // every check that can refuse the run has passed: it writes
   std::string failureReason_;
   Mat jacobian_ = nullptr;     // -nonlinear_jacobian newton: the consistent tangent (the Picard operator preconditions it)
   PetscReal newtonSwitch_ = 1e-2;  // -nonlinear_newton_switch: the relative |F| below which Newton takes over from Picard

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <vector>
 
 #include "lamina/fault.hpp"
 #include "lamina/options.hpp"
@@ -55,6 +56,89 @@ PetscErrorCode checksum(MPI_Comm comm, const PetscScalar *a, PetscInt n, PetscIn
   PetscFunctionReturn(0);
 }
 
+std::uint64_t fnv1a(const unsigned char *bytes, size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (size_t k = 0; k < n; ++k) h = (h ^ bytes[k]) * 0x100000001b3ull;
+  return h;
+}
+
+// The root attribute holding the digest of all the others.
+const char kDigest[] = "archive.digest";
+
+// Rank 0, on a closed file: the digest of every root attribute but the digest itself, its name
+// and its bytes as stored (the dataset checksums are attributes too, so it covers the data). A
+// sum, so the order of the attributes does not matter. False when the file cannot be read.
+bool attributeDigest(hid_t root, std::string *hex) {
+  struct State {
+    std::uint64_t sum = 0;
+    bool ok = true;
+  } state;
+  auto visit = [](hid_t loc, const char *name, const H5A_info_t *, void *data) -> herr_t {
+    State &st = *(State *)data;
+    if (std::strcmp(name, kDigest) == 0) return 0;
+    const hid_t attr = H5Aopen(loc, name, H5P_DEFAULT);
+    if (attr < 0) return st.ok = false, -1;
+    const hid_t type = H5Aget_type(attr);
+    std::vector<unsigned char> bytes(H5Aget_storage_size(attr));
+    const bool read = type >= 0 && H5Tget_class(type) != H5T_VLEN && !(H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) > 0) &&
+                      H5Aread(attr, type, bytes.data()) >= 0;
+    if (type >= 0) H5Tclose(type);
+    H5Aclose(attr);
+    if (!read) return st.ok = false, -1;
+    st.sum += mix64(fnv1a((const unsigned char *)name, std::strlen(name)) ^ mix64(fnv1a(bytes.data(), bytes.size())));
+    return 0;
+  };
+  hsize_t index = 0;
+  if (H5Aiterate2(root, H5_INDEX_NAME, H5_ITER_NATIVE, &index, visit, &state) < 0 || !state.ok) return false;
+  char text[32];
+  std::snprintf(text, sizeof text, "%016llx", (unsigned long long)state.sum);
+  *hex = text;
+  return true;
+}
+
+// Rank 0 writes the digest into a closed checkpoint.
+bool sealFile(const std::string &path) {
+  QuietHdf5 quiet;
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (file < 0) return false;
+  const hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
+  std::string hex;
+  bool ok = root >= 0 && attributeDigest(root, &hex);
+  if (ok) {
+    const hid_t type = H5Tcopy(H5T_C_S1), space = H5Screate(H5S_SCALAR);
+    H5Tset_size(type, hex.size() + 1);
+    const hid_t attr = H5Acreate2(root, kDigest, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    ok = attr >= 0 && H5Awrite(attr, type, hex.c_str()) >= 0;
+    if (attr >= 0) H5Aclose(attr);
+    H5Sclose(space);
+    H5Tclose(type);
+  }
+  if (root >= 0) H5Gclose(root);
+  return H5Fclose(file) >= 0 && ok;
+}
+
+// Rank 0: "" when the file's attributes match their digest, else what is wrong.
+std::string digestProblem(const std::string &path) {
+  QuietHdf5 quiet;
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) return "HDF5 cannot open it";
+  const hid_t root = H5Gopen2(file, "/", H5P_DEFAULT);
+  std::string problem, hex;
+  if (root < 0 || !attributeDigest(root, &hex)) problem = "its attributes cannot be read";
+  else if (H5Aexists(root, kDigest) <= 0) problem = "it carries no digest of its attributes (not written by this Lamina, or edited)";
+  else {
+    const hid_t attr = H5Aopen(root, kDigest, H5P_DEFAULT), type = attr >= 0 ? H5Aget_type(attr) : -1;
+    char stored[64] = "";
+    const bool fits = type >= 0 && H5Tget_class(type) == H5T_STRING && H5Tis_variable_str(type) <= 0 && H5Tget_size(type) < sizeof stored;
+    if (!fits || H5Aread(attr, type, stored) < 0 || hex != stored) problem = "its attributes (the stored options, sizes, counts or dataset checksums) do not match their digest: edited or damaged";
+    if (type >= 0) H5Tclose(type);
+    if (attr >= 0) H5Aclose(attr);
+  }
+  if (root >= 0) H5Gclose(root);
+  H5Fclose(file);
+  return problem;
+}
+
 // Every rank: whether all values of every rank are finite.
 PetscErrorCode allFinite(MPI_Comm comm, const PetscScalar *a, PetscInt n, bool *finite) {
   PetscFunctionBeginUser;
@@ -71,7 +155,7 @@ PetscErrorCode requireReadableHdf5(MPI_Comm comm, const std::string &path) {
   PetscFunctionBeginUser;
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  char problem[160] = "";
+  char problem[256] = "";
   if (rank == 0) {
     struct stat st;
     if (stat(path.c_str(), &st) != 0) std::snprintf(problem, sizeof problem, "it does not exist");
@@ -87,6 +171,7 @@ PetscErrorCode requireReadableHdf5(MPI_Comm comm, const std::string &path) {
       }
     }
   }
+  if (rank == 0 && !problem[0]) std::snprintf(problem, sizeof problem, "%s", digestProblem(path).c_str());
   PetscCallMPI(MPI_Bcast(problem, sizeof problem, MPI_CHAR, 0, comm));
   PetscCheck(!problem[0], comm, kInputError, "option -restart: checkpoint '%s' cannot be read: %s", path.c_str(), problem);
   PetscFunctionReturn(0);
@@ -114,6 +199,7 @@ PetscErrorCode Archive::open(MPI_Comm comm, const std::string &path, bool write,
   std::unique_ptr<Archive> a(new Archive);
   a->comm_ = comm;
   a->write_ = write;
+  a->path_ = path;
   PetscCallMPI(MPI_Comm_rank(comm, &a->rank_));
   if (!write) PetscCall(requireReadableHdf5(comm, path));
   if (!write) a->quiet_ = std::make_unique<QuietHdf5>();  // a damaged file is reported once, naming the dataset
@@ -126,6 +212,12 @@ PetscErrorCode Archive::close() {
   PetscFunctionBeginUser;
   PetscCall(PetscViewerDestroy(&viewer_));
   quiet_.reset();
+  if (write_) {  // the digest of every attribute, which reading requires
+    int ok = 1;
+    if (rank_ == 0) ok = sealFile(path_);
+    PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm_));
+    PetscCheck(ok, comm_, PETSC_ERR_FILE_WRITE, "cannot write the digest of %s", path_.c_str());
+  }
   PetscFunctionReturn(0);
 }
 
@@ -270,9 +362,10 @@ PetscErrorCode Archive::guard(const std::string &name, Vec v) {
   else {
     bool present;
     PetscCall(has(attr, &present));
+    PetscCheck(present, comm_, kInputError, "checkpoint: dataset '%s' has no checksum", name.c_str());
     std::string stored;
-    if (present) PetscCall(text(attr, &stored));  // older checkpoints carry none
-    PetscCheck(!present || stored == sum, comm_, kInputError, "checkpoint: dataset '%s' is damaged (its checksum does not match)", name.c_str());
+    PetscCall(text(attr, &stored));
+    PetscCheck(stored == sum, comm_, kInputError, "checkpoint: dataset '%s' is damaged (its checksum does not match)", name.c_str());
   }
   PetscFunctionReturn(0);
 }
@@ -290,10 +383,32 @@ PetscErrorCode Archive::requireFinite(const std::string &name, Vec v) {
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode Archive::count(const std::string &name, PetscInt *n, PetscInt most) {
+  PetscFunctionBeginUser;
+  PetscCall(integer(name, n));
+  PetscCheck(write_ || (*n >= 0 && *n <= most), comm_, kInputError, "checkpoint: '%s' is %" PetscInt_FMT ", outside [0, %" PetscInt_FMT "]", name.c_str(), *n, most);
+  PetscFunctionReturn(0);
+}
+
+// Reading: the file holds n values under name (a length read from the file is checked against
+// the dataset itself before anything is allocated).
+PetscErrorCode Archive::requireLength(const std::string &name, PetscInt n) {
+  PetscFunctionBeginUser;
+  PetscCheck(n >= 0, comm_, kInputError, "checkpoint: '%s/length' is %" PetscInt_FMT ", negative", name.c_str(), n);
+  if (n == 0) PetscFunctionReturn(0);
+  std::string group, leaf;
+  splitPath(name, &group, &leaf);
+  PetscCall(PetscViewerHDF5PushGroup(viewer_, group.c_str()));
+  PetscCall(requireStoredSize(name, leaf, n));
+  PetscCall(PetscViewerHDF5PopGroup(viewer_));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Archive::reals(const std::string &name, std::vector<double> *values, bool finite) {
   PetscFunctionBeginUser;
   PetscInt n = (PetscInt)values->size();
   PetscCall(integer(name + "/length", &n));
+  if (!write_) PetscCall(requireLength(name, n));
   if (!write_) values->assign(n, 0.0);
   // Rank 0 holds the whole array in the dataset; the others take it by broadcast.
   PetscCall(dataset(name, rank_ == 0 ? n : 0, 1, values->data(), n, finite));
@@ -319,6 +434,13 @@ PetscErrorCode Archive::table(const std::string &name, std::vector<std::vector<d
   for (const auto &r : *rows) {
     PetscCheck((PetscInt)r.size() == width, comm_, PETSC_ERR_ARG_SIZ, "checkpoint: rows of '%s' differ in length", name.c_str());
     flat.insert(flat.end(), r.begin(), r.end());
+  }
+  if (!write_) {  // the width read from the file must cut the stored values into whole rows
+    PetscInt n = 0;
+    PetscCall(integer(name + "/length", &n));
+    PetscCall(requireLength(name, n));
+    PetscCheck(n == 0 || (width > 0 && n % width == 0), comm_, kInputError, "checkpoint: '%s/width' is %" PetscInt_FMT ", which does not divide its %" PetscInt_FMT " values",
+               name.c_str(), width, n);
   }
   PetscCall(reals(name, &flat));
   if (!write_) {

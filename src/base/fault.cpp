@@ -45,7 +45,7 @@ PetscErrorCode faultPoint(MPI_Comm comm, const char *phase) {
   if (!chosen[0] || std::strcmp(chosen, phase) != 0 || --count > 0) PetscFunctionReturn(0);
   PetscMPIInt me;
   PetscCallMPI(MPI_Comm_rank(comm, &me));
-  PetscCheck(me != rank, PETSC_COMM_SELF, kInputError, "injected fault (-fault_inject %s) on rank %d", phase, (int)me);
+  PetscCheck(me != rank, PETSC_COMM_SELF, kInjectedFault, "injected fault (-fault_inject %s) on rank %d", phase, (int)me);
   PetscFunctionReturn(0);
 }
 

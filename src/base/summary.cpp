@@ -1,6 +1,8 @@
 #include "lamina/summary.hpp"
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <sstream>
 
@@ -70,15 +72,21 @@ PetscErrorCode writeFileAtomically(MPI_Comm comm, const std::string &path, const
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   int ok = 1;
   if (rank == 0) {
+    // Created exclusively: a '.tmp' that is not this write's (another program's file, a FIFO)
+    // is never truncated or removed.
     const std::string tmp = path + ".tmp";
-    FILE *f = std::fopen(tmp.c_str(), "w");
+    const int fd = open(tmp.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : nullptr;
     ok = f != nullptr;
     if (f) {
       ok = std::fputs(text.c_str(), f) >= 0;
       ok = (std::fclose(f) == 0) && ok;
       ok = ok && std::rename(tmp.c_str(), path.c_str()) == 0;
+      if (!ok) std::remove(tmp.c_str());
+    } else if (fd >= 0) {
+      close(fd);
+      std::remove(tmp.c_str());
     }
-    if (!ok) std::remove(tmp.c_str());
   }
   PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
   PetscCheck(ok, comm, PETSC_ERR_FILE_WRITE, "cannot write %s (disk full, or no permission)", path.c_str());

@@ -15,7 +15,8 @@
 #include <ctime>
 #include <utime.h>
 #include <fstream>
-#include <regex>
+#include <functional>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -23,6 +24,7 @@
 #include "lamina/fault.hpp"
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
+#include "lamina/ownership.hpp"
 #include "lamina/summary.hpp"
 
 namespace lamina {
@@ -59,10 +61,18 @@ PetscErrorCode writeSeriesFiles(MPI_Comm comm, const std::vector<SeriesFile> &se
 PetscErrorCode OutputWriter::archive(Archive &ar) {
   PetscFunctionBeginUser;
   PetscInt n = (PetscInt)files_.size();
-  PetscCall(ar.integer("output/steps", &n));
+  PetscCall(ar.count("output/steps", &n, 100000000));
+  PetscCall(ar.reals("output/times", &times_, true));  // its length is checked against the file: n must agree before it sizes anything
+  PetscCheck((size_t)n == times_.size(), comm_, kInputError, "checkpoint: output/steps (%" PetscInt_FMT ") and output/times (%zu) disagree", n, times_.size());
   if (ar.reading()) files_.assign(n, std::string());
-  for (PetscInt s = 0; s < n; ++s) PetscCall(ar.text("output/file/" + std::to_string(s), &files_[s]));
-  PetscCall(ar.reals("output/times", &times_, true));
+  for (PetscInt s = 0; s < n; ++s) {
+    PetscCall(ar.text("output/file/" + std::to_string(s), &files_[s]));
+    // Only names this writer gives (they go into the XDMF unescaped): <scene>_NNNNN.h5
+    const std::string &f = files_[s];
+    const bool ours = f.size() == scene_.size() + 9 && f.compare(0, scene_.size() + 1, scene_ + "_") == 0 &&
+                      std::all_of(f.begin() + scene_.size() + 1, f.end() - 3, ::isdigit) && f.compare(f.size() - 3, 3, ".h5") == 0;
+    PetscCheck(!ar.reading() || ours, comm_, kInputError, "checkpoint: output/file/%" PetscInt_FMT " is '%s', not a step file name of scene %s", s, f.c_str(), scene_.c_str());
+  }
   std::vector<long> counts(particleCounts_.begin(), particleCounts_.end());
   PetscCall(ar.integers("output/particle_counts", &counts));
   particleCounts_.assign(counts.begin(), counts.end());
@@ -83,31 +93,13 @@ PetscErrorCode OutputWriter::setup(MPI_Comm comm, const std::string &directory, 
   PetscFunctionBeginUser;
   comm_ = comm;
   directory_ = directory.empty() ? "." : directory;
-  scene_ = scene;
-  PetscCall(makeDirectories(comm, directory_, "-output_dir"));
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode requireCreatable(MPI_Comm comm, const std::string &path, const std::string &option) {
-  PetscFunctionBeginUser;
-  PetscMPIInt rank;
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  int ok = 1;
-  struct stat st;
-  if (rank == 0 && stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) ok = 2;
-  if (rank == 0 && ok == 1) {
-    const std::string probe = path + ".tmp";
-    FILE *f = std::fopen(probe.c_str(), "w");
-    ok = f != nullptr;
-    if (f) std::fclose(f), std::remove(probe.c_str());
-  }
-  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
-  PetscCheck(ok != 2, comm, PETSC_ERR_USER_INPUT, "option %s: '%s' is a directory (a file name is needed)", option.c_str(), path.c_str());
-  PetscCheck(ok, comm, PETSC_ERR_USER_INPUT, "option %s: cannot create '%s'", option.c_str(), path.c_str());
+  scene_ = scene;  // the directory is made at commit()
   PetscFunctionReturn(0);
 }
 
 namespace {
+const char kLock[] = ".lamina.lock", kIdentity[] = ".lamina.run", kManifest[] = ".lamina.manifest", kManifestHeader[] = "# files Lamina wrote here";
+
 std::string hostName() {
   char host[256] = "";
   gethostname(host, sizeof host - 1);
@@ -123,34 +115,72 @@ bool sameDirectory(const std::string &a, const std::string &b) {
 } // namespace
 
 void OutputWriter::heartbeat() const {
-  if (locked_) utime((directory_ + "/.lamina.lock").c_str(), nullptr);
+  if (locked_) utime((directory_ + "/" + kLock).c_str(), nullptr);
 }
 
-PetscErrorCode OutputWriter::claim(const Mesh &mesh, bool restart, const OutputOptions &options, const std::string &checkpointHome) {
+namespace {
+
+bool endsWith(const std::string &s, const std::string &tail) { return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0; }
+
+std::set<std::string> readManifest(const std::string &path) {
+  std::set<std::string> names;
+  if (pathKind(path) != PathKind::Regular) return names;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line) || line != kManifestHeader) return names;
+  while (std::getline(in, line))
+    if (!line.empty()) names.insert(line);
+  return names;
+}
+
+// A name the manifest covers: listed, or the temporary file of one listed ("X.tmp", "X.tmpN").
+bool covered(const std::set<std::string> &manifest, const std::string &name) {
+  if (manifest.count(name)) return true;
+  const size_t t = name.rfind(".tmp");
+  return t != std::string::npos && t > 0 && manifest.count(name.substr(0, t)) && name.find_first_not_of("0123456789", t + 4) == std::string::npos;
+}
+} // namespace
+
+PetscErrorCode OutputWriter::record(const std::vector<std::string> &names) {
   PetscFunctionBeginUser;
-  const bool overwrite = options.overwrite;
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm_, &rank));
-  const std::string lock = directory_ + "/.lamina.lock", identity = directory_ + "/.lamina.run", checkpoint = directory_ + "/checkpoint/checkpoint.h5";
-  static const std::regex ours("^(.+_[0-9]{5}\\.h5|.+\\.h5\\.tmp|.+\\.xdmf|.+_series\\.csv)$");
-  // 0: ok, 1: not writable, 2: in use on this host, 3: a checkpoint of another run, 4: a restart into another run's directory, 5: locked from another host
+  int added = 0;  // rank 0 keeps the manifest
+  if (rank == 0)
+    for (const std::string &n : names) added = manifest_.insert(n).second || added;
+  PetscCallMPI(MPI_Bcast(&added, 1, MPI_INT, 0, comm_));
+  if (!added) PetscFunctionReturn(0);
+  std::string text = std::string(kManifestHeader) + "\n";
+  for (const std::string &n : manifest_) text += n + "\n";
+  PetscCall(writeFileAtomically(comm_, directory_ + "/" + kManifest, text));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputWriter::inspect(bool restart, const OutputOptions &options, const std::string &checkpointHome, const std::vector<std::string> &written) {
+  PetscFunctionBeginUser;
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  const std::string lock = directory_ + "/" + kLock;
+  // 0: ok, 1: not writable, 2: in use on this host, 3: a checkpoint of another run, 4: a restart into another run's directory, 5: locked from another host,
+  // 6: not a directory, 7: a file Lamina did not write, 8: the lock is not a regular file
   int status = 0, own = 1;
-  char holder[512] = "", takenOver[512] = "";
-  std::vector<std::string> stale;  // rank 0: the files of an earlier run, removed once the new XDMF is in place
+  char holder[1024] = "", takenOver[512] = "";
+  plan_ = Plan();
   if (rank == 0) {
-    for (int attempt = 0; attempt < 2; ++attempt) {
-      const int fd = open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
-      if (fd >= 0) {
-        const std::string me = hostName() + " " + std::to_string((long)getpid()) + " " + std::to_string((long)std::time(nullptr)) + "\n";
-        status = ::write(fd, me.c_str(), me.size()) == (ssize_t)me.size() ? 0 : 1;
-        close(fd);
-        locked_ = status == 0;
-        break;
-      }
-      if (errno != EEXIST) {
-        status = 1;
-        break;
-      }
+    const PathKind kind = pathKind(directory_);
+    if (kind == PathKind::Missing) {  // created at commit: its nearest existing parent must be a writable directory
+      std::string up = canonicalPath(directory_);
+      while (pathKind(up) == PathKind::Missing && up.size() > 1) up = up.substr(0, std::max<size_t>(1, up.rfind('/')));
+      if (pathKind(up) != PathKind::Directory) status = 6, std::snprintf(holder, sizeof holder, "%s", up.c_str());
+      else if (access(up.c_str(), W_OK | X_OK) != 0) status = 1;
+    } else if (kind != PathKind::Directory) {
+      status = 6, std::snprintf(holder, sizeof holder, "%s", directory_.c_str());
+    } else if (access(directory_.c_str(), W_OK | X_OK) != 0) {
+      status = 1;
+    }
+    const PathKind lockKind = status == 0 ? pathKind(lock) : PathKind::Missing;
+    if (lockKind != PathKind::Missing && lockKind != PathKind::Regular) status = 8;
+    if (status == 0 && lockKind == PathKind::Regular) {
       std::ifstream in(lock);
       std::string host;
       long pid = 0;
@@ -161,89 +191,173 @@ PetscErrorCode OutputWriter::claim(const Mesh &mesh, bool restart, const OutputO
       if (deadHere || (!here && (options.lockTakeover || idleHours > options.lockStaleHours))) {
         if (!deadHere)
           std::snprintf(takenOver, sizeof takenOver, "host %s, pid %ld, idle %.2g h%s", host.c_str(), pid, idleHours, options.lockTakeover ? ", -output_lock_takeover" : "");
-        std::remove(lock.c_str());  // left by a process that no longer exists (or by one on another host the user says has ended)
-        continue;
+        plan_.staleLock = true;  // left by a process that no longer exists (or by one on another host the user says has ended)
+      } else {
+        std::snprintf(holder, sizeof holder, "host %s, pid %ld, last active %.2g h ago", host.c_str(), pid, idleHours);
+        status = here ? 2 : 5;
       }
-      std::snprintf(holder, sizeof holder, "host %s, pid %ld, last active %.2g h ago", host.c_str(), pid, idleHours);
-      status = here ? 2 : 5;
-      break;
     }
     std::string owner;
-    std::ifstream(identity) >> owner;
-    std::vector<std::string> found;
-    if (DIR *d = opendir(directory_.c_str())) {
-      while (dirent *e = readdir(d))
-        if (std::regex_match(std::string(e->d_name), ours)) found.push_back(e->d_name);
+    if (pathKind(directory_ + "/" + kIdentity) == PathKind::Regular) std::ifstream(directory_ + "/" + kIdentity) >> owner;
+    const std::set<std::string> manifest = readManifest(directory_ + "/" + kManifest);
+    const bool readsHere = restart && sameDirectory(directory_, checkpointHome);
+    std::vector<std::string> owned, foreign;  // relative names
+    std::function<void(const std::string &)> scan = [&](const std::string &sub) {
+      DIR *d = opendir((directory_ + sub).c_str());
+      if (!d) return;
+      while (dirent *e = readdir(d)) {
+        const std::string leaf = e->d_name, name = sub.empty() ? leaf : sub.substr(1) + "/" + leaf;
+        if (leaf == "." || leaf == "..") continue;
+        if (sub.empty() && (leaf == kLock || leaf == kManifest || leaf == kIdentity || (leaf.rfind(kManifest, 0) == 0 && covered({kManifest}, leaf)) ||
+                            (leaf.rfind(kIdentity, 0) == 0 && covered({kIdentity}, leaf))))
+          continue;
+        // The checkpoint this restart reads counts as the run's, wherever it was copied.
+        const bool read = readsHere && (name == "checkpoint" || name == "checkpoint/checkpoint.h5");
+        if ((manifest.count(name + "/") || read) && pathKind(directory_ + "/" + name) == PathKind::Directory) scan("/" + name);
+        else if ((covered(manifest, name) || read) && pathKind(directory_ + "/" + name) == PathKind::Regular) owned.push_back(name);
+        else foreign.push_back(name);
+      }
       closedir(d);
-    }
-    struct stat st;
-    const bool hasCheckpoint = stat(checkpoint.c_str(), &st) == 0;
+    };
+    if (status == 0 && kind == PathKind::Directory) scan("");
+    std::sort(owned.begin(), owned.end());
+    std::sort(foreign.begin(), foreign.end());
+    const std::string checkpoint = "checkpoint/checkpoint.h5";
+    const bool hasCheckpoint = std::find(owned.begin(), owned.end(), checkpoint) != owned.end();
+    // A name this run writes (its steps, XDMF, series, checkpoint): a foreign file there would be replaced.
+    auto collides = [&](const std::string &f) {
+      return f.rfind("checkpoint", 0) == 0 || f.rfind(scene_ + "_", 0) == 0 || f.rfind(scene_ + ".xdmf", 0) == 0 ||
+             std::any_of(written.begin(), written.end(), [&](const std::string &w) { return f.rfind(w, 0) == 0; });
+    };
     if (status == 0 && restart) {
       // Its own directory: the one its id names, or (a run older than ids) the one whose
-      // checkpoint it is; else only a new directory, one with no run's files in it.
-      own = owner == runId_ || (owner.empty() && sameDirectory(directory_, checkpointHome));
-      if (!own && (!owner.empty() || !found.empty() || hasCheckpoint) && !overwrite) {
-        status = 4;
-        std::snprintf(holder, sizeof holder, "%s", owner.empty() ? "unnamed" : owner.c_str());
+      // checkpoint it is; else only a new directory, one with no run's files in it. In its
+      // own directory the files of others are left alone unless they bear a name it writes.
+      own = owner == runId_ || (owner.empty() && readsHere);
+      auto clash = own ? std::find_if(foreign.begin(), foreign.end(), collides) : foreign.begin();
+      if (clash != foreign.end()) {
+        status = 7, std::snprintf(holder, sizeof holder, "%s", clash->c_str());
+      } else if (!own && (!owner.empty() || !owned.empty()) && !options.overwrite) {
+        status = 4, std::snprintf(holder, sizeof holder, "%s", owner.empty() ? "unnamed" : owner.c_str());
       }
-    } else if (status == 0 && !overwrite && hasCheckpoint) {
+    } else if (status == 0 && !foreign.empty()) {
+      status = 7, std::snprintf(holder, sizeof holder, "%s", foreign.front().c_str());
+    } else if (status == 0 && !options.overwrite && hasCheckpoint) {
       status = 3;
     }
     if (status == 0) {
       std::vector<std::string> keep;
       if (restart && own) {
         keep = files_;
-        for (const std::string &f : found)  // series are rewritten from the checkpoint's
-          if (f.size() > 4 && f.compare(f.size() - 4, 4, ".csv") == 0) keep.push_back(f);
         keep.push_back(scene_ + ".xdmf");
+        keep.insert(keep.end(), written.begin(), written.end());  // series and summaries are rewritten from the checkpoint's
+        plan_.manifest = manifest;
       }
-      for (const std::string &f : found)
-        if (std::find(keep.begin(), keep.end(), f) == keep.end()) stale.push_back(f);
+      if (readsHere) keep.push_back(checkpoint);  // never the checkpoint this restart reads
+      for (const std::string &f : owned)
+        if (std::find(keep.begin(), keep.end(), f) == keep.end()) plan_.stale.push_back(f);
       // A fresh run's XDMF goes first (nothing then names a removed file); a restart's is rewritten.
-      std::stable_partition(stale.begin(), stale.end(), [](const std::string &f) { return f.size() > 5 && f.compare(f.size() - 5, 5, ".xdmf") == 0; });
-      // overwrite: an earlier run's checkpoint goes too (never the one this restart reads)
-      if (overwrite && hasCheckpoint && !(restart && (own || sameDirectory(directory_, checkpointHome)))) std::remove(checkpoint.c_str());
+      std::stable_partition(plan_.stale.begin(), plan_.stale.end(), [](const std::string &f) { return endsWith(f, ".xdmf"); });
     }
   }
   PetscCallMPI(MPI_Bcast(&status, 1, MPI_INT, 0, comm_));
   PetscCallMPI(MPI_Bcast(&own, 1, MPI_INT, 0, comm_));
   PetscCallMPI(MPI_Bcast(holder, sizeof holder, MPI_CHAR, 0, comm_));
-  PetscCheck(status != 1, comm_, PETSC_ERR_USER_INPUT, "option -output_dir: cannot write to '%s'", directory_.c_str());
   PetscCallMPI(MPI_Bcast(takenOver, sizeof takenOver, MPI_CHAR, 0, comm_));
-  PetscCheck(status != 2, comm_, PETSC_ERR_USER_INPUT, "option -output_dir: '%s' is in use by a running process on this host (%s)", directory_.c_str(), holder);
-  PetscCheck(status != 5, comm_, PETSC_ERR_USER_INPUT,
+  PetscCheck(status != 1, comm_, kInputError, "option -output_dir: cannot write to '%s'", directory_.c_str());
+  PetscCheck(status != 6, comm_, kInputError, "option -output_dir: '%s' is not a directory", holder);
+  PetscCheck(status != 8, comm_, kInputError, "option -output_dir: '%s/%s' is not a regular file (Lamina's lock); remove it", directory_.c_str(), kLock);
+  PetscCheck(status != 2, comm_, kInputError, "option -output_dir: '%s' is in use by a running process on this host (%s)", directory_.c_str(), holder);
+  PetscCheck(status != 5, comm_, kInputError,
              "option -output_dir: '%s' is locked by a job on another host (%s); if that job has ended, add -output_lock_takeover (a lock idle for over %g h is taken over)",
              directory_.c_str(), holder, (double)options.lockStaleHours);
-  if (takenOver[0]) PetscCall(PetscPrintf(comm_, "lamina: note: took over the lock of '%s' (%s)\n", directory_.c_str(), takenOver));
-  PetscCheck(status != 3, comm_, PETSC_ERR_USER_INPUT,
+  PetscCheck(status != 7, comm_, kInputError,
+             "option -output_dir: '%s' holds '%s', which Lamina did not write; name a new or empty directory (Lamina replaces only its own files, -overwrite included)",
+             directory_.c_str(), holder);
+  PetscCheck(status != 3, comm_, kInputError,
              "option -output_dir: '%s' holds the checkpoint of an earlier run; continue it with -restart %s/checkpoint, or -overwrite",
              directory_.c_str(), directory_.c_str());
-  PetscCheck(status != 4, comm_, PETSC_ERR_USER_INPUT,
+  PetscCheck(status != 4, comm_, kInputError,
              "option -output_dir: '%s' holds another run's files (run %s); a restart continues in its own directory or in a new, empty one (-overwrite replaces that run's files)",
              directory_.c_str(), holder);
-  if (restart && !own) files_.clear(), times_.clear(), particleCounts_.clear();  // the earlier steps are not in this directory
-  PetscCall(writeFileAtomically(comm_, identity, runId_ + "\n"));
-  if (restart) PetscCall(writeXdmf(mesh));  // the steps kept, before any file it no longer lists goes
-  if (rank == 0)
-    for (const std::string &f : stale) std::remove((directory_ + "/" + f).c_str());
+  plan_.takenOver = takenOver;
+  plan_.restart = restart;
+  plan_.own = own;
+  inspected_ = true;
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode OutputWriter::requireSpace(double bytes) const {
+PetscErrorCode OutputWriter::commit(const Mesh &mesh, const std::vector<std::string> &written) {
+  PetscFunctionBeginUser;
+  PetscCheck(inspected_, comm_, PETSC_ERR_ORDER, "OutputWriter::commit before inspect");
+  PetscMPIInt rank;
+  PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+  PetscCall(makeDirectories(comm_, directory_, "-output_dir"));
+  const std::string lock = directory_ + "/" + kLock;
+  int status = 0;
+  if (rank == 0) {
+    if (plan_.staleLock) std::remove(lock.c_str());
+    const int fd = open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+    if (fd >= 0) {
+      const std::string me = hostName() + " " + std::to_string((long)getpid()) + " " + std::to_string((long)std::time(nullptr)) + "\n";
+      status = ::write(fd, me.c_str(), me.size()) == (ssize_t)me.size() ? 0 : 1;
+      close(fd);
+      locked_ = status == 0;
+    } else {
+      status = errno == EEXIST ? 2 : 1;  // another run took it since the inspection
+    }
+  }
+  PetscCallMPI(MPI_Bcast(&status, 1, MPI_INT, 0, comm_));
+  PetscCheck(status != 1, comm_, PETSC_ERR_FILE_WRITE, "option -output_dir: cannot write to '%s'", directory_.c_str());
+  PetscCheck(status != 2, comm_, kInputError, "option -output_dir: '%s' was taken by another run while this one started", directory_.c_str());
+  if (!plan_.takenOver.empty()) PetscCall(PetscPrintf(comm_, "lamina: note: took over the lock of '%s' (%s)\n", directory_.c_str(), plan_.takenOver.c_str()));
+  if (plan_.restart && !plan_.own) files_.clear(), times_.clear(), particleCounts_.clear();  // the earlier steps are not in this directory
+  PetscCall(writeFileAtomically(comm_, directory_ + "/" + kIdentity, runId_ + "\n"));
+  manifest_ = plan_.manifest;  // a restart in its own directory keeps what its run wrote
+  manifest_.insert(plan_.stale.begin(), plan_.stale.end());
+  PetscCall(record(written));
+  if (plan_.restart) PetscCall(writeXdmf(mesh));  // the steps kept, before any file it no longer lists goes
+  if (rank == 0)
+    for (const std::string &f : plan_.stale) std::remove((directory_ + "/" + f).c_str());
+  for (const std::string &f : plan_.stale)
+    if (!std::count(written.begin(), written.end(), f)) manifest_.erase(f);
+  {  // rewritten without the removed names
+    std::string text = std::string(kManifestHeader) + "\n";
+    for (const std::string &n : manifest_) text += n + "\n";
+    PetscCall(writeFileAtomically(comm_, directory_ + "/" + kManifest, text));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode OutputWriter::requireSpace(double bytes) {
   PetscFunctionBeginUser;
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm_, &rank));
   double available = 1e300;
   struct statvfs fs;
-  if (rank == 0 && statvfs(directory_.c_str(), &fs) == 0) available = (double)fs.f_bavail * (double)fs.f_frsize;
+  std::string where = directory_;  // (not made yet at the preflight: its nearest existing parent)
+  while (rank == 0 && pathKind(where) == PathKind::Missing && where.find('/') != std::string::npos) where = where.substr(0, where.rfind('/'));
+  if (rank == 0 && pathKind(where) == PathKind::Missing) where = ".";
+  if (rank == 0 && statvfs(where.c_str(), &fs) == 0) available = (double)fs.f_bavail * (double)fs.f_frsize;
   PetscCallMPI(MPI_Bcast(&available, 1, MPI_DOUBLE, 0, comm_));
   PetscCheck(available >= 2 * bytes, comm_, PETSC_ERR_USER_INPUT,
              "option -output_dir: '%s' has %.3g MB free, one output step needs about %.3g MB", directory_.c_str(), available / 1e6, bytes / 1e6);
+  stepBytes_ = bytes;
   PetscFunctionReturn(0);
 }
 
+void OutputWriter::abandon() {
+  int rank = 0;
+  if (comm_ != MPI_COMM_NULL) MPI_Comm_rank(comm_, &rank);
+  if (rank != 0) return;
+  if (!writing_.empty()) std::remove(writing_.c_str());  // the step being written when the run failed
+  writing_.clear();
+  if (locked_) std::remove((directory_ + "/" + kLock).c_str());
+  locked_ = false;
+}
+
 OutputWriter::~OutputWriter() {
-  if (locked_) std::remove((directory_ + "/.lamina.lock").c_str());
+  if (locked_) std::remove((directory_ + "/" + kLock).c_str());
   DMDestroy(&grid_);
   DMDestroy(&scalarGrid_);
   DMDestroy(&pressureGrid_);
@@ -391,6 +505,16 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   char name[PETSC_MAX_PATH_LEN];
   PetscCall(PetscSNPrintf(name, sizeof name, "%s_%05" PetscInt_FMT ".h5", scene_.c_str(), step));
   const std::string path = directory_ + "/" + name, tmp = path + ".tmp";
+  PetscCall(record({name}));  // listed before it exists: a crash leaves no file the manifest misses
+  {  // a disk that fills stops every rank here, before HDF5 fails on the rank that writes metadata alone
+    double available = 1e300;
+    struct statvfs fs;
+    if (rank == 0 && statvfs(directory_.c_str(), &fs) == 0) available = (double)fs.f_bavail * (double)fs.f_frsize;
+    PetscCallMPI(MPI_Bcast(&available, 1, MPI_DOUBLE, 0, comm_));
+    PetscCheck(available >= 2 * stepBytes_, comm_, PETSC_ERR_FILE_WRITE, "'%s' has %.3g MB free, a step needs about %.3g MB", directory_.c_str(), available / 1e6,
+               stepBytes_ / 1e6);
+  }
+  writing_ = tmp;
 
   // Written under a temporary name and renamed when closed: a crash leaves no complete-looking file.
   PetscCall(PetscLogEventBegin(logEvents().output, 0, 0, 0, 0));
@@ -484,6 +608,7 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
   PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm_));
   PetscCheck(ok, comm_, PETSC_ERR_FILE_WRITE, "cannot rename %s", tmp.c_str());
 
+  writing_.clear();
   files_.push_back(name);
   times_.push_back(time);
   particleCounts_.push_back(nParticles);
@@ -497,8 +622,9 @@ PetscErrorCode OutputWriter::write(const Mesh &mesh, Vec solution, const Particl
 // A temporal collection with one uniform 2DSMesh (3-D: 3DSMesh, hexahedra) grid per step.
 // ParaView 5.11 reads 2DSMesh with XY geometry; 2DCoRectMesh lands in the Y-Z plane (see
 // doc/design.md).
-PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) const {
+PetscErrorCode OutputWriter::writeXdmf(const Mesh &mesh) {
   PetscFunctionBeginUser;
+  PetscCall(record({scene_ + ".xdmf"}));
   const PetscInt p = mesh.order();
   const bool three = mesh.dim() == 3;
   const long nx = p * mesh.mx() + 1, ny = mesh.nodesY(), mx = mesh.mx(), my = mesh.my();  // periodic: closing column added

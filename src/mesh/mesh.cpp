@@ -36,9 +36,17 @@ PetscErrorCode MeshOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(requireAtLeast(comm, "-mx", mx, 1));
   PetscCall(requireAtLeast(comm, "-my", my, 1));
   PetscCall(requireAtLeast(comm, "-mz", mz, 0));
-  PetscCall(requirePositive(comm, "-grid_ratio_x", grading.ratioX));
-  PetscCall(requirePositive(comm, "-grid_ratio_y", grading.ratioY));
-  PetscCall(requirePositive(comm, "-grid_ratio_z", grading.ratioZ));
+  // A grading past 1e4 leaves elements 1e4 times thinner than their neighbours' run: a Courant
+  // step of round-off size (the time loop would crawl at dt ~ 1e-11).
+  for (const auto &[name, r] : {std::pair{"-grid_ratio_x", grading.ratioX}, {"-grid_ratio_y", grading.ratioY}, {"-grid_ratio_z", grading.ratioZ}}) {
+    PetscCall(requirePositive(comm, name, r));
+    PetscCheck(r >= 1e-4 && r <= 1e4, comm, kInputError, "option %s: %g lies outside [1e-4, 1e4] (the last over the first element's size)", name, (double)r);
+  }
+  {  // a z process count in 2-D would be ignored
+    PetscBool zGiven;
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-nodal_da_processors_z", &zGiven));
+    PetscCheck(mz > 0 || !zGiven, comm, kInputError, "option -nodal_da_processors_z: a 2-D run (-mz 0) has no z direction");
+  }
   for (const auto &[name, v] : {std::pair{"-x0", box.x0}, {"-x1", box.x1}, {"-y0", box.y0}, {"-y1", box.y1}, {"-z0", box.z0}, {"-z1", box.z1}})
     PetscCall(requireFinite(comm, name, v));
   PetscCheck(box.x1 > box.x0, comm, kInputError, "options -x0/-x1: need x1 > x0, got %g, %g", (double)box.x0, (double)box.x1);

@@ -153,7 +153,7 @@ double lineAmplitude(const TracerLine &line) {
 PetscErrorCode TracerLines::archive(Archive &ar, const std::string &group) {
   PetscFunctionBeginUser;
   PetscInt n = (PetscInt)lines_.size();
-  PetscCall(ar.integer(group + "/count", &n));
+  PetscCall(ar.count(group + "/count", &n, 1000));
   if (ar.reading()) lines_.assign(n, TracerLine{});
   for (PetscInt l = 0; l < n; ++l) {
     const std::string g = group + "/" + std::to_string(l);

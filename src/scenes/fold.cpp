@@ -88,12 +88,12 @@ public:
     PetscCall(requireAtLeast(comm, "-fold_modes", modes_, 1));
     PetscCheck(dim_ == 3 || !(widthSet || qYSet || pointsYSet || modesYSet || VYSet), comm, kInputError,
                "options -fold_width/-fold_q_y/-fold_V_y/-fold_tracer_points_y/-fold_modes_y: 3-D only (give -mz)");
+    PetscCall(requirePositive(comm, "-fold_width", width_));
     PetscCall(requireFinite(comm, "-fold_V_y", VY_));
     // The y walls must not meet before the x walls reach the end (-max_shortening <= 0.9).
     PetscCheck(VY_ * length_ < V_ * width_, comm, kInputError,
                "option -fold_V_y: the y walls (closing at %g on width %g) would meet before the x walls (%g on length %g)", (double)VY_, (double)width_, (double)V_,
                (double)length_);
-    PetscCall(requirePositive(comm, "-fold_width", width_));
     PetscCheck(std::isfinite(qYOverPi_) && qYOverPi_ >= 0 && qYOverPi_ * width_ <= 1e6, comm, kInputError, "option -fold_q_y must lie in [0, 1e6 / width], got %g", (double)qYOverPi_);
     PetscCall(requireAtLeast(comm, "-fold_tracer_points_y", tracerPointsY_, 2));
     PetscCall(requireAtLeast(comm, "-fold_modes_y", modesY_, 0));
@@ -373,7 +373,7 @@ public:
     PetscFunctionReturn(0);
   }
   std::vector<SeriesFile> seriesFiles() const override {
-    return {{"fold_series.csv", csv_, csvText(), "-fold_csv"}};
+    return {{"fold_series.csv", csv_, csvText(), "-fold_csv", "step,time,shortening,amplitude_bottom,"}};
   }
   PetscErrorCode archive(Archive &ar) override {
     PetscFunctionBeginUser;

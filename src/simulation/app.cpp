@@ -1,5 +1,8 @@
 #include "lamina/app.hpp"
 
+#include <petscksp.h>
+#include <petscsnes.h>
+
 #include <strings.h>
 #include <sys/stat.h>
 
@@ -12,6 +15,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -31,7 +35,7 @@ const char kHelp[] =
 // one line; every other error keeps PETSc's traceback.
 // A file that cannot be written or read (a full disk, a permission) is the user's to act on too.
 bool isUserFacing(PetscErrorCode n) {
-  return n == kInputError || n == PETSC_ERR_NOT_CONVERGED || n == PETSC_ERR_FILE_WRITE || n == PETSC_ERR_FILE_OPEN || n == PETSC_ERR_FILE_READ;
+  return isBadInput(n) || n == kInjectedFault || n == PETSC_ERR_NOT_CONVERGED || n == PETSC_ERR_FILE_WRITE || n == PETSC_ERR_FILE_OPEN || n == PETSC_ERR_FILE_READ;
 }
 
 PetscErrorCode errorHandler(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n,
@@ -84,6 +88,7 @@ std::string optionsFileProblem(const std::string &path, std::vector<std::string>
   struct stat st;
   if (stat(path.c_str(), &st) != 0) return "cannot open '" + path + "'";
   if (S_ISDIR(st.st_mode)) return "'" + path + "' is a directory";
+  if (!S_ISREG(st.st_mode)) return "'" + path + "' is not a regular file (a FIFO, device or socket)";  // reading one would block
   char resolved[PATH_MAX];
   const std::string self = realpath(path.c_str(), resolved) ? resolved : path;
   if (std::find(including.begin(), including.end(), self) != including.end()) {
@@ -126,15 +131,68 @@ std::string optionsFileProblem(const std::string &path, std::vector<std::string>
 // file that includes itself), and a rank whose file is missing while the others' is not (MPMD
 // launches) hangs there: check every rank's files first and agree, so that every rank exits
 // and the failing rank says why.
+// The environment's sources too, as PETSc reads them: PETSC_OPTIONS (its -options_file
+// entries), ./.petscrc and ~/.petscrc (unless -skip_petscrc). "option X: problem" or "".
 std::string optionsFileProblem(int argc, char **argv) {
+  bool skipRc = false;
+  for (int i = 1; i < argc; ++i) skipRc = skipRc || std::strcmp(argv[i], "-skip_petscrc") == 0;
+  std::vector<std::pair<std::string, std::string>> files;  // (source, path)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "-options_file") != 0) continue;
-    if (i + 1 >= argc) return "no file name given";
+    if (i + 1 >= argc) return "option -options_file: no file name given";
+    files.emplace_back("option -options_file", argv[i + 1]);
+  }
+  if (const char *env = std::getenv("PETSC_OPTIONS")) {
+    std::istringstream words(env);
+    std::vector<std::string> tokens;
+    for (std::string t; words >> t;) tokens.push_back(t);
+    for (size_t k = 0; k < tokens.size(); ++k) {
+      if (tokens[k] == "-skip_petscrc") skipRc = true;
+      if (tokens[k] != "-options_file") continue;
+      if (k + 1 >= tokens.size()) return "environment PETSC_OPTIONS: -options_file without a file name";
+      files.emplace_back("environment PETSC_OPTIONS", tokens[k + 1]);
+    }
+  }
+  if (!skipRc) {
+    struct stat st;
+    if (const char *home = std::getenv("HOME"))
+      if (stat((std::string(home) + "/.petscrc").c_str(), &st) == 0) files.emplace_back("file ~/.petscrc", std::string(home) + "/.petscrc");
+    if (stat(".petscrc", &st) == 0) files.emplace_back("file ./.petscrc", ".petscrc");
+  }
+  for (const auto &[source, path] : files) {
     std::vector<std::string> including;
-    const std::string problem = optionsFileProblem(argv[i + 1], including);
-    if (!problem.empty()) return problem;
+    const std::string problem = optionsFileProblem(path, including);
+    if (!problem.empty()) return source + ": " + problem;
   }
   return "";
+}
+
+// Words on the command line that are neither an option nor an option's value (a misspelt file
+// name given without -options_file, say): PETSc would ignore them. "" or the first such word.
+std::string strayWord(int argc, char **argv) {
+  for (int i = 1; i < argc; ++i)
+    if (!isOptionName(argv[i]) && (i == 1 || !isOptionName(argv[i - 1]))) return argv[i];
+  return "";
+}
+
+// For PETSc's "Unable to find requested KSP type bogus" (PC, SNES): the types it knows; else a
+// pointer to -help.
+std::string acceptedTypes(const std::string &message) {
+  const std::pair<const char *, PetscFunctionList> lists[] = {{"requested KSP type", KSPList}, {"requested PC type", PCList}, {"requested SNES type", SNESList}};
+  for (const auto &[phrase, list] : lists) {
+    const char **names = nullptr;
+    int n = 0;
+    if (message.find(phrase) == std::string::npos || !list || PetscFunctionListGet(list, &names, &n)) continue;
+    std::vector<std::string> sorted;
+    for (int k = 0; k < n; ++k)
+      if (names[k]) sorted.push_back(names[k]);
+    PetscFree(names);
+    std::sort(sorted.begin(), sorted.end());
+    std::string known;
+    for (const std::string &t : sorted) known += (known.empty() ? "" : ", ") + t;
+    return " (known: " + known + ")";
+  }
+  return " (-help lists the accepted values)";
 }
 
 } // namespace
@@ -148,12 +206,15 @@ int runApplication(int argc, char **argv) {
   MPI_Init(&argc, &argv);
   int rank;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  const std::string problem = optionsFileProblem(argc, argv);
+  std::string problem = optionsFileProblem(argc, argv);
+  const std::string stray = strayWord(argc, argv);
+  if (problem.empty() && !stray.empty())
+    problem = "'" + stray + "' on the command line is neither an option nor an option's value (an options file is given with -options_file FILE)";
   int size, first = 0;  // the lowest failing rank says why
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   int mine = problem.empty() ? size : rank;
   MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-  if (first == rank) std::fprintf(stderr, "lamina: error: option -options_file: %s\n", problem.c_str());
+  if (first == rank) std::fprintf(stderr, "lamina: error: %s\n", problem.c_str());
   if (first < size) {
     MPI_Finalize();
     return 1;
@@ -169,7 +230,18 @@ int runApplication(int argc, char **argv) {
   bool stopped = false;
   PetscErrorCode ierr = run(PETSC_COMM_WORLD, &stopped);
   if (isUserFacing(ierr)) {
-    if (rank == 0) std::fprintf(stderr, "lamina: error: %s\n", errorText(ierr).c_str());
+    std::string text = errorText(ierr);
+    std::replace(text.begin(), text.end(), '\n', ' ');
+    if (isBadInput(ierr) && ierr != kInputError) {  // PETSc's message names the value, not the option: find it
+      std::map<std::string, std::string> given;
+      std::string named;
+      if (!databaseOptions(&given))
+        for (const auto &[name, value] : given)
+          if (!value.empty() && ((" " + text + " ").find(" " + value + " ") != std::string::npos || (" " + text).find(" " + value + ". ") != std::string::npos))
+            named = named.empty() ? name + " " + value : named;
+      text = (named.empty() ? std::string("a PETSc option's value") : "option " + named) + ": " + text + acceptedTypes(text);
+    }
+    if (rank == 0) std::fprintf(stderr, "lamina: error: %s\n", text.c_str());
   } else if (ierr) {
     MPI_Abort(PETSC_COMM_WORLD, (int)ierr);
   }

@@ -9,8 +9,10 @@
 #include <functional>
 #include <map>
 #include <sstream>
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -23,6 +25,7 @@
 #include "lamina/fault.hpp"
 #include "lamina/log.hpp"
 #include "lamina/options.hpp"
+#include "lamina/ownership.hpp"
 #include "lamina/particle_stress.hpp"
 #include "lamina/summary.hpp"
 
@@ -140,6 +143,16 @@ std::string checkpointFile(const std::string &path) {
   return path + "/checkpoint.h5";
 }
 
+// The directory a checkpoint was written to: DIR of DIR/checkpoint/checkpoint.h5 ("" when the
+// file lies elsewhere).
+std::string checkpointHome(const std::string &file) {
+  const size_t slash = file.rfind('/');
+  const std::string parent = slash == std::string::npos ? "." : file.substr(0, slash);
+  const size_t up = parent.rfind('/');
+  if (parent.substr(up == std::string::npos ? 0 : up + 1) != "checkpoint") return "";
+  return up == std::string::npos ? "." : parent.substr(0, up);
+}
+
 // A run's id: 16 hex digits from the clock, the process and the host, drawn on rank 0.
 PetscErrorCode newRunId(MPI_Comm comm, std::string *id) {
   PetscFunctionBeginUser;
@@ -166,10 +179,9 @@ PetscErrorCode inheritCheckpointOptions(MPI_Comm comm, const std::string &file) 
   PetscMPIInt rank;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   int readable = 1;
-  if (rank == 0) {
-    FILE *f = std::fopen(file.c_str(), "rb");
-    readable = f != nullptr;
-    if (f) std::fclose(f);
+  if (rank == 0) {  // (stat first: opening a FIFO would block; Archive::open names what is not a regular file)
+    struct stat st;
+    readable = stat(file.c_str(), &st) == 0 && (!S_ISREG(st.st_mode) || access(file.c_str(), R_OK) == 0);
   }
   PetscCallMPI(MPI_Bcast(&readable, 1, MPI_INT, 0, comm));
   PetscCheck(readable, comm, kInputError, "option -restart: cannot open checkpoint '%s'", file.c_str());
@@ -193,10 +205,32 @@ PetscErrorCode inheritCheckpointOptions(MPI_Comm comm, const std::string &file) 
                "option %s: the checkpoint was written with '%s', this run has '%s' (a restart may change solver, output and end options only)",
                name.c_str(), it->second.c_str(), value.c_str());
   }
-  for (const auto &[name, value] : before)
+  // Where the run wrote: the checkpoint's own directory (a copied or moved run continues where
+  // its checkpoint now lies, never in the original), and a summary or series it wrote there
+  // moves with it; one it wrote elsewhere is not inherited (this invocation names it again).
+  const std::string home = checkpointHome(file);
+  const auto storedDir = before.find("-output_dir");
+  const std::string writtenIn = canonicalPath((storedDir == before.end() ? std::string(OutputOptions().directory) : storedDir->second) + "/x");
+  const std::string writtenPrefix = writtenIn.substr(0, writtenIn.size() - 1);
+  for (const auto &[name, stored] : before) {
     // -overwrite is this invocation's decision alone (never inherited into another directory),
     // and so are the test hooks.
-    if (!now.count(name) && name != "-restart" && name != "-overwrite" && name != "-output_lock_takeover" && name.rfind("-fault_", 0) != 0) PetscCall(PetscOptionsSetValue(NULL, name.c_str(), value.empty() ? NULL : value.c_str()));
+    if (now.count(name) || name == "-restart" || name == "-overwrite" || name == "-output_lock_takeover" || name.rfind("-fault_", 0) == 0) continue;
+    std::string value = stored;
+    if (name == "-output_dir" && !home.empty()) value = home;
+    if ((name == "-summary" || name == "-fold_csv") && !value.empty()) {
+      const std::string c = canonicalPath(value);
+      const bool inside = c.compare(0, writtenPrefix.size(), writtenPrefix) == 0;
+      if (!inside || home.empty()) {
+        PetscCall(PetscPrintf(comm, "lamina: note: option %s '%s' of the checkpointed run is not inherited (it lies outside its output directory); give it again to write it\n",
+                              name.c_str(), value.c_str()));
+        continue;
+      }
+      value = home + "/" + c.substr(writtenPrefix.size());
+    }
+    PetscCall(PetscOptionsSetValue(NULL, name.c_str(), value.empty() ? NULL : value.c_str()));
+  }
+  if (!home.empty() && !now.count("-output_dir") && !before.count("-output_dir")) PetscCall(PetscOptionsSetValue(NULL, "-output_dir", home.c_str()));
   PetscFunctionReturn(0);
 }
 
@@ -207,6 +241,9 @@ void requestStop(int signal) { gStopSignal = signal; }
 PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
   PetscBool stepsSet = PETSC_FALSE, timeSet = PETSC_FALSE;
+  char fault[64] = "";  // the test hooks' (read again by faultPoint)
+  PetscInt faultRank = 1, faultCount = 1;
+  PetscBool faultRankSet = PETSC_FALSE;
   PetscOptionsBegin(comm, NULL, "Time loop, summary and checkpoint options", NULL);
   PetscCall(LaminaOptionsInt("-max_steps", "Time steps after the first solve (with -max_time alone: unlimited)", NULL, run.maxSteps, &run.maxSteps, &stepsSet));
   PetscCall(LaminaOptionsReal("-max_time", "End time", NULL, run.maxTime, &run.maxTime, &timeSet));
@@ -229,15 +266,21 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
     PetscCall(LaminaOptionsBool("-memory_check", "Refuse a run whose estimated memory exceeds what a node has free", NULL, memoryCheck, &memoryCheck, NULL));
   }
   PetscCall(LaminaOptionsBool("-allow_unused_options", "Warn about options nobody read instead of stopping", NULL, allowUnused, &allowUnused, NULL));
-  {  // read again by faultPoint where the phase comes; listed here for -help
-    char fault[64] = "";
-    PetscInt faultRank = 1, faultCount = 1;
-    PetscCall(LaminaOptionsString("-fault_inject", "Test hook: raise an error on one rank at checkpoint_read, checkpoint_write, output, migration or solve", NULL, fault,
-                                  fault, sizeof fault, NULL));
-    PetscCall(LaminaOptionsInt("-fault_rank", "Test hook: the rank -fault_inject fails", NULL, faultRank, &faultRank, NULL));
-    PetscCall(LaminaOptionsInt("-fault_count", "Test hook: -fault_inject fails the N-th time its phase comes", NULL, faultCount, &faultCount, NULL));
-  }
+  // The test hooks: read again by faultPoint where the phase comes; listed here for -help.
+  PetscCall(LaminaOptionsString("-fault_inject", "Test hook: raise an error on one rank at checkpoint_read, checkpoint_write, output, migration or solve", NULL, fault,
+                                fault, sizeof fault, NULL));
+  PetscCall(LaminaOptionsInt("-fault_rank", "Test hook: the rank -fault_inject fails", NULL, faultRank, &faultRank, &faultRankSet));
+  PetscCall(LaminaOptionsInt("-fault_count", "Test hook: -fault_inject fails the N-th time its phase comes", NULL, faultCount, &faultCount, NULL));
   PetscOptionsEnd();
+  {
+    PetscMPIInt size;
+    PetscCallMPI(MPI_Comm_size(comm, &size));
+    const std::string phases = " checkpoint_read checkpoint_write output migration solve ";
+    PetscCheck(!fault[0] || phases.find(" " + std::string(fault) + " ") != std::string::npos, comm, kInputError,
+               "option -fault_inject: '%s' is not a phase (checkpoint_read, checkpoint_write, output, migration, solve)", fault);
+    PetscCheck(!faultRankSet || (faultRank >= -1 && faultRank < size), comm, kInputError, "option -fault_rank: %" PetscInt_FMT " is not a rank of this run (-1 .. %d)", faultRank, (int)size - 1);
+    PetscCheck(faultCount >= 1, comm, kInputError, "option -fault_count: %" PetscInt_FMT " must be 1 or more", faultCount);
+  }
   PetscCall(requireAtLeast(comm, "-max_steps", run.maxSteps, 0));
   if (timeSet && !stepsSet) run.maxSteps = PETSC_MAX_INT;  // the end time alone ends the run
   PetscCheck(dt >= 0 && !PetscIsInfOrNanReal(dt), comm, kInputError, "option -dt must be >= 0 and finite, got %g", (double)dt);
@@ -572,7 +615,7 @@ PetscErrorCode Simulation::setUp() {
   // stress is a 2 x 2 tensor: a follow-up); a 3-D run reports no load ratio.
   elasticLoad_.setUp(particles_ && needs_.layered && laws_.elastic && dim_ == 2, model_.stressRate() == StressRate::Jaumann);
   PetscCall(DMCreateLocalVector(mesh_.nodal(), &velocityLocal_));
-  if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));
+  PetscCall(output_.setup(comm_, outputOptions_.directory, scene_->name()));  // (stores the names only: nothing is made before commit)
   PetscCall(newRunId(comm_, &runId_));
   if (restart) PetscCall(readCheckpoint());  // its id replaces the new one
   PetscCall(preflight());
@@ -660,6 +703,13 @@ PetscErrorCode Simulation::solveOnce(PetscInt *iterations, PetscReal *residual) 
   solveTime_.end();
   *iterations = report.iterations;
   *residual = report.residual;
+  if (report.tolerance >= 1) {  // a tolerance no smaller than |b|: the solve may stop before it starts
+    PetscReal rtol, atol, dtol;
+    PetscInt maxIt;
+    PetscCall(KSPGetTolerances(stokes_.ksp(), &rtol, &atol, &dtol, &maxIt));
+    PetscCheck(rtol < 1, comm_, kInputError, "option -stokes_ksp_rtol %g: must lie below 1 (a relative tolerance of 1 or more accepts the initial guess)", (double)rtol);
+    SETERRQ(comm_, kInputError, "option -stokes_ksp_atol %g: not below the right-hand side's norm, so \"converged\" would mean nothing; lower it", (double)atol);
+  }
   if (report.reason <= 0 || !report.accurate()) {  // the series and a "failed" summary follow (recordFailure)
     PetscCheck(report.finite, comm_, PETSC_ERR_NOT_CONVERGED, "step %" PetscInt_FMT ": the Stokes solution holds NaN or Inf (%s after %" PetscInt_FMT " iterations)",
                t_.step, KSPConvergedReasons[report.reason], report.iterations);
@@ -752,6 +802,13 @@ PetscErrorCode Simulation::createNonlinearSolver() {
   PetscCall(SNESSetMaxLinearSolveFailures(snes_, 5));
   PetscCall(SNESSetConvergenceHistory(snes_, NULL, NULL, PETSC_DECIDE, PETSC_TRUE));  // F_0 of each solve
   PetscCall(SNESSetFromOptions(snes_));
+  {  // a nonlinear law needs iterations: one linear solve would be reported as converged
+    SNESType type;
+    PetscCall(SNESGetType(snes_, &type));
+    PetscBool once;
+    PetscCall(PetscStrbeginswith(type, "ksp", &once));  // ksponly, ksptransposeonly
+    PetscCheck(!once, comm_, kInputError, "option -snes_type %s: a nonlinear (power-law) run needs an iterated solve (newtonls, the default)", type);
+  }
   Mat J;
   PetscCall(SNESGetJacobian(snes_, &J, NULL, NULL, NULL));
   newton_ = newton_ && J == stokes_.matrix();  // -snes_mf_operator brings its own Jacobian: one phase
@@ -827,6 +884,11 @@ PetscErrorCode Simulation::solveNonlinear(PetscInt *iterations, PetscReal *resid
   PetscCall(SNESGetTolerances(snes_, &atol, &rtol, &stol, &maxIt, &maxF));
   PetscCall(KSPGetTolerances(ksp, &kRtol, &kAtol, &kDtol, &kMaxIt));
   PetscCall(VecNorm(stokes_.rhs(), NORM_2, &bnorm));
+  // An absolute tolerance no smaller than |b| would end the solve before it starts.
+  PetscCheck(bnorm == 0 || kAtol < bnorm, comm_, kInputError, "option -stokes_ksp_atol %g: not below the right-hand side's norm %g, so \"converged\" would mean nothing; lower it",
+             (double)kAtol, (double)bnorm);
+  PetscCheck(bnorm == 0 || atol < bnorm, comm_, kInputError, "option -snes_atol %g: not below the right-hand side's norm %g, so \"converged\" would mean nothing; lower it",
+             (double)atol, (double)bnorm);
   const PetscReal floor = std::max(atol, 1e-13 * bnorm);
   PetscCall(KSPSetTolerances(ksp, kRtol, std::max(kAtol, floor), kDtol, kMaxIt));
   solveTime_.begin();
@@ -1105,7 +1167,9 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   s.set("scene", scene_->name());
   s.set("element", element_->name());
   s.set("ranks", (long)size);
-  s.set("rank_grid", std::vector<long>{(long)mesh_.ranksX(), (long)mesh_.ranksY()});
+  std::vector<long> rankGrid{(long)mesh_.ranksX(), (long)mesh_.ranksY()};
+  if (dim_ == 3) rankGrid.push_back((long)mesh_.ranks(2));
+  s.set("rank_grid", rankGrid);
   {  // the estimate checked at start against the peak resident size so far (largest rank)
     struct rusage usage;
     getrusage(RUSAGE_SELF, &usage);
@@ -1169,24 +1233,18 @@ PetscErrorCode Simulation::writeSummary(const char *status) {
   PetscFunctionReturn(0);
 }
 
-// Before the first solve: everything the run will write can be written (the output directory,
-// held by this run alone and cleared of an earlier run's files, with room for a step; the
-// summary, the series files, the checkpoint), so that no path problem appears hours later.
+// Before the first solve, and read-only: everything the run will write can be written (the
+// output directory, held by no other run and holding no file Lamina did not write, with room
+// for a step; the summary and the series files new or Lamina's own), so that no path problem
+// appears hours later and a refused run leaves every file as it was.
 PetscErrorCode Simulation::preflight() {
   PetscFunctionBeginUser;
-  PetscCall(requireDistinctOutputs());  // before the directory is claimed: nothing is touched
+  PetscCall(requireDistinctOutputs());
   if (outputOptions_.every > 0 || checkpointing()) {
     // The directory a checkpoint was written to: DIR of DIR/checkpoint/checkpoint.h5.
-    std::string home;
-    if (options_.restart[0]) {
-      const std::string file = checkpointFile(options_.restart);
-      const size_t slash = file.rfind('/');
-      const std::string parent = slash == std::string::npos ? "." : file.substr(0, slash);
-      const size_t up = parent.rfind('/');
-      if (parent.substr(up == std::string::npos ? 0 : up + 1) == "checkpoint") home = up == std::string::npos ? "." : parent.substr(0, up);
-    }
+    const std::string home = options_.restart[0] ? checkpointHome(checkpointFile(options_.restart)) : std::string();
     output_.setRunId(runId_);
-    PetscCall(output_.claim(mesh_, options_.restart[0] != 0, outputOptions_, home));
+    PetscCall(output_.inspect(options_.restart[0] != 0, outputOptions_, home, namesInOutputDirectory()));
   }
   if (outputOptions_.every > 0) {
     PetscInt n = 0;
@@ -1194,33 +1252,41 @@ PetscErrorCode Simulation::preflight() {
     const double nodes = (double)mesh_.nodesX() * mesh_.nodesY(), cells = (double)mesh_.mx() * mesh_.my();
     PetscCall(output_.requireSpace(8.0 * (4 * nodes + 2 * cells + 10.0 * n)));
   }
-  if (checkpointing()) {
-    PetscCall(makeDirectories(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
-    PetscCall(requireCreatable(comm_, checkpointPath(), "-output_dir"));
-  }
-  for (const SeriesFile &f : scene_->observer().seriesFiles()) {
-    const std::string path = seriesPath(f, outputOptions_.directory, outputOptions_.every > 0);
-    if (!path.empty()) PetscCall(requireCreatable(comm_, path, f.path.empty() ? "-output_dir" : f.option));
-  }
-  if (options_.summary[0]) {
-    PetscCall(requireCreatable(comm_, options_.summary, "-summary"));
-    PetscMPIInt rank;
-    PetscCallMPI(MPI_Comm_rank(comm_, &rank));
-    if (rank == 0) std::remove(options_.summary);  // an earlier run's summary must not pass for this one's
-    summaryClaimed_ = true;
-  }
+  for (const SeriesFile &f : scene_->observer().seriesFiles())
+    if (!f.path.empty()) PetscCall(requireWritableOutput(comm_, f.path, f.option, f.signature, !nameInOutputDirectory(f.path).empty()));
+  if (options_.summary[0]) PetscCall(requireWritableOutput(comm_, options_.summary, "-summary", kSummarySignature, !nameInOutputDirectory(options_.summary).empty()));
+  summaryChecked_ = true;
   PetscFunctionReturn(0);
 }
 
-namespace {
-// A path in a form that two spellings of one file share: the real directory and the last name.
-std::string canonicalPath(const std::string &path) {
-  const size_t slash = path.rfind('/');
-  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash), leaf = path.substr(slash + 1);
-  char resolved[PATH_MAX];
-  return std::string(realpath(dir.c_str(), resolved) ? resolved : dir) + "/" + leaf;
+// A file's name in the output directory when it lies directly there (and the run has one), else "".
+std::string Simulation::nameInOutputDirectory(const std::string &path) const {
+  if (!(outputOptions_.every > 0 || checkpointing())) return "";
+  const std::string home = canonicalPath(std::string(outputOptions_.directory) + "/x"), c = canonicalPath(path);
+  const std::string prefix = home.substr(0, home.size() - 1);  // ".../DIR/"
+  return c.compare(0, prefix.size(), prefix) == 0 && c.find('/', prefix.size()) == std::string::npos ? c.substr(prefix.size()) : "";
 }
-} // namespace
+
+// The names the run writes in its output directory besides its steps and XDMF: the series, the
+// checkpoint, and a summary or series the user put there.
+std::vector<std::string> Simulation::namesInOutputDirectory() const {
+  std::vector<std::string> names;
+  for (const SeriesFile &f : scene_->observer().seriesFiles()) {
+    if (f.path.empty() && outputOptions_.every > 0) names.push_back(f.name);
+    else if (!f.path.empty() && !nameInOutputDirectory(f.path).empty()) names.push_back(nameInOutputDirectory(f.path));
+  }
+  if (options_.summary[0] && !nameInOutputDirectory(options_.summary).empty()) names.push_back(nameInOutputDirectory(options_.summary));
+  if (checkpointing()) names.push_back("checkpoint/"), names.push_back("checkpoint/checkpoint.h5");
+  return names;
+}
+
+// After the first solve, when every option has been read and checked: from here the run writes.
+PetscErrorCode Simulation::commitOutputs() {
+  PetscFunctionBeginUser;
+  if (outputOptions_.every > 0 || checkpointing()) PetscCall(output_.commit(mesh_, namesInOutputDirectory()));
+  committed_ = true;
+  PetscFunctionReturn(0);
+}
 
 // No file a user names (-summary, the series files) may be one the run writes anyway (the
 // XDMF, a step file, the checkpoint, the lock) or the checkpoint it restarts from, nor another
@@ -1266,14 +1332,23 @@ PetscErrorCode Simulation::requireDistinctOutputs() const {
   PetscFunctionReturn(0);
 }
 
+// A refusal (bad input found before the run writes) leaves every file as it was; a failure
+// after the checks says "failed" in the summary.
 void Simulation::recordFailure(PetscErrorCode error, bool collective) {
-  if (!summaryClaimed_) return;
+  if (committed_) output_.abandon();  // (the lock a rank failing alone would leave)
+  if (!summaryChecked_ || (!committed_ && isBadInput(error))) return;
+  // A rank failing alone before the commit cannot make the directory (collective): a new summary
+  // inside it would be a file its manifest does not list.
+  if (!collective && !committed_ && !nameInOutputDirectory(options_.summary).empty() && pathKind(options_.summary) == PathKind::Missing) return;
   failureReason_ = errorText(error);
   PetscMPIInt rank = 0;
   MPI_Comm_rank(comm_, &rank);
   if (collective) {
     PetscPushErrorHandler(PetscReturnErrorHandler, NULL);
-    PetscErrorCode e = writeSeries();
+    // A run failure (every check passed, the first solve did not) commits: its directory then
+    // holds the "failed" summary and the series so far.
+    PetscErrorCode e = committed_ ? 0 : commitOutputs();
+    if (!e) e = writeSeries();
     if (!e) e = writeSummary("failed");
     PetscPopErrorHandler();
     if (!e || rank != 0) return;
@@ -1286,10 +1361,17 @@ void Simulation::recordFailure(PetscErrorCode error, bool collective) {
   s.set("time", (double)t_.time);
   s.set("run_id", runId_);
   const std::string path = options_.summary, tmp = path + ".tmp" + std::to_string(rank);
-  if (FILE *f = std::fopen(tmp.c_str(), "w")) {
+  const int fd = open(tmp.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);  // never another program's file
+  bool written = false;
+  if (FILE *f = fd >= 0 ? fdopen(fd, "w") : nullptr) {
     const bool ok = std::fputs((s.render() + "\n").c_str(), f) >= 0;
-    if (std::fclose(f) == 0 && ok) std::rename(tmp.c_str(), path.c_str());
+    written = std::fclose(f) == 0 && ok && std::rename(tmp.c_str(), path.c_str()) == 0;
+    if (!written) std::remove(tmp.c_str());
   }
+  // A full disk has no room for a second file: the summary (Lamina's, checked at the preflight)
+  // is rewritten in place, its old blocks freed first.
+  if (!written && pathKind(path) == PathKind::Regular)
+    if (FILE *f = std::fopen(path.c_str(), "w")) std::fputs((s.render() + "\n").c_str(), f), std::fclose(f);
 }
 
 PetscErrorCode Simulation::writeSeries() const {
@@ -1355,6 +1437,22 @@ PetscErrorCode Simulation::writeCheckpoint() {
   PetscCall(PetscLogStagePush(stageCheckpoint_));
   const std::string path = checkpointPath(), tmp = path + ".tmp";
   PetscCall(makeDirectories(comm_, std::string(outputOptions_.directory) + "/checkpoint", "-output_dir"));
+  PetscCall(output_.record({"checkpoint/", "checkpoint/checkpoint.h5"}));
+  {  // room for another checkpoint as large as the last: a full disk stops every rank here, before
+     // HDF5 fails on the rank that writes metadata alone
+    double need = 0, available = 1e300;
+    PetscMPIInt rank;
+    PetscCallMPI(MPI_Comm_rank(comm_, &rank));
+    struct stat st;
+    struct statvfs fs;
+    if (rank == 0 && stat(path.c_str(), &st) == 0) need = (double)st.st_size;
+    if (rank == 0 && statvfs((std::string(outputOptions_.directory) + "/checkpoint").c_str(), &fs) == 0) available = (double)fs.f_bavail * (double)fs.f_frsize;
+    double both[2] = {need, available};
+    PetscCallMPI(MPI_Bcast(both, 2, MPI_DOUBLE, 0, comm_));
+    PetscCheck(both[1] >= 1.5 * both[0], comm_, PETSC_ERR_FILE_WRITE, "'%s' has %.3g MB free, a checkpoint needs about %.3g MB", outputOptions_.directory, both[1] / 1e6,
+               both[0] / 1e6);
+  }
+  output_.writingTo(tmp);
   std::unique_ptr<Archive> ar;
   PetscCall(Archive::open(comm_, tmp, true, &ar));
   PetscCall(faultPoint(comm_, "checkpoint_write"));
@@ -1370,6 +1468,7 @@ PetscErrorCode Simulation::writeCheckpoint() {
   if (rank == 0) ok = std::rename(tmp.c_str(), path.c_str()) == 0;
   PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm_));
   PetscCheck(ok, comm_, PETSC_ERR_FILE_WRITE, "cannot rename %s to %s", tmp.c_str(), path.c_str());
+  output_.writingTo("");
   lastCheckpointWall_ = MPI_Wtime();
   PetscCall(PetscLogStagePop());
   checkpointTime_.end();
@@ -1377,23 +1476,6 @@ PetscErrorCode Simulation::writeCheckpoint() {
   PetscFunctionReturn(0);
 }
 
-namespace {
-// The summary path is new, or holds a summary of run `id`: a failure may be written there.
-PetscErrorCode summaryFreeFor(MPI_Comm comm, const char *path, const std::string &id, bool *free) {
-  PetscFunctionBeginUser;
-  PetscMPIInt rank;
-  PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  int ok = 0;
-  if (rank == 0 && path[0]) {
-    std::ifstream in(path);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    ok = !in.is_open() || text.find("\"" + id + "\"") != std::string::npos;
-  }
-  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
-  *free = ok != 0;
-  PetscFunctionReturn(0);
-}
-} // namespace
 
 PetscErrorCode Simulation::readCheckpoint() {
   PetscFunctionBeginUser;
@@ -1417,13 +1499,6 @@ PetscErrorCode Simulation::readArchive(const std::string &file) {
   PetscFunctionBeginUser;
   std::unique_ptr<Archive> ar;
   PetscCall(Archive::open(comm_, file, false, &ar));
-  {  // from here a failure is this run's: its summary says so, unless that file is another run's
-    bool hasId = false;
-    std::string id = runId_;
-    PetscCall(ar->has("run/id", &hasId));
-    if (hasId) PetscCall(ar->text("run/id", &id));
-    PetscCall(summaryFreeFor(comm_, options_.summary, id, &summaryClaimed_));
-  }
   PetscCall(faultPoint(comm_, "checkpoint_read"));
   PetscCall(archive(*ar));
   PetscCall(ar->close());
@@ -1445,6 +1520,7 @@ PetscErrorCode Simulation::run(bool *stopped) {
     PetscCall(updateVelocityLocal(state_));
     if (!solverOptionsChecked_) PetscCall(checkUnusedOptions(comm_, true, options_.allowUnused));
     solverOptionsChecked_ = true;
+    if (!committed_) PetscCall(commitOutputs());
     t_.times.push_back((double)t_.time);
     diagnosticsTime_.begin();
     {

@@ -83,7 +83,7 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   PetscInt block = (PetscInt)rotationBlock_;
   const char *pres[] = {"mass", "lsc", "wbfbt"};
   PetscInt pre = (PetscInt)schurPre_;
-  PetscBool multigrid = PETSC_FALSE;
+  PetscBool multigrid = PETSC_FALSE, contrastSet = PETSC_FALSE;
   PetscOptionsBegin(mesh.comm(), "stokes_", "Lamina Stokes solver layout", NULL);
   PetscCall(LaminaOptionsEList("-rotation_block", "Cosserat rotation in the outer fieldsplit: with the pressure and multiplier (schur) or with the velocity", NULL,
                               blocks, 2, blocks[block], &block, NULL));
@@ -100,8 +100,9 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   PetscCall(LaminaOptionsInt("-velocity_mg_levels", "Velocity split: geometric multigrid on this many DMDA levels (0: BoomerAMG, or -stokes_velocity_mg's)", NULL,
                              velocityMGLevels_, &velocityMGLevels_, NULL));
   PetscCall(LaminaOptionsReal("-strip_contrast", "With -stokes_velocity_strips: elements with this times the smallest viscosity are stiff", NULL,
-                              stripContrast_, &stripContrast_, NULL));
+                              stripContrast_, &stripContrast_, &contrastSet));
   PetscOptionsEnd();
+  PetscCheck(!contrastSet || velocityStrips_, mesh.comm(), kInputError, "option -stokes_strip_contrast: it sets the strips of -stokes_velocity_strips, which is off");
   PetscCheck(stripContrast_ > 1, mesh.comm(), kInputError, "option -stokes_strip_contrast: %g must be above 1", (double)stripContrast_);
   PetscCheck(velocityMGLevels_ >= 0, mesh.comm(), kInputError, "option -stokes_velocity_mg_levels: %" PetscInt_FMT " must be 0 (off) or more", velocityMGLevels_);
   // Whether `levels` levels (levels - 1 halvings) divide every direction and leave `left` or
@@ -118,6 +119,9 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
                "option -stokes_velocity_mg: the mesh cannot be halved to a coarser grid with 4 or more elements in each direction");
   }
   if (velocityMGLevels_ > 0) {
+    // The DMDA hierarchy's interpolation is of a closed box: across a periodic seam it does not
+    // contract (500 iterations to DIVERGED_ITS where BoomerAMG takes 57).
+    PetscCheck(!mesh.periodicX(), mesh.comm(), kInputError, "option -stokes_velocity_mg: the velocity multigrid does not take -periodic_x (BoomerAMG, the default, does)");
     PetscCheck(mesh.order() == 1, mesh.comm(), kInputError, "option -stokes_velocity_mg_levels: the velocity multigrid's interpolation is Q1's (-element q1p0)");
     PetscCheck(!velocityStrips_, mesh.comm(), kInputError, "option -stokes_velocity_mg_levels: use it or -stokes_velocity_strips, not both");
     PetscCheck(coarsens(velocityMGLevels_, 2), mesh.comm(), kInputError,
@@ -126,6 +130,8 @@ PetscErrorCode StokesSystem::setup(const Mesh &mesh, const BoundaryConditions &b
   }
   rotationBlock_ = (RotationBlock)block;
   schurPre_ = (SchurPre)pre;
+  PetscCheck(!(schurPreSet_ && schurPre_ == SchurPre::Lsc && mesh.layout().rotation), mesh.comm(), kInputError,
+             "option -stokes_schur_pre lsc: couple stresses precondition their Schur split with the rotation Schur design (LSC is not applied there); use mass");
   if (weightedBFBt()) {
     PetscCheck(!mesh.layout().rotation, mesh.comm(), kInputError,
                "option -stokes_schur_pre wbfbt: couple stresses put the rotation into the velocity or the Schur split; w-BFBt approximates the plain Stokes Schur complement only");

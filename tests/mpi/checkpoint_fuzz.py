@@ -1,9 +1,14 @@
-"""Damaged checkpoints (issue 25, items 7 and 11), on 2 ranks: a fold checkpoint truncated at
-several offsets, one byte flipped in the data of every dataset, attributes edited to values no
-run writes (negative time or step, times that decrease, a material id outside the table, an
-array length that disagrees), and files that are not checkpoints at all (/dev/null, text, an
-empty file, a directory without one). Every restart must end within 30 s, non-zero, with exactly
-one error line and no traceback: 0 crashes, 0 hangs, 0 runs that go on as if nothing happened.
+"""Damaged and crafted checkpoints, on 2 ranks: a fold checkpoint truncated at several offsets,
+one byte flipped in the data of every dataset, attributes edited to values no run writes
+(negative time or step, times that decrease, a material id outside the table, an array length
+that disagrees, the stored options), the digest of the attributes removed, and files that are not
+checkpoints at all (/dev/null, text, an empty file, a directory without one). Then the same edits
+made consistently, the digest recomputed as Lamina computes it (as a careless script might):
+sizes and counts no run writes (a spectrum width of 0, 2^31 output steps, -1 tracer lines, a
+length of 2e9), a dataset without its checksum, material ids and times out of range. Every
+restart must end within 30 s, non-zero, with exactly one error line and no traceback: 0 crashes,
+0 hangs, 0 runs that go on, and the files outside the restart's directory unchanged. Stored
+options that name a victim file (-summary) with the digest recomputed: the victim is untouched.
 The undamaged checkpoint restarts (the control)."""
 import os
 import shutil
@@ -13,7 +18,42 @@ import tempfile
 import h5py
 import numpy as np
 
-from lamina_test import ENV, check, command, finish, run_timed
+from lamina_test import ENV, check, command, finish, run_timed, tree
+
+M = (1 << 64) - 1
+
+
+def mix(x):
+    x = (x + 0x9e3779b97f4a7c15) & M
+    x = ((x ^ (x >> 30)) * 0xbf58476d1ce4e5b9) & M
+    x = ((x ^ (x >> 27)) * 0x94d049bb133111eb) & M
+    return x ^ (x >> 31)
+
+
+def fnv1a(data):
+    h = 0xcbf29ce484222325
+    for b in data:
+        h = ((h ^ b) * 0x100000001b3) & M
+    return h
+
+
+def reseal(path):
+    """Recomputes the digest of the root attributes as Lamina does (name and stored bytes)."""
+    with h5py.File(path, "r+") as f:
+        total = 0
+        for name in list(f.attrs):
+            if name == "archive.digest":
+                continue
+            aid = h5py.h5a.open(f.id, name.encode())
+            t = aid.get_type()
+            buf = np.empty(aid.shape, dtype=f"V{t.get_size()}")
+            aid.read(buf, mtype=t)
+            total = (total + mix(fnv1a(name.encode()) ^ mix(fnv1a(buf.tobytes())))) & M
+        f.attrs.modify("archive.digest", np.bytes_(f"{total:016x}".encode()))
+
+
+def dataset_checksum(a):
+    return sum(mix(mix(k) ^ int(b)) for k, b in enumerate(np.asarray(a, "<f8").reshape(-1).view("<u8"))) & M
 
 BASE = ["-scene", "fold", "-mx", 16, "-my", 8, "-particles_per_cell_dim", 2]
 
@@ -101,16 +141,69 @@ with tempfile.TemporaryDirectory() as tmp:
                 else:
                     a[:] = a[::-1] + 1
                 d[...] = a.reshape(d.shape)
-                M = (1 << 64) - 1
-
-                def mix(x):
-                    x = (x + 0x9e3779b97f4a7c15) & M
-                    x = ((x ^ (x >> 30)) * 0xbf58476d1ce4e5b9) & M
-                    x = ((x ^ (x >> 27)) * 0x94d049bb133111eb) & M
-                    return x ^ (x >> 31)
-                total = sum(mix(mix(k) ^ int(b)) for k, b in enumerate(a.astype("<f8").view("<u8"))) & M
+                total = dataset_checksum(a)
                 f.attrs.modify(name.replace("/", ".") + ".checksum", np.bytes_(f"{total:016x}".encode()))
+            reseal(path)
         judge(tag, *restart(path, tmp, "e"), res)
+
+    # The attributes' digest: edits it sees, and its absence.
+    res = outcomes.setdefault("digest", [])
+    for tag, edit in {
+        "stored options edited": lambda f: f.attrs.__setitem__("run.options", np.bytes_(f.attrs["run.options"] + b" -summary VICTIM.txt")),
+        "digest removed": lambda f: f.attrs.__delitem__("archive.digest"),
+        "an attribute added": lambda f: f.attrs.create("run.extra", np.bytes_(b"x")),
+    }.items():
+        path = os.path.join(tmp, "digest.h5")
+        shutil.copy(good, path)
+        with h5py.File(path, "r+") as f:
+            edit(f)
+        line = judge(tag, *restart(path, tmp, "d"), res)
+        res[-1] = res[-1] and "digest" in line
+
+    # Crafted sizes and counts, the digest recomputed: checked before anything is allocated.
+    res = outcomes.setdefault("crafted sizes", [])
+    crafted = {
+        "fold.spectrum.width = 0": lambda f: f.attrs.modify("fold.spectrum.width", np.array(0, dtype=f.attrs["fold.spectrum.width"].dtype)),
+        "output.steps = 2^31 - 1": lambda f: f.attrs.modify("output.steps", np.array(2147483647, dtype=f.attrs["output.steps"].dtype)),
+        "fold.tracers.count = -1": lambda f: f.attrs.modify("fold.tracers.count", np.array(-1, dtype=f.attrs["fold.tracers.count"].dtype)),
+        "fold.spectrum.length = 2e9": lambda f: f.attrs.modify("fold.spectrum.length", np.array(2000000000, dtype=f.attrs["fold.spectrum.length"].dtype)),
+        "a dataset's checksum removed": lambda f: f.attrs.__delitem__("stokes.nodal.checksum"),
+        "a step file name with markup": lambda f: f.attrs.modify("output.file.0", np.bytes_(b"<x>.h5")) if "output.file.0" in f.attrs else
+            f.attrs.modify("output.steps", np.array(1, dtype=f.attrs["output.steps"].dtype)),
+    }
+    outside = tree(good_dir)
+    for tag, edit in crafted.items():
+        path = os.path.join(tmp, "crafted.h5")
+        shutil.copy(good, path)
+        with h5py.File(path, "r+") as f:
+            edit(f)
+        reseal(path)
+        judge(tag, *restart(path, tmp, "c"), res)
+    check(tree(good_dir) == outside, "the crafted restarts leave the source run's directory unchanged")
+
+    # Stored options naming a victim, the digest recomputed: a file outside the run's directory
+    # is not inherited, one inside it is refused (not a file Lamina wrote); both stay intact.
+    for tag in ("outside", "inside"):
+        victim = os.path.join(tmp if tag == "outside" else good_dir, "VICTIM.txt")
+        open(victim, "w").write("precious\n")
+        steer = os.path.join(tmp, "steer", "checkpoint", "checkpoint.h5")
+        shutil.rmtree(os.path.join(tmp, "steer"), ignore_errors=True)
+        if tag == "inside":  # the restart continues in the checkpoint's own directory
+            shutil.copytree(good_dir, os.path.join(tmp, "steer"))
+            victim = os.path.join(tmp, "steer", "VICTIM.txt")
+            stored = os.path.join(good_dir, "VICTIM.txt")
+        else:
+            os.makedirs(os.path.dirname(steer))
+            shutil.copy(good, steer)
+            stored = victim
+        with h5py.File(steer, "r+") as f:
+            f.attrs["run.options"] = np.bytes_(f.attrs["run.options"] + f" -summary {stored}".encode())  # (modify keeps the old length)
+        reseal(steer)
+        rc, text, elapsed = run_timed(["-restart", steer, "-max_steps", 3, "-output_every", 0], 2, 60)
+        intact = open(victim).read() == "precious\n" and open(stored).read() == "precious\n"
+        check(intact and rc is not None and elapsed < 30, f"stored -summary naming a file {tag} the run's directory: untouched (exit {rc}; "
+              f"{[l for l in text.splitlines() if l.startswith('lamina:')][:1]})")
+        os.remove(stored)
 
     # Not checkpoints at all.
     res = outcomes.setdefault("not a checkpoint", [])

@@ -3,7 +3,8 @@
 step output, particle migration, the solve - on 2 ranks: the job ends within 30 s (no hang),
 non-zero, with one error line naming the rank and a "failed" summary with the reason; the
 same error on every rank (-fault_rank -1 means none; rank 0 and 1 both tried) is still a
-clean, collective stop."""
+clean, collective stop. A checkpoint that cannot be read (checkpoint_read) is a refusal: the
+same one line, and nothing written (no summary, no output directory)."""
 import json
 import os
 import subprocess
@@ -27,7 +28,8 @@ with tempfile.TemporaryDirectory() as tmp:
             rc, text, elapsed = run_timed(args, 2, 90)
             errors = [l for l in text.splitlines() if "lamina: error:" in l]
             s = json.load(open(summary)) if os.path.exists(summary) else {}
-            check(rc not in (0, None) and elapsed < 30 and len(errors) == 1 and "injected fault" in errors[0] and s.get("status") == "failed"
-                  and "injected fault" in s.get("reason", ""),
+            recorded = (not os.path.exists(summary) and not os.path.exists(out)) if phase == "checkpoint_read" else \
+                (s.get("status") == "failed" and "injected fault" in s.get("reason", ""))
+            check(rc not in (0, None) and elapsed < 30 and len(errors) == 1 and "injected fault" in errors[0] and recorded,
                   f"{phase} on rank {rank}: exit {rc} after {elapsed:.1f} s, {errors}, status {s.get('status')!r}")
 finish()

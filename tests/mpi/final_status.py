@@ -1,8 +1,8 @@
-"""Every failure ends with a final summary status (issue 25, item 6): a run that writes a summary
-and then fails (a Courant stop, an element that empties, options no module used, a Stokes solve
-that does not converge), on 1 and 2 ranks, exits non-zero with one error line and leaves
-"failed" with that line as its "reason" - never "running", which now means only that the process
-died (the lock names its host and pid)."""
+"""Every failure ends with a final summary status: a run that fails (a Courant stop, an element
+that empties, a Stokes solve that does not converge), on 1 and 2 ranks, exits non-zero with one
+error line and leaves "failed" with that line as its "reason" - never "running", which means
+only that the process died (the lock names its host and pid). A refusal (options no module used,
+found after the first solve) exits the same way but writes nothing: no summary, no directory."""
 import json
 import os
 import subprocess
@@ -28,6 +28,9 @@ for ranks in (1, 2):
             p = subprocess.run(command(full, ranks), env=ENV, capture_output=True, text=True, timeout=300)
             errors = [l for l in (p.stdout + p.stderr).splitlines() if "lamina: error:" in l]
             s = json.load(open(summary)) if os.path.exists(summary) else {}
-            check(p.returncode != 0 and len(errors) == 1 and phrase in errors[0] and s.get("status") == "failed" and phrase in s.get("reason", ""),
+            refused = name == "unused option"
+            written = (not os.path.exists(summary) and not os.path.exists(os.path.join(tmp, "out"))) if refused else \
+                (s.get("status") == "failed" and phrase in s.get("reason", ""))
+            check(p.returncode != 0 and len(errors) == 1 and phrase in errors[0] and written,
                   f"{ranks} rank(s), {name}: exit {p.returncode}, status {s.get('status')!r}, reason {s.get('reason', '')[:70]!r}")
 finish()

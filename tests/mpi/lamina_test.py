@@ -3,6 +3,7 @@ import hashlib
 import json
 import math
 import os
+import stat
 import subprocess
 import sys
 import tempfile
@@ -59,10 +60,14 @@ def lamina_lines(stderr):
 def tree(directory):
     """Every file under directory with its hash (what a refused run must leave alone)."""
     files = {}
-    for root, _, names in os.walk(directory):
-        for n in names:
+    for root, dirs, names in os.walk(directory):
+        for n in names + [d for d in dirs if os.path.islink(os.path.join(root, d))]:
             path = os.path.join(root, n)
-            files[os.path.relpath(path, directory)] = hashlib.sha1(open(path, "rb").read()).hexdigest()
+            st = os.lstat(path)
+            if stat.S_ISREG(st.st_mode):
+                files[os.path.relpath(path, directory)] = hashlib.sha1(open(path, "rb").read()).hexdigest()
+            else:  # a FIFO, device or link: its kind and what it names (opening it could block)
+                files[os.path.relpath(path, directory)] = (stat.S_IFMT(st.st_mode), st.st_rdev, os.readlink(path) if os.path.islink(path) else "")
     return files
 
 

@@ -6,7 +6,9 @@ directory's files are unchanged. A summary inside the output directory is fine.
 Full disks (a small tmpfs; needs root): too little room is refused at start; a disk that fills
 while steps, the series or the checkpoint are written ends the run within 30 s with one error
 line and no traceback, the summary (elsewhere) says "failed" with the reason, the XDMF lists
-only step files that exist, and the last complete checkpoint still restarts."""
+only step files that exist, and the last complete checkpoint still restarts; with the summary on
+the full disk too, every rank ends (no rank alone), the summary says "failed", the lock is
+released and no temporary file is left."""
 import json
 import os
 import re
@@ -93,6 +95,19 @@ with tempfile.TemporaryDirectory() as tmp:
         rc, errors, text, elapsed, s, missing, _ = on_tmpfs("400k", ["-max_steps", 10, "-output_every", 1])
         check(one_line(rc, errors, text, elapsed) and s.get("status") == "failed" and "disk" in s.get("reason", "") and not missing,
               f"the disk fills with steps: one line, 'failed', XDMF lists only existing steps ({errors[:1]}, missing {missing}, {elapsed:.1f} s)")
+        # The summary on the full disk too: every rank ends, the summary says "failed", the lock
+        # is released and no temporary file is left.
+        for size, args in (("400k", ["-output_every", 1]), ("300k", ["-output_every", 0, "-checkpoint_every", 1])):
+            subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", small], check=True)
+            try:
+                out = os.path.join(small, "out")
+                rc, errors, text, elapsed = lamina(["-max_steps", 10, "-output_dir", out, "-summary", os.path.join(out, "s.json")] + args)
+                s = json.load(open(os.path.join(out, "s.json"))) if os.path.exists(os.path.join(out, "s.json")) else {}
+                left = [os.path.join(r, f) for r, _, fs in os.walk(small) for f in fs if ".tmp" in f or f == ".lamina.lock"]
+                check(one_line(rc, errors, text, elapsed) and s.get("status") == "failed" and not left and "(the other ranks are stopped)" not in text,
+                      f"the summary on the full disk ({size}, {args[1:2]}): every rank ends with one line, 'failed', lock released, nothing left: {errors[:1]}, left {left}")
+            finally:
+                subprocess.run(["umount", small], check=True)
         rc, errors, text, elapsed, s, missing, restart = on_tmpfs("300k", ["-max_steps", 10, "-output_every", 0, "-checkpoint_every", 1])
         check(one_line(rc, errors, text, elapsed) and s.get("status") == "failed" and not missing and restart == 0,
               f"the disk fills during a checkpoint: one line, 'failed', the last complete checkpoint restarts ({errors[:1]}, {elapsed:.1f} s)")
