@@ -19,8 +19,9 @@ bool everyRankArrives(MPI_Comm comm, double seconds);
 std::string errorText(PetscErrorCode error);
 
 // The wait before a rank that failed alone ends the job (MPI_Abort): the same for the
-// destructors that would close a file collectively and for the top level.
-constexpr double kFailureAgreementSeconds = 10;
+// destructors that would close a file collectively and for the top level. 10 s, or the test
+// hook -fault_agreement_seconds (read once).
+double failureAgreementSeconds();
 
 // Test hook: when the run was started with -fault_inject PHASE (checkpoint_read,
 // checkpoint_write, output, migration, solve) and this is rank -fault_rank (default 1), raises

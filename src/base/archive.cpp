@@ -182,7 +182,7 @@ PetscErrorCode requireReadableHdf5(MPI_Comm comm, const std::string &path) {
 // may have been raised on this rank alone: it is closed only if every rank comes to close it
 // (else it is left open; the job is about to end).
 Archive::~Archive() {
-  if (viewer_ && everyRankArrives(comm_, kFailureAgreementSeconds)) PetscViewerDestroy(&viewer_);
+  if (viewer_ && everyRankArrives(comm_, failureAgreementSeconds())) PetscViewerDestroy(&viewer_);
 }
 
 QuietHdf5::QuietHdf5() {

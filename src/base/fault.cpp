@@ -15,6 +15,17 @@ std::string errorText(PetscErrorCode error) {
   return specific && specific[0] ? specific : text ? text : "error";
 }
 
+double failureAgreementSeconds() {
+  static double seconds = -1;
+  if (seconds < 0) {
+    PetscReal given = 10;
+    PetscBool set = PETSC_FALSE;
+    if (PetscOptionsGetReal(NULL, NULL, "-fault_agreement_seconds", &given, &set) || !set || !(given > 0) || given > 3600) given = 10;
+    seconds = (double)given;
+  }
+  return seconds;
+}
+
 bool everyRankArrives(MPI_Comm comm, double seconds) {
   static bool failedBefore = false;  // the ranks did not agree once: the job is ending, no second wait
   if (failedBefore) return false;

@@ -63,7 +63,7 @@ PetscErrorCode run(MPI_Comm comm, bool *stopped) {
   PetscCall(simulation.setFromOptions(comm));
   PetscErrorCode ierr = simulation.setUp();
   if (!ierr && !simulation.helpOnly()) ierr = simulation.run(stopped);
-  if (ierr && !everyRankArrives(comm, kFailureAgreementSeconds)) {
+  if (ierr && !everyRankArrives(comm, failureAgreementSeconds())) {
     // This rank failed alone (a NaN in its particles, say) and the others wait in a collective
     // call that will never complete: say why, leave a "failed" summary and end the job.
     PetscMPIInt rank;

@@ -244,6 +244,7 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   char fault[64] = "";  // the test hooks' (read again by faultPoint)
   PetscInt faultRank = 1, faultCount = 1;
   PetscBool faultRankSet = PETSC_FALSE;
+  PetscReal faultWait = 10;
   PetscOptionsBegin(comm, NULL, "Time loop, summary and checkpoint options", NULL);
   PetscCall(LaminaOptionsInt("-max_steps", "Time steps after the first solve (with -max_time alone: unlimited)", NULL, run.maxSteps, &run.maxSteps, &stepsSet));
   PetscCall(LaminaOptionsReal("-max_time", "End time", NULL, run.maxTime, &run.maxTime, &timeSet));
@@ -271,6 +272,7 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
                                 fault, sizeof fault, NULL));
   PetscCall(LaminaOptionsInt("-fault_rank", "Test hook: the rank -fault_inject fails", NULL, faultRank, &faultRank, &faultRankSet));
   PetscCall(LaminaOptionsInt("-fault_count", "Test hook: -fault_inject fails the N-th time its phase comes", NULL, faultCount, &faultCount, NULL));
+  PetscCall(LaminaOptionsReal("-fault_agreement_seconds", "Test hook: how long the ranks wait for one that failed before the job ends", NULL, faultWait, &faultWait, NULL));
   PetscOptionsEnd();
   {
     PetscMPIInt size;
@@ -280,6 +282,7 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
                "option -fault_inject: '%s' is not a phase (checkpoint_read, checkpoint_write, output, migration, solve)", fault);
     PetscCheck(!faultRankSet || (faultRank >= -1 && faultRank < size), comm, kInputError, "option -fault_rank: %" PetscInt_FMT " is not a rank of this run (-1 .. %d)", faultRank, (int)size - 1);
     PetscCheck(faultCount >= 1, comm, kInputError, "option -fault_count: %" PetscInt_FMT " must be 1 or more", faultCount);
+    PetscCheck(faultWait > 0 && faultWait <= 3600, comm, kInputError, "option -fault_agreement_seconds: %g must lie in (0, 3600]", (double)faultWait);
   }
   PetscCall(requireAtLeast(comm, "-max_steps", run.maxSteps, 0));
   if (timeSet && !stepsSet) run.maxSteps = PETSC_MAX_INT;  // the end time alone ends the run

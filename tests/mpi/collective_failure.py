@@ -22,7 +22,8 @@ with tempfile.TemporaryDirectory() as tmp:
         for rank in ((1, 0) if phase in ("output", "checkpoint_read") else (1,)):
             out, summary = os.path.join(tmp, f"{phase}{rank}"), os.path.join(tmp, f"{phase}{rank}.json")
             args = (["-restart", os.path.join(good, "checkpoint"), "-max_steps", 4] if phase == "checkpoint_read" else BASE + ["-max_steps", 3])
-            args += ["-output_dir", out, "-summary", summary, "-checkpoint_every", 1, "-fault_inject", phase, "-fault_rank", rank]
+            # (a 2 s wait for the failed rank instead of 10: the test's time, not what it checks)
+            args += ["-output_dir", out, "-summary", summary, "-checkpoint_every", 1, "-fault_inject", phase, "-fault_rank", rank, "-fault_agreement_seconds", 2]
             if phase == "migration":  # the first migration is the set-up's, before the summary exists
                 args += ["-fault_count", 2]
             rc, text, elapsed = run_timed(args, 2, 90)
