@@ -18,39 +18,7 @@ import tempfile
 import h5py
 import numpy as np
 
-from lamina_test import ENV, check, command, finish, run_timed, tree
-
-M = (1 << 64) - 1
-
-
-def mix(x):
-    x = (x + 0x9e3779b97f4a7c15) & M
-    x = ((x ^ (x >> 30)) * 0xbf58476d1ce4e5b9) & M
-    x = ((x ^ (x >> 27)) * 0x94d049bb133111eb) & M
-    return x ^ (x >> 31)
-
-
-def fnv1a(data):
-    h = 0xcbf29ce484222325
-    for b in data:
-        h = ((h ^ b) * 0x100000001b3) & M
-    return h
-
-
-def reseal(path):
-    """Recomputes the digest of the root attributes as Lamina does (name and stored bytes)."""
-    with h5py.File(path, "r+") as f:
-        total = 0
-        for name in list(f.attrs):
-            if name == "archive.digest":
-                continue
-            aid = h5py.h5a.open(f.id, name.encode())
-            t = aid.get_type()
-            buf = np.empty(aid.shape, dtype=f"V{t.get_size()}")
-            aid.read(buf, mtype=t)
-            total = (total + mix(fnv1a(name.encode()) ^ mix(fnv1a(buf.tobytes())))) & M
-        f.attrs.modify("archive.digest", np.bytes_(f"{total:016x}".encode()))
-
+from lamina_test import ENV, M, check, command, finish, mix, reseal, run_timed, tree
 
 def dataset_checksum(a):
     return sum(mix(mix(k) ^ int(b)) for k, b in enumerate(np.asarray(a, "<f8").reshape(-1).view("<u8"))) & M

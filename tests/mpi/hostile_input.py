@@ -19,10 +19,13 @@ unchanged (nothing created either, unless the case says so):
 - settings that cannot give a solution (-snes_type ksponly on a power law, -stokes_ksp_atol above
   |b|) and combinations that cannot work (-stokes_velocity_mg with -periodic_x, LSC with couple
   stresses, -stokes_strip_contrast without strips, an unknown -fault_inject phase, -fault_rank
-  outside the run), out-of-range gradings, a z process count in 2-D, a lock that is a directory.
+  outside the run), out-of-range gradings, a z process count in 2-D, a lock that is a directory,
+  a checkpoint's step file name with markup (the digest recomputed), scripts/run.sh with a
+  misspelt options file or a directory.
 Then the cases that must work: a fresh run over Lamina's own earlier run (its files replaced,
 the manifest lists every file), a restart in a copied directory (continues there, the original
 unchanged), a 3-D summary's rank_grid with three entries."""
+import h5py
 import json
 import os
 import shutil
@@ -31,7 +34,9 @@ import subprocess
 import tempfile
 import time
 
-from lamina_test import ENV, LAMINA, check, command, finish, tree
+import numpy as np
+
+from lamina_test import ENV, LAMINA, SOURCE, check, command, finish, reseal, tree
 
 SINKER = ["-scene", "sinker", "-mx", 8, "-my", 8, "-max_steps", 1]
 FOLD = ["-scene", "fold", "-mx", 16, "-my", 8, "-particles_per_cell_dim", 2]
@@ -116,6 +121,17 @@ def damaged(d):
 
 
 refused("restart from a damaged checkpoint", ["-restart", at("A")], "-restart", damaged)
+
+
+def markup(d):  # a step file name that would go into the XDMF unescaped, the digest recomputed
+    source_run(d)
+    ck = os.path.join(d, "A", "checkpoint", "checkpoint.h5")
+    with h5py.File(ck, "r+") as f:
+        f.attrs["output.file.0"] = np.bytes_(b"<x/>.h5")
+    reseal(ck)
+
+
+refused("a checkpoint's step file name with markup", ["-restart", at("A"), "-output_dir", at("B")], "output/file/0", markup)
 refused("restart changing a physics option", ["-restart", at("A"), "-fold_R", 50], "-fold_R", source_run)
 refused("restart with a typo'd solver option", ["-restart", at("A"), "-max_steps", 6, "-stokes_ksp_typo", 1], "-stokes_ksp_typo", source_run)
 refused("restart into another run's directory", ["-restart", at("A"), "-output_dir", at("B")], "-output_dir",
@@ -178,6 +194,16 @@ refused("-fold_width 0 (3-D)", ["-scene", "fold", "-mx", 8, "-my", 4, "-mz", 4, 
 refused("-grid_ratio_z 1e10", ["-scene", "sinker", "-mx", 4, "-my", 4, "-mz", 4, "-output_every", 0, "-grid_ratio_z", 1e10], "-grid_ratio_z")
 refused("-nodal_da_processors_z in 2-D", SINKER + ["-output_every", 0, "-nodal_da_processors_z", 2], "-nodal_da_processors_z")
 refused("a lock that is a directory", SINKER + ["-output_dir", at("out")], "lock", files({"out/.lamina.lock/x": "x\n"}))
+
+# scripts/run.sh with a misspelt options file or a directory: one line, exit 1, before anything
+# is built or written.
+for word in ("typo.opst", "adir"):
+    with tempfile.TemporaryDirectory() as d:
+        os.makedirs(os.path.join(d, "adir"))
+        p = subprocess.run(["bash", os.path.join(os.path.abspath(SOURCE), "scripts", "run.sh"), word], cwd=d, capture_output=True, text=True, timeout=60,
+                           env=dict(ENV, OUTPUT_DIR=os.path.join(d, "out")))
+        lines = [l for l in (p.stdout + p.stderr).splitlines() if l.strip()]
+        check(p.returncode == 1 and len(lines) == 1 and word in lines[0] and os.listdir(d) == ["adir"], f"scripts/run.sh {word}: {lines[:1]} (exit {p.returncode})")
 
 # What must work.
 with tempfile.TemporaryDirectory() as d:
