@@ -34,7 +34,7 @@ PetscErrorCode OutputOptions::setFromOptions(MPI_Comm comm) {
   PetscOptionsBegin(comm, NULL, "Output options", NULL);
   PetscCall(LaminaOptionsString("-output_dir", "Directory for HDF5 + XDMF output", NULL, directory, directory, sizeof directory, NULL));
   PetscCall(LaminaOptionsInt("-output_every", "Write output every N steps (0: none)", NULL, every, &every, NULL));
-  PetscCall(LaminaOptionsBool("-overwrite", "Start a fresh run in a directory that holds an earlier run's checkpoint", NULL, overwrite, &overwrite, NULL));
+  PetscCall(LaminaOptionsBool("-overwrite", "Start a fresh run in a directory that holds an earlier Lamina run's checkpoint (files Lamina did not write are never replaced)", NULL, overwrite, &overwrite, NULL));
   PetscCall(LaminaOptionsBool("-output_lock_takeover", "Take the output directory's lock from a job on another host (that job must have ended)", NULL, lockTakeover,
                               &lockTakeover, NULL));
   PetscCall(LaminaOptionsReal("-output_lock_stale", "Hours after which an idle lock of another host is taken over", NULL, lockStaleHours, &lockStaleHours, NULL));

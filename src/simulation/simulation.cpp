@@ -257,7 +257,7 @@ PetscErrorCode RunOptions::setFromOptions(MPI_Comm comm) {
   PetscCall(LaminaOptionsReal("-picard_rtol", "Corrector iterations stop when |du| / |u| falls below this", NULL, picardRtol, &picardRtol, NULL));
   PetscCall(LaminaOptionsInt("-picard_max_it", "Largest number of corrector iterations per step (0: predictor only)", NULL, picardMaxIt, &picardMaxIt, NULL));
   PetscCall(LaminaOptionsBool("-picard_monitor", "Print |du| / |u| of every corrector iteration", NULL, picardMonitor, &picardMonitor, NULL));
-  PetscCall(LaminaOptionsString("-summary", "Write the JSON run summary to this file (rewritten at every output step)", NULL, summary, summary, sizeof summary, NULL));
+  PetscCall(LaminaOptionsString("-summary", "Write the JSON run summary to this file, new or one Lamina wrote (rewritten at every output step)", NULL, summary, summary, sizeof summary, NULL));
   PetscCall(LaminaOptionsInt("-checkpoint_every", "Write a checkpoint every N steps (0: off)", NULL, checkpointEvery, &checkpointEvery, NULL));
   PetscCall(LaminaOptionsReal("-checkpoint_wall", "Write a checkpoint every this many minutes of wall time (0: off)", NULL, checkpointWall, &checkpointWall, NULL));
   PetscCall(LaminaOptionsString("-restart", "Continue from this checkpoint (file, the directory holding checkpoint.h5, or the run's output directory)", NULL, restart, restart, sizeof restart, NULL));
