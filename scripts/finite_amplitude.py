@@ -11,8 +11,8 @@ step) with one direct solver for all (MUMPS, rtol 1e-8: at 1e-10 the distorted Q
 put the LU residual above the tolerance and FGMRES then iterates on rounding noise), Gauss points with the element average
 (Q1-P0) or the nearest particle (Q2-P1), run to the case's end (case 1 and Fig. 6b: 40%; case3_cs and case4_cs: 20%). At 10, 20,
 30 and 40% (where reached) it reads from the fold series: the mid-line amplification A/A0 (half
-its peak-to-peak height over the seed), the seeded mode's coefficient a_m / A0 and the short-wave
-rms (modes 2 m and up over a_m), and gives each value's observed orders, Richardson limit and
+its peak-to-peak height over the seed), the seeded mode's coefficient a_m / A0, the short-wave
+rms (modes 2 m and up over a_m) and the long waves' rms (modes 1 ... m - 1 over A0), and gives each value's observed orders, Richardson limit and
 error bar (scripts/convergence.py: a sequence of 3 meshes has one order and is not checked for
 being asymptotic; say so). Runs are kept in --out and not repeated; report.md, report.json there,
 and one plot per case in doc/img/finite_amplitude_<case>.png (curves on every mesh, the limit
@@ -30,7 +30,13 @@ import convergence  # noqa: E402
 
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
 LAMINA = os.environ.get("LAMINA", os.path.join(ROOT, "build", "lamina"))
-END = {"fig6b": 0.4, "case1_q2": 0.4, "case3_cs": 0.2, "case4_cs": 0.2}
+END = {"fig6b": 0.4, "fig6b_long": 0.4, "case1_q2": 0.4, "case3_cs": 0.2, "case4_cs": 0.2}
+# A case that is an options file and more. fig6b_long: Fig. 6b with every mode below the seeded one
+# seeded at 1% of it and the second-order time step (doc/paper-comparison.md, "The long waves of
+# Fig. 6b"): the long waves that the couple stresses favour start from a set size, not from the
+# step's or the mesh's error; Q2-P1 takes the element average there, since the nearest particle's
+# ties break the mirror symmetry and seed the odd modes.
+VARIANT = {"fig6b_long": ("fig6b", ["-fold_long_wave_seed", 0.01, "-time_order", 2], {"q2p1": "average"})}
 FIRST = {"q1p0": 64, "q2p1": 32}
 # Each element's Gauss points as it converges best (doc/paper-comparison.md, "Fig. 6b with both
 # elements"): Q1-P0 the element average, Q2-P1 the nearest particle. (With -quadrature particles,
@@ -48,7 +54,8 @@ def run(case, element, mx, out, ranks, flat):
     tag = f"{case}_{element}_{mx}x{my}" + ("_flat" if flat else "")
     summary, series = os.path.join(out, tag + ".json"), os.path.join(out, tag + ".csv")
     if not os.path.exists(summary):
-        args = ["-options_file", os.path.join(ROOT, "input", "paper", case + ".opts")] + DIRECT + ["-mx", mx, "-my", my, "-element", element, "-gauss_property", GAUSS[element],
+        opts, extra, gauss = VARIANT.get(case, (case, [], {}))
+        args = ["-options_file", os.path.join(ROOT, "input", "paper", opts + ".opts")] + DIRECT + extra + ["-mx", mx, "-my", my, "-element", element, "-gauss_property", gauss.get(element, GAUSS[element]),
                 "-fold_layer_share", 0.5, "-fold_layer_mesh", "flat" if flat else "following", "-max_shortening", END[case],
                 "-fold_modes", 200, "-output_every", 0, "-fold_csv", series, "-summary", summary + ".part"]
         cmd = ["mpiexec", "-n", str(ranks), LAMINA] + [str(a) for a in args]
@@ -85,7 +92,8 @@ def measures(s, rows):
         amp = at(rows, "amplitude_mid", e)
         if amp is None:
             continue
-        out[e] = {"A/A0": amp / a0, "a_m/A0": at(rows, f"a{m}", e) / a0, "short_wave": at(rows, "short_wave", e)}
+        out[e] = {"A/A0": amp / a0, "a_m/A0": at(rows, f"a{m}", e) / a0, "short_wave": at(rows, "short_wave", e),
+                  "long_waves/A0": sum(at(rows, f"a{k}", e) ** 2 for k in range(1, m)) ** 0.5 / a0}
     return out
 
 
@@ -121,7 +129,7 @@ def main():
             for e in STAGES:
                 if not all(e in p for p in per):
                     continue
-                for key in ("A/A0", "a_m/A0", "short_wave"):
+                for key in ("A/A0", "a_m/A0", "short_wave", "long_waves/A0"):
                     values = [p[e][key] for p in per]
                     entry[f"{key} at {int(e * 100)}%"] = convergence.extrapolate(values, 2.0)
             report[case][element] = entry

@@ -23,11 +23,13 @@ namespace lamina {
 // Run controls a scene may preset; command-line options override them.
 // Geometry of a scene's initial layering: the unit normal of y = y0 + A cos(q x) at x,
 // n ∝ (A q sin(q x), 1) (the fold's and fletcher's directors).
-inline void perturbedLayerNormal(double x, double amplitude, double q, double n[2]) {
-  const double nx = amplitude * q * std::sin(q * x), len = std::hypot(nx, 1.0);
-  n[0] = nx / len;
+// The unit normal of a line y(x) of slope dy/dx: n ∝ (-dy/dx, 1).
+inline void layerNormal(double slope, double n[2]) {
+  const double len = std::hypot(slope, 1.0);
+  n[0] = -slope / len;
   n[1] = 1.0 / len;
 }
+inline void perturbedLayerNormal(double x, double amplitude, double q, double n[2]) { layerNormal(-amplitude * q * std::sin(q * x), n); }
 
 // The same in 3-D for z = z0 + A cos(q x) cos(q_y y) at (x, y): n ∝ (-dz/dx, -dz/dy, 1).
 inline void perturbedLayerNormal3(double x, double y, double amplitude, double q, double qY, double n[3]) {

@@ -54,6 +54,9 @@ public:
     PetscCall(LaminaOptionsInt("-modes_y", "3-D: cosine modes along y of the mid-surface spectrum (besides mode 0)", NULL, modesY_, &modesY_, &modesYSet));
     PetscCall(LaminaOptionsReal("-amplitude", "Perturbation amplitude in units of h", NULL, amplitude_, &amplitude_, NULL));
     PetscCall(LaminaOptionsEList("-perturb", "What carries the perturbation", NULL, perturbNames, 3, perturbNames[perturb], &perturb, NULL));
+    PetscCall(LaminaOptionsReal("-long_wave_seed",
+                                "2-D: every cosine mode below the seeded one, cos(k pi x / L) for k = 1 ... m - 1, seeded too at this fraction of -fold_amplitude (0: only the seeded mode)",
+                                NULL, longWaveSeed_, &longWaveSeed_, NULL));
     PetscCall(LaminaOptionsReal("-De", "Deborah number eta V / (mu L) of the layer: sets -mat_2_mu (0: keep it)", NULL, De, &De, NULL));
     PetscCall(LaminaOptionsEList("-De_velocity", "The V of -fold_De: the total closing velocity -fold_V or the speed of one wall, -fold_V / 2", NULL,
                                  velocityNames, 2, velocityNames[deVelocity], &deVelocity, NULL));
@@ -78,6 +81,9 @@ public:
     PetscCheck(qOverPi_ * length_ <= 1e6, comm, kInputError, "option -fold_q must be at most %g (1e6 half-wavelengths along the box), got %g",
                1e6 / (double)length_, (double)qOverPi_);
     PetscCheck(amplitude_ >= 0 && amplitude_ < 1, comm, kInputError, "option -fold_amplitude must lie in [0, 1), got %g", (double)amplitude_);
+    PetscCheck(std::isfinite(longWaveSeed_) && longWaveSeed_ >= 0 && longWaveSeed_ <= 1, comm, kInputError, "option -fold_long_wave_seed must lie in [0, 1], got %g",
+               (double)longWaveSeed_);
+    PetscCheck(dim_ == 2 || longWaveSeed_ == 0, comm, kInputError, "option -fold_long_wave_seed: 2-D only (the 3-D seed is one mode)");
     PetscCheck(!PetscIsInfOrNanReal(De) && De >= 0, comm, kInputError, "option -fold_De must be >= 0 and finite, got %g", (double)De);
     PetscCheck(h_ + 2 * matrix_ < height_, comm, kInputError, "options -fold_h/-fold_matrix_thickness: the layers (%g) do not fit in -fold_height %g",
                (double)(h_ + 2 * matrix_), (double)height_);
@@ -217,8 +223,22 @@ public:
   double q() const { return qOverPi_ * M_PI; }
   double seedAmplitude() const { return amplitude_ * h_; }
   double qY() const { return qYOverPi_ * M_PI; }
-  // The seed's shape: cos(q x) [cos(q_y y)].
-  double seedShape(const double x[]) const { return std::cos(q() * x[0]) * (dim_ == 3 ? std::cos(qY() * x[1]) : 1.0); }
+  // The seed's shape: cos(q x) [cos(q_y y)], and with -fold_long_wave_seed s in 2-D
+  // s sum_k cos(k pi x / L) over the modes below the seeded one. Couple stresses make those long
+  // waves grow an order of magnitude faster than the seeded mode (doc/paper-comparison.md, "The
+  // long waves of Fig. 6b"): unseeded, they start from the discretisation's error, and the fold
+  // at 40% then depends on the mesh and the time step.
+  double seedShape(const double x[]) const {
+    double shape = std::cos(q() * x[0]) * (dim_ == 3 ? std::cos(qY() * x[1]) : 1.0);
+    for (int k = 1; longWaveSeed_ > 0 && k < std::lround(qOverPi_ * length_); ++k) shape += longWaveSeed_ * std::cos(k * M_PI * x[0] / length_);
+    return shape;
+  }
+  // d(seedShape)/dx in 2-D.
+  double seedSlope(double x) const {
+    double slope = -q() * std::sin(q() * x);
+    for (int k = 1; longWaveSeed_ > 0 && k < std::lround(qOverPi_ * length_); ++k) slope -= longWaveSeed_ * (k * M_PI / length_) * std::sin(k * M_PI * x / length_);
+    return slope;
+  }
   double interfaceShift(const double x[]) const { return perturb_ == kDirector ? 0.0 : seedAmplitude() * seedShape(x); }
 
   PetscErrorCode initialiseParticles(Particles &particles) const override {
@@ -232,7 +252,7 @@ public:
     // The internal layering: normals of y = y0 + A cos(q x) when the director is perturbed (3-D:
     // of z = z0 + A cos(q x) cos(q_y y), n ∝ (-dz/dx, -dz/dy, 1)).
     const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude(), wavenumber = q(), wavenumberY = qY();
-    if (dim_ == 2) PetscCall(particles.assignDirector([A, wavenumber](const double x[2], double n[2]) { perturbedLayerNormal(x[0], A, wavenumber, n); }));
+    if (dim_ == 2) PetscCall(particles.assignDirector([this, A](const double x[2], double n[2]) { layerNormal(A * seedSlope(x[0]), n); }));
     else
       PetscCall(particles.assignDirector(
           [A, wavenumber, wavenumberY](const double x[], double n[]) { perturbedLayerNormal3(x[0], x[1], A, wavenumber, wavenumberY, n); }));
@@ -420,7 +440,7 @@ private:
   }
 
   int dim_ = 2;
-  PetscReal V_ = 10, length_ = 2, height_ = 1.2, h_ = 0.12, matrix_ = 0.18, qOverPi_ = 2, amplitude_ = 0.05;
+  PetscReal V_ = 10, length_ = 2, height_ = 1.2, h_ = 0.12, matrix_ = 0.18, qOverPi_ = 2, amplitude_ = 0.05, longWaveSeed_ = 0;
   PetscReal width_ = 0.5, qYOverPi_ = 0, VY_ = 0;  // 3-D
   PetscInt tracerPointsY_ = 9, modesY_ = 4;
   PetscReal penalty_ = 1000;
