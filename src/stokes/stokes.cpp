@@ -428,8 +428,14 @@ PetscErrorCode StokesSystem::relativeSpin(std::vector<double> *spin) const {
 
 // Couple stresses live only where a material has them (bending, penalty). A rotation dof all of
 // whose elements lack both has an empty row and column: it is held at phi3 = 0 by a diagonal
-// entry of the size of the supported rotation rows (its right-hand side is zero already).
+// entry of the size of the supported rotation rows (its right-hand side is zero already). So is
+// a dof whose row is below kRotationSupport of the largest: one reached only by a few couple-stress
+// points at the edge of an element outside the layer (a particle that crossed a fitted
+// interface). Such points cannot fix Q2's nine rotation modes beside P1's three multipliers,
+// and the null modes they leave made two solves with the same right-hand side differ by O(1)
+// (doc/paper-comparison.md, "Q2-P1 with elastic couple stresses").
 PetscErrorCode StokesSystem::holdUnsupportedRotation(Mat A) {
+  constexpr double kRotationSupport = 1e-2;
   PetscFunctionBeginUser;
   const Mesh &m = *mesh_;
   Vec diag, hold;
@@ -451,7 +457,7 @@ PetscErrorCode StokesSystem::holdUnsupportedRotation(Mat A) {
   for (PetscInt row : rows) local = std::max(local, (double)PetscAbsScalar(d[row]));
   PetscCallMPI(MPIU_Allreduce(&local, &scale, 1, MPI_DOUBLE, MPI_MAX, m.comm()));
   for (PetscInt row : rows)
-    if (d[row] == 0.0) h[row] = scale > 0 ? scale : 1.0;
+    if (PetscAbsScalar(d[row]) <= kRotationSupport * scale) h[row] = scale > 0 ? scale : 1.0;
   PetscCall(VecRestoreArrayRead(diag, &d));
   PetscCall(VecRestoreArray(hold, &h));
   PetscCall(MatDiagonalSet(A, hold, ADD_VALUES));
