@@ -18,7 +18,8 @@ with a discontinuous linear pressure.
   Schur preconditioner on the P1 multipliers) at most 40 iterations over P_bar 1 ... 1e8 on 1 and
   2 ranks; the Maxwell bending correspondence (5, 5, 1, 1, 1 times the viscous V_bar) with
   particles as quadrature points to 3e-4; Fig. 6b at 32 x 16 on a layer-fitted mesh, AMG and
-  MUMPS agree;
+  MUMPS agree; case3_cs (elastic couple stresses) on the layer-following mesh runs its correctors
+  to convergence and gives one answer on 1 and 2 ranks;
 - bad input: an unknown element; q2p1 with a plain penalty or the full penalty rule; an elastic
   couple-stress material with Gauss points: one line naming the option."""
 import os
@@ -146,6 +147,17 @@ amg = run(fig6b + ["-stokes_ksp_rtol", "1e-8"], ranks=2)
 lu = run(fig6b + ["-options_file", os.path.join(SOURCE, "input", "solvers", "cosserat_direct.opts"), "-stokes_ksp_rtol", "1e-10"], ranks=2)
 ga, gl = amg["diagnostics"]["growth_rate"][0], lu["diagnostics"]["growth_rate"][0]
 check(abs(ga - gl) < 1e-5 * gl, f"Fig. 6b 32 x 16 fitted, q2p1: AMG {ga:.7f} ({amg['stokes_iterations'][0]} iterations), MUMPS {gl:.7f}")
+
+# Elastic couple stresses on the layer-following mesh (case3_cs, 32 x 16): after one step a few
+# layer particles sit in the elements beside the fitted interfaces, whose rotation rows they
+# alone reach. Unheld, those rows left null modes: the step-2 corrector jumped by |du|/|u| = 14
+# and never converged, and 1 and 2 ranks disagreed by O(1). Held (StokesSystem::
+# holdUnsupportedRotation), the correctors converge and the ranks agree.
+case3 = ["-options_file", os.path.join(SOURCE, "input", "paper", "case3_cs.opts"), "-mx", 32, "-my", 16, "-fold_layer_share", 0.5, "-max_steps", 6,
+         "-stokes_ksp_rtol", 1e-10] + Q2
+c1, c2 = run(case3, ranks=1), run(case3, ranks=2)
+a1, a2 = c1["diagnostics"]["amplitude"]["mid"][-1], c2["diagnostics"]["amplitude"]["mid"][-1]
+check(abs(a1 / a2 - 1) < 1e-7, f"case3_cs q2p1 32 x 16 following, 6 steps: amplitude {a1:.10f} (1 rank), {a2:.10f} (2 ranks)")
 
 for args, option in ((["-scene", "mms", "-element", "q3p2"], "-element"), (["-scene", "cosserat_shear"] + Q2 + ["-cosserat_penalty_form", "penalty"], "-cosserat_penalty_form"),
                      (["-scene", "cosserat_shear"] + Q2 + ["-cosserat_penalty_quadrature", "full"], "-cosserat_penalty_quadrature"),
