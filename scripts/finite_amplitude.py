@@ -9,7 +9,7 @@ velocity nodes), -fold_layer_share 0.5 (my/2 elements across the layer) with the
 lines instead), each case's own options file (input/paper/<case>.opts: its quadrature and time
 step) with one direct solver for all (MUMPS, rtol 1e-8: at 1e-10 the distorted Q2-P1 meshes of Fig. 6b
 put the LU residual above the tolerance and FGMRES then iterates on rounding noise), Gauss points with the element average
-(Q1-P0) or the nearest particle (Q2-P1), run to the case's end (case 1 and Fig. 6b: 40%; case3_cs and case4_cs: 20%). At 10, 20,
+(Q1-P0) or the particles' linear fit (Q2-P1), run to the case's end (case 1 and Fig. 6b: 40%; case3_cs and case4_cs: 20%). At 10, 20,
 30 and 40% (where reached) it reads from the fold series: the mid-line amplification A/A0 (half
 its peak-to-peak height over the seed), the seeded mode's coefficient a_m / A0, the short-wave
 rms (modes 2 m and up over a_m) and the long waves' rms (modes 1 ... m - 1 over A0), and gives each value's observed orders, Richardson limit and
@@ -38,10 +38,11 @@ END = {"fig6b": 0.4, "fig6b_long": 0.4, "case1_q2": 0.4, "case3_cs": 0.2, "case4
 # ties break the mirror symmetry and seed the odd modes.
 VARIANT = {"fig6b_long": ("fig6b", ["-fold_long_wave_seed", 0.01, "-time_order", 2], {"q2p1": "average"})}
 FIRST = {"q1p0": 64, "q2p1": 32}
-# Each element's Gauss points as it converges best (doc/paper-comparison.md, "Fig. 6b with both
-# elements"): Q1-P0 the element average, Q2-P1 the nearest particle. (With -quadrature particles,
-# case3_cs and case4_cs, the particles are the quadrature points and this is not read.)
-GAUSS = {"q1p0": "average", "q2p1": "nearest"}
+# Each element's Gauss points as it converges best: Q1-P0 the element average, Q2-P1 the
+# particles' linear fit (doc/paper-comparison.md, "The long waves of Fig. 6b": the nearest
+# particle breaks the mirror symmetry). (With -quadrature particles, case3_cs and case4_cs, the
+# particles are the quadrature points and this is not read.)
+GAUSS = {"q1p0": "average", "q2p1": "linear"}
 STAGES = (0.1, 0.2, 0.3, 0.4)
 # Every run with the same direct solve (MUMPS), whatever its options file says: the comparison is
 # of meshes and elements, not solvers.

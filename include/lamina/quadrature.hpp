@@ -18,12 +18,13 @@ enum class QuadratureKind { Gauss, Particles };
 // nearest particle's, or the laminate average (the average with the layer-parallel shear
 // viscosity averaged harmonically: an element cut by a layer interface as a laminate; where
 // the particles carry no director, no layering says which way the interfaces lie, and it is the
-// plain average). The average stays the default: the laminate's sharper dependence on which
-// particles an element holds costs the folds their second order in time (doc/paper-comparison.md,
-// "Cut cells").
-enum class GaussProperty { Average, Nearest, Laminate };
+// plain average), or the particles' weighted least-squares linear fit in the element at the
+// Gauss point (an element of one material; else the average). The average stays the default: the
+// laminate's sharper dependence on which particles an element holds costs the folds their
+// second order in time (doc/paper-comparison.md, "Cut cells").
+enum class GaussProperty { Average, Nearest, Laminate, Linear };
 
-// -quadrature gauss|particles, -gauss_property average|nearest|laminate.
+// -quadrature gauss|particles, -gauss_property average|nearest|laminate|linear.
 struct QuadratureOptions {
   QuadratureKind kind = QuadratureKind::Gauss;
   GaussProperty property = GaussProperty::Average;

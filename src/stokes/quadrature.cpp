@@ -9,15 +9,15 @@ namespace lamina {
 
 PetscErrorCode QuadratureOptions::setFromOptions(MPI_Comm comm) {
   PetscFunctionBeginUser;
-  const char *kinds[] = {"gauss", "particles"}, *properties[] = {"average", "nearest", "laminate"};
+  const char *kinds[] = {"gauss", "particles"}, *properties[] = {"average", "nearest", "laminate", "linear"};
   // Gauss points with the element average of the particles' properties by default: the
   // particles as quadrature points need LSC on the Schur block (doc/performance.md).
   PetscInt k = kind == QuadratureKind::Particles ? 1 : 0, p = (PetscInt)property;
   PetscOptionsBegin(comm, NULL, "Assembly quadrature options", NULL);
   PetscCall(LaminaOptionsEList("-quadrature", "Assembly quadrature: Gauss points or the particles", NULL, kinds, 2, kinds[k], &k, NULL));
   PetscCall(LaminaOptionsEList("-gauss_property",
-                               "With -quadrature gauss and particles: element average, nearest particle, or laminate (the average with the layer-shear viscosity harmonic)", NULL,
-                               properties, 3, properties[p], &p, NULL));
+                               "With -quadrature gauss and particles: element average, nearest particle, laminate (the average with the layer-shear viscosity harmonic), or linear (the particles' least-squares linear fit in the element, at the Gauss point)",
+                               NULL, properties, 4, properties[p], &p, NULL));
   PetscOptionsEnd();
   kind = k == 1 ? QuadratureKind::Particles : QuadratureKind::Gauss;
   property = (GaussProperty)p;
@@ -140,6 +140,74 @@ void laminate(double shearChange, Coefficient &c) {
   c.etaShear += shearChange;
 }
 
+namespace {
+// The weighted least-squares linear fit of the particles' coefficients in an element, in the
+// reference coordinates: c(xi) = sum_k lambda_k(xi) c_k with lambda_k = w_k phi_k . M^-1 phi(xi),
+// phi = (1, xi), M = sum_k w_k phi_k phi_k^T. It reproduces constants and linear fields, so a
+// smoothly varying property (the director across a folding layer) reaches the Gauss points at
+// second order where the element average is first order. Only for an element of one material
+// whose particles fix a plane (else the element average).
+template <int dim> struct LinearFit {
+  double inverse[dim + 1][dim + 1], total = 0;
+  bool build(const PetscInt *pts, PetscInt n, const double *xi, const double *weight, const PetscInt *material) {
+    constexpr int m = dim + 1;
+    if (n < m + 1) return false;
+    double M[m][2 * m] = {};
+    for (PetscInt t = 0; t < n; ++t) {
+      const PetscInt k = pts[t];
+      if (material[k] != material[pts[0]]) return false;
+      double phi[m] = {1};
+      for (int d = 0; d < dim; ++d) phi[d + 1] = xi[dim * k + d];
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j) M[i][j] += weight[k] * phi[i] * phi[j];
+      total += weight[k];
+    }
+    if (!(total > 0)) return false;
+    for (int i = 0; i < m; ++i) M[i][m + i] = 1;
+    for (int c = 0; c < m; ++c) {  // Gauss-Jordan with partial pivoting on the small SPD matrix
+      int pivot = c;
+      for (int i = c + 1; i < m; ++i)
+        if (std::fabs(M[i][c]) > std::fabs(M[pivot][c])) pivot = i;
+      if (std::fabs(M[pivot][c]) < 1e-8 * total) return false;  // the particles lie on a line
+      for (int j = 0; j < 2 * m; ++j) std::swap(M[c][j], M[pivot][j]);
+      const double diag = M[c][c];
+      for (int j = 0; j < 2 * m; ++j) M[c][j] /= diag;
+      for (int i = 0; i < m; ++i)
+        if (i != c) {
+          const double f = M[i][c];
+          for (int j = 0; j < 2 * m; ++j) M[i][j] -= f * M[c][j];
+        }
+    }
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) inverse[i][j] = M[i][m + j];
+    return true;
+  }
+  // a = M^-1 phi(xi) of a Gauss point.
+  void at(const double xiGauss[dim], double a[dim + 1]) const {
+    double phi[dim + 1] = {1};
+    for (int d = 0; d < dim; ++d) phi[d + 1] = xiGauss[d];
+    for (int i = 0; i <= dim; ++i) {
+      a[i] = 0;
+      for (int j = 0; j <= dim; ++j) a[i] += inverse[i][j] * phi[j];
+    }
+  }
+  // Particle k's share lambda_k (they sum to 1 over the element; some may be negative).
+  double weight(PetscInt k, const double *xi, const double *w, const double a[dim + 1]) const {
+    double s = a[0];
+    for (int d = 0; d < dim; ++d) s += a[d + 1] * xi[dim * k + d];
+    return w[k] * s;
+  }
+  double area() const { return total; }
+};
+
+// A fitted coefficient the laws could have given: positive viscosities on C's diagonal.
+template <int dim> bool admissible(const CoefficientT<dim> &c) {
+  for (int i = 0; i < CoefficientT<dim>::kVoigt; ++i)
+    if (!(c.C[i][i] > 0)) return false;
+  return c.eta > 0;
+}
+} // namespace
+
 template <int dim> void ParticleQuadratureT<dim>::points(const PetscInt e[3], std::vector<QuadraturePointT<dim>> &out) const {
   constexpr int voigt = kernels::kVoigt<dim>;
   out.clear();
@@ -162,10 +230,14 @@ template <int dim> void ParticleQuadratureT<dim>::points(const PetscInt e[3], st
     return;
   }
   // Gauss points carrying the particles' properties (material) at the Gauss point's position:
-  // the weighted average over the element's particles, or the nearest particle's.
+  // the weighted average over the element's particles, the nearest particle's, or their
+  // weighted least-squares linear fit (linearFit).
   // Without a strain rate and a position to read, the element average is the same at every
   // Gauss point: evaluated at the first, copied to the others.
-  const bool once = property_ != GaussProperty::Nearest && !velocity_ && positionFree_;
+  LinearFit<dim> fit;
+  const bool linear = property_ == GaussProperty::Linear && fit.build(pts, n, xi_, weight_, material_);
+  const bool once = (property_ == GaussProperty::Average || property_ == GaussProperty::Laminate || (property_ == GaussProperty::Linear && !linear)) && !velocity_ &&
+                    positionFree_;
   for (const ReferencePointT<dim> &r : m.elementType<dim>().assemblyRule()) {
     QuadraturePointT<dim> q{{}, r.weight, {}};
     for (int d = 0; d < dim; ++d) q.xi[d] = r.xi[d];
@@ -191,18 +263,22 @@ template <int dim> void ParticleQuadratureT<dim>::points(const PetscInt e[3], st
       mp.strainRate = strainRate;
       coefficient_(mp, q.c);
     } else {
-      CoefficientT<dim> sum{};
+      CoefficientT<dim> sum{}, mean{};
       double total = 0, compliance = 0, firstShear = 0;
       const bool layered = property_ == GaussProperty::Laminate && director_;
       bool uniform = true;
+      double a[dim + 1];
+      if (linear) fit.at(r.xi, a);
       for (PetscInt t = 0; t < n; ++t) {
         const PetscInt k = pts[t];
         CoefficientT<dim> c{};
         MaterialPointT<dim> mp = materialPoint(k, x);
         mp.strainRate = strainRate;
         coefficient_(mp, c);
-        accumulate(sum, c, weight_[k]);
-        total += weight_[k];
+        const double w = linear ? fit.weight(k, xi_, weight_, a) : weight_[k];
+        accumulate(sum, c, w);
+        if (linear) accumulate(mean, c, weight_[k]);
+        total += w;
         if (layered) {
           compliance += weight_[k] / c.etaShear;
           uniform = uniform && (t == 0 || c.etaShear == firstShear);
@@ -210,6 +286,8 @@ template <int dim> void ParticleQuadratureT<dim>::points(const PetscInt e[3], st
         }
       }
       accumulate(q.c, sum, 1.0 / total);
+      // A fit that leaves the law's range (a viscosity at or below 0) gives way to the average.
+      if (linear && !admissible(q.c)) q.c = CoefficientT<dim>{}, accumulate(q.c, mean, 1.0 / fit.area());
       // One material eta_s throughout (an uncut element): the laminate is the average.
       if constexpr (dim == 2)
         if (layered && !uniform) laminate(total / compliance - q.c.etaShear, q.c);
