@@ -141,8 +141,8 @@ void laminate(double shearChange, Coefficient &c) {
 }
 
 namespace {
-// The weighted least-squares linear fit of the particles' coefficients in an element, in the
-// reference coordinates: c(xi) = sum_k lambda_k(xi) c_k with lambda_k = w_k phi_k . M^-1 phi(xi),
+// The weighted least-squares linear fit of the particles' state in an element, in the
+// reference coordinates: s(xi) = sum_k lambda_k(xi) s_k with lambda_k = w_k phi_k . M^-1 phi(xi),
 // phi = (1, xi), M = sum_k w_k phi_k phi_k^T. It reproduces constants and linear fields, so a
 // smoothly varying property (the director across a folding layer) reaches the Gauss points at
 // second order where the element average is first order. Only for an element of one material
@@ -197,15 +197,42 @@ template <int dim> struct LinearFit {
     for (int d = 0; d < dim; ++d) s += a[d + 1] * xi[dim * k + d];
     return w[k] * s;
   }
-  double area() const { return total; }
 };
 
-// A fitted coefficient the laws could have given: positive viscosities on C's diagonal.
-template <int dim> bool admissible(const CoefficientT<dim> &c) {
-  for (int i = 0; i < CoefficientT<dim>::kVoigt; ++i)
-    if (!(c.C[i][i] > 0)) return false;
-  return c.eta > 0;
-}
+// The weighted sum of the particles' state fields (the fit's shares), as one material point:
+// the director renormalised, the carried stresses as summed; a field the particles lack stays
+// absent.
+template <int dim> struct FittedState {
+  static constexpr int voigt = kernels::kVoigt<dim>;
+  double director[dim] = {}, history[voigt] = {}, corotation[voigt] = {}, couple = 0, spin = 0;
+  bool hasDirector = false, hasHistory = false, hasCorotation = false, hasCouple = false, hasSpin = false;
+  void add(const MaterialPointT<dim> &p, double w) {
+    if ((hasDirector = p.director))
+      for (int d = 0; d < dim; ++d) director[d] += w * p.director[d];
+    if ((hasHistory = p.history))
+      for (int i = 0; i < voigt; ++i) history[i] += w * p.history[i];
+    if ((hasCorotation = p.corotation))
+      for (int i = 0; i < voigt; ++i) corotation[i] += w * p.corotation[i];
+    if ((hasCouple = p.coupleStress)) couple += w * *p.coupleStress;
+    if ((hasSpin = p.spinStress)) spin += w * *p.spinStress;
+  }
+  MaterialPointT<dim> point(const double x[dim], PetscInt material) {
+    MaterialPointT<dim> p{{}, material};
+    for (int d = 0; d < dim; ++d) p.x[d] = x[d];
+    double len = 0;
+    for (int d = 0; d < dim; ++d) len += director[d] * director[d];
+    len = std::sqrt(len);
+    if (hasDirector && len > 0) {
+      for (int d = 0; d < dim; ++d) director[d] /= len;
+      p.director = director;
+    }
+    p.history = hasHistory ? history : nullptr;
+    p.corotation = hasCorotation ? corotation : nullptr;
+    p.coupleStress = hasCouple ? &couple : nullptr;
+    p.spinStress = hasSpin ? &spin : nullptr;
+    return p;
+  }
+};
 } // namespace
 
 template <int dim> void ParticleQuadratureT<dim>::points(const PetscInt e[3], std::vector<QuadraturePointT<dim>> &out) const {
@@ -262,23 +289,31 @@ template <int dim> void ParticleQuadratureT<dim>::points(const PetscInt e[3], st
       MaterialPointT<dim> mp = materialPoint(nearest, x);
       mp.strainRate = strainRate;
       coefficient_(mp, q.c);
+    } else if (linear) {
+      // The particles' state (director, carried stresses) fitted at the Gauss point, and the
+      // law evaluated there once: fitting the coefficients instead would fit the layered C,
+      // whose layer-shear entry is far from linear in the director's angle (it undershoots
+      // where the layering is steepest and seeds long waves).
+      double a[dim + 1];
+      fit.at(r.xi, a);
+      FittedState<dim> state;
+      for (PetscInt t = 0; t < n; ++t) state.add(materialPoint(pts[t], x), fit.weight(pts[t], xi_, weight_, a));
+      MaterialPointT<dim> mp = state.point(x, material_[pts[0]]);
+      mp.strainRate = strainRate;
+      coefficient_(mp, q.c);
     } else {
-      CoefficientT<dim> sum{}, mean{};
+      CoefficientT<dim> sum{};
       double total = 0, compliance = 0, firstShear = 0;
       const bool layered = property_ == GaussProperty::Laminate && director_;
       bool uniform = true;
-      double a[dim + 1];
-      if (linear) fit.at(r.xi, a);
       for (PetscInt t = 0; t < n; ++t) {
         const PetscInt k = pts[t];
         CoefficientT<dim> c{};
         MaterialPointT<dim> mp = materialPoint(k, x);
         mp.strainRate = strainRate;
         coefficient_(mp, c);
-        const double w = linear ? fit.weight(k, xi_, weight_, a) : weight_[k];
-        accumulate(sum, c, w);
-        if (linear) accumulate(mean, c, weight_[k]);
-        total += w;
+        accumulate(sum, c, weight_[k]);
+        total += weight_[k];
         if (layered) {
           compliance += weight_[k] / c.etaShear;
           uniform = uniform && (t == 0 || c.etaShear == firstShear);
@@ -286,8 +321,6 @@ template <int dim> void ParticleQuadratureT<dim>::points(const PetscInt e[3], st
         }
       }
       accumulate(q.c, sum, 1.0 / total);
-      // A fit that leaves the law's range (a viscosity at or below 0) gives way to the average.
-      if (linear && !admissible(q.c)) q.c = CoefficientT<dim>{}, accumulate(q.c, mean, 1.0 / fit.area());
       // One material eta_s throughout (an uncut element): the laminate is the average.
       if constexpr (dim == 2)
         if (layered && !uniform) laminate(total / compliance - q.c.etaShear, q.c);

@@ -5,7 +5,9 @@ src/stokes/quadrature.cpp, doc/paper-comparison.md "The long waves of Fig. 6b"):
   (tests/mpi/layer_mesh.py), closer than the element average on every mesh;
 - it keeps the mirror symmetry of Fig. 6b (free-slip walls, a cosine seed): after 20 steps on
   64 x 32 the odd mode a1 is at rounding level (below 1e-9 A0), where the nearest particle, whose
-  ties at the Gauss points break the symmetry, leaves more than 1e-7 A0;
+  ties at the Gauss points break the symmetry, leaves more than 1e-7 A0; and it seeds the long
+  wave a4 no more than the element average does (within a factor 3; a fit of the layered C
+  itself, not of the director, seeded it 400 times more);
 - the fold gives the same amplitude on 1 and 2 ranks."""
 import csv
 import os
@@ -40,15 +42,18 @@ FIG6B = ["-options_file", os.path.join(SOURCE, "input", "paper", "fig6b.opts"), 
          "-stokes_ksp_rtol", 1e-10]
 A0 = 0.05 * 0.12
 with tempfile.TemporaryDirectory() as tmp:
-    odd = {}
-    for prop in ("linear", "nearest"):
+    odd, long = {}, {}
+    for prop in ("linear", "nearest", "average"):
         path = os.path.join(tmp, prop + ".csv")
         s = run(FIG6B + ["-gauss_property", prop, "-fold_csv", path], ranks=2)
         with open(path) as f:
-            odd[prop] = abs(float(list(csv.DictReader(f))[-1]["a1"])) / A0
+            last = list(csv.DictReader(f))[-1]
+        odd[prop], long[prop] = abs(float(last["a1"])) / A0, abs(float(last["a4"])) / A0
         if prop == "linear":
             two = s["diagnostics"]["amplitude"]["mid"][-1]
     check(odd["linear"] < 1e-9 < 1e-7 < odd["nearest"], f"Fig. 6b 64 x 32, 20 steps: odd mode a1 {odd['linear']:.1e} A0 (linear), {odd['nearest']:.1e} A0 (nearest)")
+    # Fitting the layered C itself (not the director) seeded mode 4 at 400 times the average's.
+    check(long["linear"] < 3 * long["average"], f"the long wave a4: {long['linear']:.1e} A0 (linear), {long['average']:.1e} A0 (average)")
 one = run(FIG6B + ["-gauss_property", "linear"], ranks=1)["diagnostics"]["amplitude"]["mid"][-1]
 check(abs(one / two - 1) < 1e-7, f"1 and 2 ranks: mid-line amplitude {one:.10f}, {two:.10f}")
 finish()
