@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Finite-amplitude mesh convergence of the folds on the layer-following mesh.
 
-  scripts/finite_amplitude.py [--cases fig6b,case3_cs,case4_cs,case1_q2] [--elements q1p0,q2p1]
+  scripts/finite_amplitude.py [--cases fig6b,fig6b_long,case3_cs,case4_cs,case1_q2] [--elements q1p0,q2p1]
                               [--meshes 3] [--ranks 2] [--out output/finite_amplitude] [--flat]
 
 For each case and element: meshes refined by 2 (Q1-P0 from 64 x 32, Q2-P1 from 32 x 16, the same
