@@ -20,10 +20,8 @@
 
 namespace lamina {
 
-// Run controls a scene may preset; command-line options override them.
-// Geometry of a scene's initial layering: the unit normal of y = y0 + A cos(q x) at x,
-// n ∝ (A q sin(q x), 1) (the fold's and fletcher's directors).
-// The unit normal of a line y(x) of slope dy/dx: n ∝ (-dy/dx, 1).
+// Geometry of a scene's initial layering (the fold's and fletcher's directors): the unit normal
+// of a line y(x) of slope dy/dx, n ∝ (-dy/dx, 1), and of y = y0 + A cos(q x) at x.
 inline void layerNormal(double slope, double n[2]) {
   const double len = std::hypot(slope, 1.0);
   n[0] = -slope / len;
@@ -38,6 +36,7 @@ inline void perturbedLayerNormal3(double x, double y, double amplitude, double q
   for (int d = 0; d < 3; ++d) n[d] = g[d] / len;
 }
 
+// Run controls a scene may preset; command-line options override them.
 struct SceneDefaults {
   Box box;
   bool periodicX = false;

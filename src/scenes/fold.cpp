@@ -230,13 +230,15 @@ public:
   // at 40% then depends on the mesh and the time step.
   double seedShape(const double x[]) const {
     double shape = std::cos(q() * x[0]) * (dim_ == 3 ? std::cos(qY() * x[1]) : 1.0);
-    for (int k = 1; longWaveSeed_ > 0 && k < std::lround(qOverPi_ * length_); ++k) shape += longWaveSeed_ * std::cos(k * M_PI * x[0] / length_);
+    for (int k = 1; longWaveSeed_ > 0 && k < seedModeNumber(); ++k) shape += longWaveSeed_ * std::cos(k * M_PI * x[0] / length_);
     return shape;
   }
+  // The seeded cosine's number k (cos(k pi x / L)), whatever -fold_modes the spectrum keeps.
+  long seedModeNumber() const { return std::lround(qOverPi_ * length_); }
   // d(seedShape)/dx in 2-D.
   double seedSlope(double x) const {
     double slope = -q() * std::sin(q() * x);
-    for (int k = 1; longWaveSeed_ > 0 && k < std::lround(qOverPi_ * length_); ++k) slope -= longWaveSeed_ * (k * M_PI / length_) * std::sin(k * M_PI * x / length_);
+    for (int k = 1; longWaveSeed_ > 0 && k < seedModeNumber(); ++k) slope -= longWaveSeed_ * (k * M_PI / length_) * std::sin(k * M_PI * x / length_);
     return slope;
   }
   double interfaceShift(const double x[]) const { return perturb_ == kDirector ? 0.0 : seedAmplitude() * seedShape(x); }
@@ -249,8 +251,8 @@ public:
       const double d = std::fabs(x[v] - yc - interfaceShift(x));
       return PetscInt(d < half ? 2 : d < half + m ? 1 : 0);
     }));
-    // The internal layering: normals of y = y0 + A cos(q x) when the director is perturbed (3-D:
-    // of z = z0 + A cos(q x) cos(q_y y), n ∝ (-dz/dx, -dz/dy, 1)).
+    // The internal layering: normals of the seeded line y = y0 + A seedShape(x) when the director
+    // is perturbed (3-D: of z = z0 + A cos(q x) cos(q_y y), n ∝ (-dz/dx, -dz/dy, 1)).
     const double A = perturb_ == kInterfaces ? 0.0 : seedAmplitude(), wavenumber = q(), wavenumberY = qY();
     if (dim_ == 2) PetscCall(particles.assignDirector([this, A](const double x[2], double n[2]) { layerNormal(A * seedSlope(x[0]), n); }));
     else

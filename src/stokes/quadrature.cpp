@@ -258,7 +258,7 @@ template <int dim> void ParticleQuadratureT<dim>::points(const PetscInt e[3], st
   }
   // Gauss points carrying the particles' properties (material) at the Gauss point's position:
   // the weighted average over the element's particles, the nearest particle's, or their
-  // weighted least-squares linear fit (linearFit).
+  // weighted least-squares linear fit (LinearFit).
   // Without a strain rate and a position to read, the element average is the same at every
   // Gauss point: evaluated at the first, copied to the others.
   LinearFit<dim> fit;

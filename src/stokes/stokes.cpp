@@ -433,7 +433,7 @@ PetscErrorCode StokesSystem::relativeSpin(std::vector<double> *spin) const {
 // points at the edge of an element outside the layer (a particle that crossed a fitted
 // interface). Such points cannot fix Q2's nine rotation modes beside P1's three multipliers,
 // and the null modes they leave made two solves with the same right-hand side differ by O(1)
-// (doc/paper-comparison.md, "Q2-P1 with elastic couple stresses").
+// (doc/verification.md, "Q2-P1").
 PetscErrorCode StokesSystem::holdUnsupportedRotation(Mat A) {
   constexpr double kRotationSupport = 1e-2;
   PetscFunctionBeginUser;
